@@ -1,0 +1,333 @@
+//! The world and its step (SPEC §S11). `World` owns every data set (water
+//! particles, boundary samples, emitters, sinks, solids) and runs one step as a
+//! short, ordered list of named, timed stages. It is the only module that will
+//! see water and people together; today it steps the water.
+
+mod config;
+mod timers;
+
+pub use config::{PrismConfig, WorldConfig};
+pub use timers::StageTimers;
+
+use crate::error::{BlowUpKind, FloodcrowdError, Result};
+use crate::geom::{Aabb, Polygon2, Prism, Solids};
+use crate::grid::CellGrid;
+use crate::sph::particles::Scratch;
+use crate::sph::sources::{fill_block, Emitter};
+use crate::sph::wcsph::{self, Neighbors};
+use crate::sph::{Boundary, TimeStepMode, WaterParams, WaterParticles};
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+/// The water budget (SPEC §S3: "the water budget must balance").
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct WaterBudget {
+    /// Particles created at the start.
+    pub initial: u64,
+    /// Particles emitted by all emitters.
+    pub emitted: u64,
+    /// Particles removed by each sink, in scenario order.
+    pub removed_by_sink: Vec<u64>,
+    /// Particles that left through an open face of the domain.
+    pub removed_open: u64,
+}
+
+impl WaterBudget {
+    /// All removed particles.
+    pub fn removed(&self) -> u64 {
+        self.removed_by_sink.iter().sum::<u64>() + self.removed_open
+    }
+}
+
+/// A scene that can be stepped.
+pub struct World {
+    /// Water parameters as resolved.
+    pub params: WaterParams,
+    /// Domain, terrain and buildings.
+    pub solids: Solids,
+    /// Water particle state (cell-sorted).
+    pub water: WaterParticles,
+    /// Boundary samples.
+    pub boundary: Boundary,
+    emitters: Vec<Emitter>,
+    sinks: Vec<Aabb>,
+    grid: CellGrid,
+    neighbors: Neighbors,
+    scratch: Scratch,
+    remove: Vec<bool>,
+    next_id: u32,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub step_count: u64,
+    /// Last time step [s].
+    pub last_dt: f32,
+    /// Largest particle speed at the last step [m/s].
+    pub last_max_speed: f32,
+    /// Water budget.
+    pub budget: WaterBudget,
+    /// Accumulated wall time per stage.
+    pub timers: StageTimers,
+    pool: std::sync::Arc<rayon::ThreadPool>,
+    threads: usize,
+}
+
+impl std::fmt::Debug for World {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("World")
+            .field("particles", &self.water.len())
+            .field("boundary", &self.boundary.len())
+            .field("time", &self.time)
+            .field("step", &self.step_count)
+            .finish()
+    }
+}
+
+impl World {
+    /// Build the world from a configuration (validating it first).
+    pub fn new(config: WorldConfig) -> Result<World> {
+        config.validate()?;
+        let params = config.water.clone();
+        let d = params.spacing;
+        let h = params.h();
+        let prisms = config
+            .buildings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let footprint = Polygon2::new(b.polygon.iter().map(|&[x, y]| Vec2::new(x, y)).collect())
+                    .map_err(|reason| FloodcrowdError::Geometry { field: format!("buildings[{i}].polygon"), reason })?;
+                Ok(Prism { footprint, z_min: b.z_min, z_max: b.z_max })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let solids = Solids { domain: config.domain.clone(), terrain: config.terrain.clone(), prisms };
+        let threads = config.threads;
+        let pool = std::sync::Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| FloodcrowdError::invalid("threads", threads, format!("a usable thread count ({e})")))?,
+        );
+        let threads = pool.current_num_threads();
+
+        // estimate memory before allocating anything large
+        let n_fluid_est: f64 = config.blocks.iter().map(|b| ((b.max - b.min) / d).floor().max(Vec3::ZERO).element_product() as f64).sum();
+        let bytes = n_fluid_est * 200.0;
+        if bytes > config.max_memory_bytes as f64 {
+            return Err(FloodcrowdError::TooLarge {
+                reason: format!(
+                    "about {:.0} water particles at spacing {d} m would need about {:.1} GiB, above the limit of {:.1} GiB; \
+                     use a coarser water.spacing",
+                    n_fluid_est,
+                    bytes / 2f64.powi(30),
+                    config.max_memory_bytes as f64 / 2f64.powi(30)
+                ),
+            });
+        }
+
+        let (boundary, water, emitters) = pool.install(|| -> Result<_> {
+            let boundary = Boundary::from_solids(&solids, d * params.boundary_spacing_factor, h, params.rest_density);
+            let mut water = WaterParticles::default();
+            let mut id = 0u32;
+            for b in &config.blocks {
+                for x in fill_block(b, d, &solids) {
+                    water.push(x, b.velocity, id, params.rest_density);
+                    id += 1;
+                }
+            }
+            let emitters = config
+                .emitters
+                .iter()
+                .enumerate()
+                .map(|(i, e)| Emitter::new(e.clone(), i, d, &solids))
+                .collect::<Result<Vec<_>>>()?;
+            Ok((boundary, water, emitters))
+        })?;
+        let n0 = water.len() as u64;
+        Ok(World {
+            next_id: n0 as u32,
+            budget: WaterBudget { initial: n0, removed_by_sink: vec![0; config.sinks.len()], ..Default::default() },
+            sinks: config.sinks.iter().map(|s| s.aabb()).collect(),
+            params,
+            solids,
+            water,
+            boundary,
+            emitters,
+            grid: CellGrid::new(h),
+            neighbors: Neighbors::default(),
+            scratch: Scratch::default(),
+            remove: Vec::new(),
+            time: 0.0,
+            step_count: 0,
+            last_dt: 0.0,
+            last_max_speed: 0.0,
+            timers: StageTimers::default(),
+            pool,
+            threads,
+        })
+    }
+
+    /// Worker threads this world steps with.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Mean fluid neighbours per particle at the last step.
+    pub fn mean_neighbors(&self) -> f32 {
+        self.neighbors.mean_fluid_neighbors()
+    }
+
+    /// One step; returns the step taken [s]. `max_dt` caps an adaptive step
+    /// (used to land on output times); a fixed step ignores it.
+    pub fn step(&mut self, max_dt: Option<f32>) -> Result<f32> {
+        let pool = self.pool.clone();
+        pool.install(|| self.step_inner(max_dt))
+    }
+
+    /// Step until `time >= t_end` [s] or `max_steps` steps were taken. An
+    /// adaptive step is shortened to land exactly on `t_end`. Returns the steps taken.
+    pub fn advance_to(&mut self, t_end: f64, max_steps: Option<u64>) -> Result<u64> {
+        let pool = self.pool.clone();
+        pool.install(|| {
+            let mut n = 0u64;
+            while self.time < t_end - 1e-9 && max_steps.is_none_or(|m| n < m) {
+                let remaining = (t_end - self.time) as f32;
+                self.step_inner(Some(remaining))?;
+                n += 1;
+            }
+            Ok(n)
+        })
+    }
+
+    fn blow_up(&self, kind: BlowUpKind, i: usize, detail: String) -> FloodcrowdError {
+        FloodcrowdError::BlowUp {
+            kind,
+            step: self.step_count,
+            time: self.time,
+            particle: self.water.id[i],
+            position: self.water.pos[i],
+            velocity: self.water.vel[i],
+            detail,
+        }
+    }
+
+    fn step_inner(&mut self, max_dt: Option<f32>) -> Result<f32> {
+        let params = &self.params;
+        let h = params.h();
+        let d = params.spacing;
+        let mass = params.particle_mass();
+        let mut t = StageTimers::start();
+
+        // 1. the cell grid (SPEC §S2): sort particles by cell, reorder every array
+        let perm = self.grid.build(&self.water.pos);
+        self.water.reorder(perm, &mut self.scratch);
+        t.lap(&mut self.timers, "grid");
+
+        // 2. neighbours, density, pressure (eq. 4–6)
+        let w = &mut self.water;
+        self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
+        t.lap(&mut self.timers, "neighbours");
+        wcsph::density(&self.neighbors, &w.pos, &self.boundary, mass, h, &mut w.rho);
+        wcsph::pressure(params, &w.rho, &mut w.p);
+        t.lap(&mut self.timers, "density_pressure");
+
+        // 3. forces on the water (eq. 7–10, gravity, boundaries)
+        wcsph::forces(&self.neighbors, params, &w.pos, &w.vel, &w.rho, &w.p, &self.boundary, &mut w.acc);
+        t.lap(&mut self.timers, "forces");
+
+        // 9 (chosen before integrating, from the current v and a): the time step
+        let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
+        if let TimeStepMode::Adaptive { min_dt, .. } = params.time_step {
+            if dt < min_dt {
+                let i = argmax(&w.acc);
+                return Err(self.blow_up(
+                    BlowUpKind::TimeStepCollapse,
+                    i,
+                    format!("adaptive dt {dt:.3e} s fell below min_dt {min_dt:.1e} s; |a| = {:.3e} m/s²", self.water.acc[i].length()),
+                ));
+            }
+            if let Some(m) = max_dt {
+                dt = dt.min(m.max(min_dt));
+            }
+        }
+        if let Some(i) = w.acc.par_iter().position_first(|a| !a.is_finite()) {
+            return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite acceleration".into()));
+        }
+
+        // 8. integrate, keep water out of solids
+        wcsph::integrate(&mut w.pos, &mut w.vel, &w.acc, dt);
+        t.lap(&mut self.timers, "integrate");
+        let deepest = wcsph::resolve_solids(&self.solids, &mut w.pos, &mut w.vel, 1e-3 * d);
+        t.lap(&mut self.timers, "solids");
+        if let Some(i) = w.pos.par_iter().zip(w.vel.par_iter()).position_first(|(x, v)| !x.is_finite() || !v.is_finite()) {
+            return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite position or velocity".into()));
+        }
+        let limit = params.speed_limit();
+        if let Some(i) = w.vel.par_iter().position_first(|v| v.length_squared() > limit * limit) {
+            let s = self.water.vel[i].length();
+            return Err(self.blow_up(BlowUpKind::RunawaySpeed, i, format!("speed {s:.2} m/s exceeds the limit {limit:.2} m/s")));
+        }
+        if let TimeStepMode::Fixed { dt } = params.time_step {
+            if vmax * dt > h {
+                let i = argmax(&self.water.vel);
+                return Err(self.blow_up(
+                    BlowUpKind::CflViolation,
+                    i,
+                    format!("speed {vmax:.2} m/s × dt {dt:.2e} s = {:.4} m > h = {h:.4} m", vmax * dt),
+                ));
+            }
+        }
+        if let Some((i, depth)) = deepest {
+            if depth > h {
+                return Err(self.blow_up(BlowUpKind::InsideSolid, i, format!("it was {depth:.4} m inside a solid (h = {h:.4} m)")));
+            }
+        }
+
+        // sinks and open faces, then emitters
+        let w = &mut self.water;
+        self.remove.clear();
+        self.remove.resize(w.len(), false);
+        let mut any = false;
+        for (k, x) in w.pos.iter().enumerate() {
+            if let Some(s) = self.sinks.iter().position(|s| s.contains(*x)) {
+                self.budget.removed_by_sink[s] += 1;
+                self.remove[k] = true;
+                any = true;
+            } else if self.solids.crossed_open_face(*x).is_some() {
+                self.budget.removed_open += 1;
+                self.remove[k] = true;
+                any = true;
+            }
+        }
+        if any {
+            w.remove_flagged(&self.remove);
+        }
+        let rho0 = params.rest_density;
+        for e in &mut self.emitters {
+            let before = e.emitted;
+            let next_id = &mut self.next_id;
+            e.step(self.time, dt, d, |x, v| {
+                w.push(x, v, *next_id, rho0);
+                *next_id += 1;
+            });
+            self.budget.emitted += e.emitted - before;
+        }
+        t.lap(&mut self.timers, "sources");
+
+        self.time += dt as f64;
+        self.step_count += 1;
+        self.last_dt = dt;
+        self.last_max_speed = vmax;
+        Ok(dt)
+    }
+}
+
+fn argmax(v: &[Vec3]) -> usize {
+    v.iter()
+        .enumerate()
+        .fold((0, -1.0f32), |(bi, bv), (i, x)| {
+            let l = if x.is_finite() { x.length_squared() } else { f32::INFINITY };
+            if l > bv { (i, l) } else { (bi, bv) }
+        })
+        .0
+}

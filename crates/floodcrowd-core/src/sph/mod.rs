@@ -1,0 +1,21 @@
+//! The water: weakly compressible SPH after the paper (§P3.2) and SPEC §S3.
+//!
+//! - [`kernel`]: poly6 (density), spiky (pressure), viscosity (Müller 2003);
+//! - [`eos`]: the paper's linear law `p = k (ρ − ρ0)` and Tait;
+//! - [`boundary`]: Akinci 2012 boundary samples of the solids;
+//! - [`sources`]: inflow emitters and outflow sinks;
+//! - [`wcsph`]: the stages of one solver step (neighbours, density, pressure,
+//!   forces, integration, time step), called in order by `sim::World::step`;
+//! - [`params`]: every tunable, with units and defaults.
+
+pub mod boundary;
+pub mod eos;
+pub mod kernel;
+pub mod params;
+pub mod particles;
+pub mod sources;
+pub mod wcsph;
+
+pub use boundary::Boundary;
+pub use params::{EosKind, MassRule, TimeStepMode, WaterParams};
+pub use particles::WaterParticles;

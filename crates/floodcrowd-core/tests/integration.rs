@@ -1,0 +1,10 @@
+//! Integration tests of the core, compiled as one binary (one link step).
+//! Physics tests: run with `cargo test --release`.
+mod integration {
+    pub mod common;
+    mod water_budget;
+    mod water_conservation;
+    mod water_determinism;
+    mod water_hydrostatic;
+    mod water_blowup;
+}

@@ -1,0 +1,59 @@
+//! Momentum and particle count in closed scenes; a dam break stays in its box.
+use super::common::*;
+use serde_json::json;
+
+#[test]
+fn closed_box_without_gravity_conserves_momentum_and_count() {
+    // A moving, noisy blob far from the walls: only fluid-fluid forces act, and
+    // they are antisymmetric pair terms, so total momentum must not drift.
+    let mut w = world(box_scene(
+        [2.0, 2.0, 2.0],
+        json!([{"min": [0.8, 0.8, 0.8], "max": [1.0, 1.0, 1.0], "velocity": [0.1, 0.05, -0.02]}]),
+        json!({"gravity": [0.0, 0.0, 0.0], "time_step": {"mode": "fixed", "dt": 0.0005}, "viscosity": 0.05}),
+    ));
+    // shake the velocities deterministically so pressure and viscosity do real work
+    for (k, v) in w.water.vel.iter_mut().enumerate() {
+        let s = ((k * 7919) % 101) as f32 / 101.0 - 0.5;
+        let t = ((k * 104729) % 97) as f32 / 97.0 - 0.5;
+        v.x += 0.05 * s;
+        v.y += 0.05 * t;
+        v.z += 0.05 * (s * t);
+    }
+    let m = w.params.particle_mass();
+    let n0 = w.water.len();
+    let p0 = w.water.momentum(m);
+    let scale: f64 = w.water.vel.iter().map(|v| v.length() as f64 * m as f64).sum();
+    let mut pmax = 0.0f32;
+    for _ in 0..1000 {
+        w.step(None).unwrap();
+        pmax = w.water.p.iter().fold(pmax, |a, &b| a.max(b));
+    }
+    assert_eq!(w.water.len(), n0, "particle count must be exact in a closed scene");
+    let p1 = w.water.momentum(m);
+    let dp = ((p1[0] - p0[0]).powi(2) + (p1[1] - p0[1]).powi(2) + (p1[2] - p0[2]).powi(2)).sqrt();
+    let pm = (p0[0].powi(2) + p0[1].powi(2) + p0[2].powi(2)).sqrt();
+    eprintln!("momentum drift {dp:.3e} of |P| {pm:.3e} (Σ m|v| = {scale:.3e})");
+    assert!(dp / pm < 1e-5, "relative momentum drift {}", dp / pm);
+    // the blob really was pushed around: pressure forces acted
+    assert!(pmax > 100.0, "max pressure {pmax} Pa");
+}
+
+#[test]
+fn dam_break_stays_in_the_box_for_two_seconds() {
+    let mut w = world(box_scene(
+        [1.0, 0.12, 0.6],
+        json!([{"min": [0.0, 0.0, 0.0], "max": [0.25, 0.12, 0.5]}]),
+        json!({"spacing": 0.02, "stiffness": 2500.0}),
+    ));
+    let n0 = w.water.len();
+    assert!(n0 > 500);
+    w.advance_to(2.0, None).unwrap();
+    assert_eq!(w.water.len(), n0);
+    let b = w.solids.domain.bounds;
+    for p in &w.water.pos {
+        assert!(p.cmpge(b.min).all() && p.cmple(b.max).all(), "particle at {p} outside the box");
+    }
+    // it did collapse: the front reached the far wall region
+    let front = w.water.pos.iter().map(|p| p.x).fold(0.0f32, f32::max);
+    assert!(front > 0.9, "front at {front}");
+}
