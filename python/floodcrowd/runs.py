@@ -1,0 +1,135 @@
+"""Run directories: what `floodcrowd run` writes.
+
+Layout (issue 5 settles the final form; this is the water-only version):
+
+    RUN_DIR/
+      scenario.resolved.json   the scenario with every default filled in
+      metadata.json            version, git hash, seed, threads, status, timings
+      water/frame_00000.npz    one file per output frame: positions [(N,3) f32],
+                               speed [(N,) f16] [m/s], ids [(N,) u32], time [s]
+      water/index.json         frame number -> time [s], particle count
+      summary.json             water budget, steps, wall time
+
+``metadata.json`` has ``status``: ``running`` while the run goes on, then
+``complete``, ``interrupted`` (Ctrl-C) or ``failed`` (with the error). Frames
+already written stay readable in every case.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import time
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+import floodcrowd
+from floodcrowd.simulation import Simulation
+
+
+def _git_hash() -> Optional[str]:
+    try:
+        here = Path(__file__).resolve().parent
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5)
+        return out.stdout.strip() or None
+    except Exception:
+        return None
+
+
+def _write_json(path: Path, obj) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2))
+    os.replace(tmp, path)
+
+
+class RunRecorder:
+    """Writes frames and metadata of one run into a run directory."""
+
+    def __init__(self, run_dir: Path, sim: Simulation):
+        self.dir = Path(run_dir)
+        self.sim = sim
+        (self.dir / "water").mkdir(parents=True, exist_ok=True)
+        self.index: list[dict] = []
+        self.t_start = time.time()
+        self.meta = {
+            "floodcrowd_version": floodcrowd.__version__,
+            "git_hash": _git_hash(),
+            "scenario": sim.scenario.meta.name,
+            "scenario_file": str(sim.scenario._source) if sim.scenario._source else None,
+            "seed": sim.scenario.run.seed,
+            "threads": sim.world.threads,
+            "solver": sim.scenario.water.solver,
+            "eos": sim.scenario.water.eos,
+            "water_params": json.loads(sim.world.water_params_json()),
+            "support_radius_m": sim.world.support_radius,
+            "particle_mass_kg": sim.world.particle_mass,
+            "viscosity_pa_s": sim.world.viscosity,
+            "boundary_samples": sim.world.num_boundary,
+            "status": "running",
+            "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        }
+        _write_json(self.dir / "scenario.resolved.json", sim.scenario.resolved())
+        _write_json(self.dir / "metadata.json", self.meta)
+
+    def frame(self, sim: Simulation, k: int) -> None:
+        """Write output frame ``k``."""
+        w = sim.world
+        vel = w.velocities()
+        np.savez(
+            self.dir / "water" / f"frame_{k:05d}.npz",
+            positions=w.positions(),
+            speed=np.linalg.norm(vel, axis=1).astype(np.float16),
+            ids=w.ids(),
+            time=np.float64(w.time),
+        )
+        self.index.append({"frame": k, "time": w.time, "particles": w.num_particles})
+        _write_json(self.dir / "water" / "index.json", self.index)
+
+    def finish(self, status: str, error: Optional[str] = None) -> dict:
+        """Write the summary and the final status; returns the summary."""
+        w = self.sim.world
+        wall = time.time() - self.t_start
+        summary = {
+            "status": status,
+            "simulated_time_s": w.time,
+            "steps": w.step_count,
+            "wall_time_s": wall,
+            "steps_per_s": w.step_count / wall if wall > 0 else None,
+            "particles": w.num_particles,
+            "frames": len(self.index),
+            "water_budget": w.budget(),
+        }
+        if error:
+            summary["error"] = error
+        _write_json(self.dir / "summary.json", summary)
+        self.meta.update(status=status, finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), wall_time_s=wall,
+                         stage_timings_s=w.timers(), error=error)
+        _write_json(self.dir / "metadata.json", self.meta)
+        return summary
+
+
+def run_to_dir(sim: Simulation, run_dir: Path, progress: bool = True, until: Optional[float] = None) -> dict:
+    """Run ``sim`` to its duration, recording into ``run_dir``. Ctrl-C or an
+    error keeps what was written and marks the run ``interrupted``/``failed``."""
+    rec = RunRecorder(run_dir, sim)
+    try:
+        sim.run(until=until, progress=progress, on_frame=rec.frame)
+    except KeyboardInterrupt:
+        rec.finish("interrupted")
+        raise
+    except Exception as e:
+        rec.finish("failed", error=str(e))
+        raise
+    return rec.finish("complete")
+
+
+def load_water_frames(run_dir: Path):
+    """Iterate ``(time [s], positions [(N,3) f32], speed [(N,) f16], ids)`` over a run's frames."""
+    run_dir = Path(run_dir)
+    index = json.loads((run_dir / "water" / "index.json").read_text())
+    for e in index:
+        with np.load(run_dir / "water" / f"frame_{e['frame']:05d}.npz") as z:
+            yield float(z["time"]), z["positions"], z["speed"], z["ids"]

@@ -1,0 +1,59 @@
+"""Terrain sources for scenarios: flat ground, heightfield files and procedural
+shapes, all turned into one regular height grid (the core's ``Heightfield``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def channel(
+    length: float,
+    width: float,
+    bed_width: float,
+    bank_height: float,
+    bank_slope_width: float,
+    cell: float,
+    origin=(0.0, 0.0),
+    bed_z: float = 0.0,
+) -> np.ndarray:
+    """A straight channel along x: a flat bed of ``bed_width`` [m] at ``bed_z``
+    [m], centred in y, whose banks rise linearly to ``bed_z + bank_height`` over
+    ``bank_slope_width`` [m] and stay flat beyond. Returns heights
+    ``[(ny, nx) f32]`` on nodes spaced ``cell`` [m] from ``origin``."""
+    nx = int(round(length / cell)) + 1
+    ny = int(round(width / cell)) + 1
+    y = origin[1] + np.arange(ny) * cell
+    yc = origin[1] + 0.5 * width
+    off = np.abs(y - yc) - 0.5 * bed_width
+    rise = np.clip(off / max(bank_slope_width, 1e-9), 0.0, 1.0) * bank_height
+    z = bed_z + rise
+    return np.repeat(z[:, None], nx, axis=1).astype(np.float32)
+
+
+def load_heights(path: Path) -> np.ndarray:
+    """Read a height grid ``[(ny, nx)]`` [m] from ``.npy``, ``.csv`` / ``.txt``
+    (comma- or whitespace-separated rows, first row = lowest y) or a PNG
+    (grey level 0..1, scaled later). Raises ``ValueError`` with the reason."""
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        a = np.load(path)
+    elif suffix in (".csv", ".txt"):
+        text = path.read_text()
+        delim = "," if "," in text.splitlines()[0] else None
+        a = np.loadtxt(path, delimiter=delim, ndmin=2)
+    elif suffix == ".png":
+        import matplotlib.image as mpimg
+
+        img = mpimg.imread(path)
+        a = img if img.ndim == 2 else img[..., :3].mean(axis=2)
+        a = a[::-1]  # image rows run top-down; heights run with y
+    else:
+        raise ValueError(f"unsupported heightfield format '{suffix}' (use .npy, .csv, .txt or .png)")
+    a = np.asarray(a, dtype=np.float32)
+    if a.ndim != 2 or a.shape[0] < 2 or a.shape[1] < 2:
+        raise ValueError(f"a heightfield must be a 2D grid of at least 2 x 2 values, got shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ValueError("the heightfield contains NaN or infinite values")
+    return a
