@@ -21,9 +21,16 @@ pub enum EosKind {
 #[serde(rename_all = "snake_case")]
 pub enum SolverKind {
     /// The paper's WCSPH (§P3.2): poly6 density, spiky pressure in Müller's
-    /// symmetric form, viscosity-kernel Laplacian, gravity, symplectic Euler.
+    /// symmetric form `(p_i + p_j) / (2 ρ_j)`, viscosity-kernel Laplacian,
+    /// gravity, symplectic Euler. Note: in the fluid's interior that form
+    /// applies `−½ ∇p / ρ`, so water at rest settles with an equation-of-state
+    /// pressure of `2 ρ0 g d` (tested); forces are self-consistent.
     #[default]
     Paper,
+    /// The same, with the standard symmetric pressure force of Monaghan 1992
+    /// (`ρ_i (p_i / ρ_i² + p_j / ρ_j²)`, as in Becker & Teschner 2007), which
+    /// applies the full `−∇p / ρ`: water at rest is hydrostatic, `p = ρ0 g d`.
+    Wcsph,
 }
 
 /// Fixed or adaptive time stepping.

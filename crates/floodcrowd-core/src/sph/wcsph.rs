@@ -12,7 +12,7 @@ use crate::grid::{CellGrid, Rows};
 use crate::sph::boundary::Boundary;
 use crate::sph::eos::{EquationOfState, IdealGas, Tait};
 use crate::sph::kernel::{Kernel, Poly6, Spiky, Viscosity};
-use crate::sph::params::{EosKind, TimeStepMode, WaterParams};
+use crate::sph::params::{EosKind, SolverKind, TimeStepMode, WaterParams};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -172,6 +172,7 @@ pub fn forces(
     let mu_b = params.boundary_viscosity;
     let rho0 = params.rest_density;
     let g = params.gravity;
+    let standard = params.solver == SolverKind::Wcsph;
     nb.map_into(acc, |i, fl, bl| {
         let (xi, vi, pi, rhoi) = (pos[i], vel[i], p[i], rho[i]);
         let inv_rhoi = 1.0 / rhoi;
@@ -187,7 +188,12 @@ pub fn forces(
             let r = r2.sqrt();
             let inv_rhoj = 1.0 / rho[j];
             // ∇W_spiky(d) = d/r · dW/dr
-            fp -= spiky.grad(d, r) * (m * (pi + p[j]) * 0.5 * inv_rhoj);
+            let coef = if standard {
+                m * (pi * inv_rhoi * inv_rhoi + p[j] * inv_rhoj * inv_rhoj) * rhoi
+            } else {
+                m * (pi + p[j]) * 0.5 * inv_rhoj
+            };
+            fp -= spiky.grad(d, r) * coef;
             fv += (vel[j] - vi) * (m * inv_rhoj * visc.laplacian(r));
         }
         let mut fb = Vec3::ZERO;

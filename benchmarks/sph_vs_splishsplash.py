@@ -1,0 +1,147 @@
+#!/usr/bin/env python3
+"""floodcrowd's WCSPH against pySPlisHSPlasH's WCSPH on the same dam break.
+
+The scenes are the anchor's (``../shared/anchors/sph/``): a 1 x 2 x 1 m block of
+water in a 4 x 3 x 1 m closed box, particle radius r = 0.0202 m (24,288 fluid
+particles) and 0.013 m (99,900), spacing 2r, support radius 4r, fixed
+dt = 0.0005 s, linear EOS with k = 400 m²/s² (SPlisHSPlasH: stiffness 4e5,
+exponent 1), 1000 steps, 2 threads each, Akinci boundary particles on both
+sides. floodcrowd places its particles on the same lattice (first layer 1.5 d
+from the walls, centred across the depth); its frame is z-up where the
+anchor's is y-up. Only stepping is timed (after one warm-up step) on both.
+
+Usage:
+    .venv/bin/python benchmarks/sph_vs_splishsplash.py               # both sizes
+    .venv/bin/python benchmarks/sph_vs_splishsplash.py --sizes 25k --steps 300
+    ... --anchor-python /path/to/python-with-pysplishsplash  (else a venv is made
+        in benchmarks/.venv-anchor with pysplishsplash==2.19.0 from PyPI)
+
+Prints one row per engine and size and the ratio of particle-steps/s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+ANCHOR_DIR = ROOT.parent / "shared" / "anchors" / "sph"
+SIZES = {"25k": (0.0202, (23, 48, 22)), "100k": (0.013, (37, 75, 36))}
+
+
+def ours(size: str, steps: int, threads: int) -> dict:
+    import floodcrowd
+
+    r, (nx, nh, nd) = SIZES[size]
+    d = 2 * r
+    # lattice points at min + (i + 1/2) d; sizes of (n + 1/2) d give exactly n per axis
+    block = {
+        "min": [-2.0 + d, -(nd / 2) * d, d],
+        "max": [-2.0 + d + (nx + 0.5) * d, -(nd / 2) * d + (nd + 0.5) * d, d + (nh + 0.5) * d],
+    }
+    cfg = {
+        "domain": {"bounds": {"min": [-2.0, -0.5, 0.0], "max": [2.0, 0.5, 3.0]}, "closed": ["x-", "x+", "y-", "y+", "z-", "z+"]},
+        "water": {"spacing": d, "support_factor": 2.0, "stiffness": 400.0, "time_step": {"mode": "fixed", "dt": 0.0005}},
+        "blocks": [block],
+        "threads": threads,
+    }
+    t0 = time.perf_counter()
+    w = floodcrowd.World(json.dumps(cfg))
+    load = time.perf_counter() - t0
+    n = w.num_particles
+    assert n == nx * nh * nd, f"lattice has {n} particles, expected {nx * nh * nd}"
+    w.step()  # warm-up, as the anchor's first step
+    t0 = time.perf_counter()
+    w.advance_to(1e9, steps)
+    wall = time.perf_counter() - t0
+    pos = w.positions()
+    return {
+        "engine": "floodcrowd",
+        "size": size,
+        "fluid": n,
+        "boundary": w.num_boundary,
+        "steps": steps,
+        "wall_s": wall,
+        "load_s": load,
+        "steps_per_s": steps / wall,
+        "particle_steps_per_s": n * steps / wall,
+        "front_x": float(sorted(pos[pos[:, 2] < 0.15][:, 0])[int(0.995 * (pos[:, 2] < 0.15).sum())]) if (pos[:, 2] < 0.15).any() else None,
+        "stages_s": w.timers(),
+    }
+
+
+def anchor_python(explicit: str | None) -> str:
+    if explicit:
+        return explicit
+    venv = ROOT / "benchmarks" / ".venv-anchor"
+    py = venv / "bin" / "python"
+    if not py.exists():
+        subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "--quiet", "pysplishsplash==2.19.0", "numpy"], check=True)
+    return str(py)
+
+
+def anchor(py: str, size: str, steps: int, threads: int) -> dict:
+    scene = ANCHOR_DIR / "scenes" / f"dambreak_wcsph_{size}.json"
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    res = subprocess.run([py, "bench_sph.py", str(scene), "--steps", str(steps)], cwd=ANCHOR_DIR, env=env,
+                         capture_output=True, text=True)
+    line = next((l for l in res.stdout.splitlines() if l.startswith("RESULT ")), None)
+    if line is None:
+        raise RuntimeError(f"pySPlisHSPlasH run failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
+    r = json.loads(line[len("RESULT "):])
+    return {
+        "engine": "pySPlisHSPlasH 2.19.0 WCSPH",
+        "size": size,
+        "fluid": r["n_fluid"],
+        "boundary": r["n_boundary"],
+        "steps": r["steps"],
+        "wall_s": r["stepping_wall_s"],
+        "steps_per_s": r["steps_per_s"],
+        "particle_steps_per_s": r["particle_steps_per_s"],
+        "front_x": r["front_x"],
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", default="25k,100k")
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--anchor-python", default=None)
+    ap.add_argument("--skip-anchor", action="store_true")
+    ap.add_argument("--json", default=None, help="also write the rows to this file")
+    args = ap.parse_args()
+    rows = []
+    py = None if args.skip_anchor else anchor_python(args.anchor_python)
+    for size in args.sizes.split(","):
+        o = ours(size, args.steps, args.threads)
+        rows.append(o)
+        if py:
+            a = anchor(py, size, args.steps, args.threads)
+            rows.append(a)
+            o["ratio"] = o["particle_steps_per_s"] / a["particle_steps_per_s"]
+    print(f"\nWCSPH dam break, {args.steps} steps, dt 0.0005 s, {args.threads} threads ({time.strftime('%Y-%m-%d')}, {os.uname().nodename})")
+    print(f"| engine | size | fluid particles | boundary particles | steps/s | particle-steps/s | ratio ours/anchor | front x at end [m] |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
+        fx = f"{r['front_x']:.2f}" if r.get("front_x") is not None else ""
+        print(f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['boundary']:,} | {r['steps_per_s']:.2f} | "
+              f"{r['particle_steps_per_s']:.3g} | {ratio} | {fx} |")
+    for r in rows:
+        if "stages_s" in r:
+            tot = sum(r["stages_s"].values())
+            print(f"floodcrowd {r['size']} stage shares: " + ", ".join(f"{k} {v / tot:.0%}" for k, v in r["stages_s"].items()))
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
