@@ -77,7 +77,7 @@ def ours(size: str, steps: int, threads: int) -> dict:
 
 def anchor_python(explicit: str | None) -> str:
     if explicit:
-        return explicit
+        return str(Path(explicit).absolute())
     venv = ROOT / "benchmarks" / ".venv-anchor"
     py = venv / "bin" / "python"
     if not py.exists():
