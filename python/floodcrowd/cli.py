@@ -64,13 +64,13 @@ def cmd_check(args) -> int:
     from floodcrowd.scenario import load_scenario
 
     sc = load_scenario(_builtin(args.scenario))
-    cfg = sc.world_config()
+    sc.world_config()  # resolves the terrain too, so an unreadable file fails here
     print(f"{args.scenario}: OK ({sc.meta.name}: {len(sc.water.blocks)} water blocks, {len(sc.water.emitters)} emitters, "
           f"{len(sc.water.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
           f"spacing {sc.water.spacing} m)")
     if args.print_resolved:
         print(json.dumps(sc.resolved(), indent=2))
-    return 0 if cfg else 1
+    return 0
 
 
 def cmd_validate(args) -> int:

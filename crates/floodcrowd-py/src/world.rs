@@ -13,13 +13,8 @@ pub struct PyWorld {
 }
 
 fn vec3_array<'py>(py: Python<'py>, v: &[glam::Vec3]) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let flat: &[f32] = bytemuck_cast(v);
+    let flat: &[f32] = bytemuck::cast_slice(v);
     PyArray1::from_slice(py, flat).reshape([v.len(), 3])
-}
-
-fn bytemuck_cast(v: &[glam::Vec3]) -> &[f32] {
-    // glam::Vec3 is #[repr(C)] { x, y, z: f32 } (12 bytes, no padding)
-    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const f32, v.len() * 3) }
 }
 
 #[pymethods]
