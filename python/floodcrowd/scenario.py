@@ -152,7 +152,7 @@ class SinkSpec(_Model):
 class WaterSpec(_Model):
     """``[water]``: the SPH solver (SPEC §S3); names and units as in the core."""
 
-    solver: Literal["paper", "wcsph"] = "paper"
+    solver: Literal["paper", "wcsph"] = "wcsph"
     eos: Literal["ideal_gas", "tait"] = "ideal_gas"
     spacing: float = Field(gt=0, description="particle spacing d [m]")
     support_factor: float = Field(default=2.0, ge=1.2, le=4.0)

@@ -107,10 +107,11 @@ impl Solids {
         };
         let b = &self.domain.bounds;
         for face in Face::ALL {
-            if !self.domain.is_closed(face) {
+            let (axis, upper) = face.axis_side();
+            let outside = if upper { p[axis] > b.max[axis] } else { p[axis] < b.min[axis] };
+            if !outside || !self.domain.is_closed(face) {
                 continue;
             }
-            let (axis, upper) = face.axis_side();
             let (wall, coord) = if upper { (b.max[axis], p[axis]) } else { (b.min[axis], p[axis]) };
             let depth = if upper { coord - wall } else { wall - coord };
             if depth > 0.0 {
@@ -164,6 +165,9 @@ impl Solids {
     /// The open face that `p` has crossed, if any.
     pub fn crossed_open_face(&self, p: Vec3) -> Option<Face> {
         let b = &self.domain.bounds;
+        if b.contains(p) {
+            return None;
+        }
         Face::ALL.into_iter().find(|&f| {
             let (axis, upper) = f.axis_side();
             !self.domain.is_closed(f) && if upper { p[axis] > b.max[axis] } else { p[axis] < b.min[axis] }

@@ -149,7 +149,11 @@ impl CellGrid {
                 let lo = cell_key(IVec3::new(c.x - 1, c.y + dy, c.z + dz));
                 let hi = lo + 2;
                 let a = self.cell_keys.partition_point(|&k| k < lo);
-                let b = a + self.cell_keys[a..].partition_point(|&k| k <= hi);
+                // at most three cells of a row follow
+                let mut b = a;
+                while b < self.cell_keys.len() && self.cell_keys[b] <= hi {
+                    b += 1;
+                }
                 rows[r] = (self.cell_start.get(a).copied().unwrap_or(0), self.cell_start.get(b).copied().unwrap_or(0));
                 r += 1;
             }

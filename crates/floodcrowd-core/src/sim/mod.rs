@@ -55,6 +55,7 @@ pub struct World {
     neighbors: Neighbors,
     scratch: Scratch,
     remove: Vec<bool>,
+    leave: Vec<u32>,
     next_id: u32,
     /// Simulated time [s].
     pub time: f64,
@@ -157,6 +158,7 @@ impl World {
             neighbors: Neighbors::default(),
             scratch: Scratch::default(),
             remove: Vec::new(),
+            leave: Vec::new(),
             time: 0.0,
             step_count: 0,
             last_dt: 0.0,
@@ -285,21 +287,24 @@ impl World {
 
         // sinks and open faces, then emitters
         let w = &mut self.water;
-        self.remove.clear();
-        self.remove.resize(w.len(), false);
-        let mut any = false;
-        for (k, x) in w.pos.iter().enumerate() {
-            if let Some(s) = self.sinks.iter().position(|s| s.contains(*x)) {
-                self.budget.removed_by_sink[s] += 1;
-                self.remove[k] = true;
-                any = true;
-            } else if self.solids.crossed_open_face(*x).is_some() {
-                self.budget.removed_open += 1;
-                self.remove[k] = true;
-                any = true;
+        // classify in parallel: 0 keeps, 1 + s leaves through sink s, u32::MAX through an open face
+        let (sinks, solids) = (&self.sinks, &self.solids);
+        self.leave.clear();
+        self.leave.par_extend(w.pos.par_iter().map(|x| match sinks.iter().position(|s| s.contains(*x)) {
+            Some(s) => 1 + s as u32,
+            None if solids.crossed_open_face(*x).is_some() => u32::MAX,
+            None => 0,
+        }));
+        if self.leave.iter().any(|&c| c != 0) {
+            for &c in &self.leave {
+                match c {
+                    0 => {}
+                    u32::MAX => self.budget.removed_open += 1,
+                    s => self.budget.removed_by_sink[s as usize - 1] += 1,
+                }
             }
-        }
-        if any {
+            self.remove.clear();
+            self.remove.extend(self.leave.iter().map(|&c| c != 0));
             w.remove_flagged(&self.remove);
         }
         let rho0 = params.rest_density;

@@ -25,11 +25,13 @@ pub enum SolverKind {
     /// gravity, symplectic Euler. Note: in the fluid's interior that form
     /// applies `−½ ∇p / ρ`, so water at rest settles with an equation-of-state
     /// pressure of `2 ρ0 g d` (tested); forces are self-consistent.
-    #[default]
     Paper,
     /// The same, with the standard symmetric pressure force of Monaghan 1992
     /// (`ρ_i (p_i / ρ_i² + p_j / ρ_j²)`, as in Becker & Teschner 2007), which
-    /// applies the full `−∇p / ρ`: water at rest is hydrostatic, `p = ρ0 g d`.
+    /// applies the full `−∇p / ρ`, scaled by the lattice gradient correction
+    /// ([`WaterParams::pressure_force_scale`]): water at rest is hydrostatic,
+    /// `p = ρ0 g d` (tested). The default: pressures are physical.
+    #[default]
     Wcsph,
 }
 
@@ -76,7 +78,7 @@ impl Default for TimeStepMode {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WaterParams {
-    /// Solver. Default `paper`.
+    /// Solver. Default `wcsph`; `paper` is the paper's model exactly.
     #[serde(default)]
     pub solver: SolverKind,
     /// Equation of state. Default `ideal_gas` (the paper's eq. 6).
@@ -178,7 +180,7 @@ impl WaterParams {
     /// Defaults for a given spacing [m].
     pub fn with_spacing(spacing: f32) -> Self {
         WaterParams {
-            solver: SolverKind::Paper,
+            solver: SolverKind::Wcsph,
             eos: EosKind::IdealGas,
             spacing,
             support_factor: default_support_factor(),
@@ -222,6 +224,21 @@ impl WaterParams {
     /// Dynamic viscosity μ in use [Pa·s].
     pub fn mu(&self) -> f32 {
         self.viscosity.unwrap_or(self.viscosity_alpha * self.rest_density * self.sound_speed() * self.h() / 10.0)
+    }
+
+    /// Factor on the pressure force [-]: 1 for `paper`; for `wcsph`, the inverse
+    /// of the lattice moment of the spiky gradient (see [`lattice_gradient_moment`]),
+    /// so that a linear pressure field yields exactly its gradient on the initial
+    /// lattice (at h = 2 d the uncorrected sum is 5.3% short, and water at rest
+    /// settled 8% too steep). A constant factor keeps the pair forces antisymmetric.
+    pub fn pressure_force_scale(&self) -> f32 {
+        match self.solver {
+            SolverKind::Paper => 1.0,
+            SolverKind::Wcsph => {
+                let v = self.particle_mass() / self.rest_density / self.spacing.powi(3);
+                1.0 / (v * lattice_gradient_moment(self.support_factor))
+            }
+        }
     }
 
     /// Runaway speed limit [m/s].
@@ -304,9 +321,37 @@ pub fn lattice_kernel_sum(factor: f32) -> f32 {
     s as f32
 }
 
+/// `Σ_k (k_z d) ∂W_spiky/∂z (−k d) d³` over the lattice `k ∈ Z³` for
+/// `h = factor · d`: the discrete version of `∫ x_z ∂W/∂z dV = 1`
+/// (0.956 at factor 2).
+pub fn lattice_gradient_moment(factor: f32) -> f32 {
+    use crate::sph::kernel::{Kernel, Spiky};
+    let w = Spiky::new(factor);
+    let n = factor.ceil() as i32;
+    let mut s = 0.0f64;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let r = ((i * i + j * j + k * k) as f32).sqrt();
+                if r > 0.0 && r < factor {
+                    // x_i − x_j = −k, so ∂W/∂z_i = (−k / r) dW/dr; the moment weights it by (x_j − x_i)_z = k
+                    s += (k as f32 * (-(k as f32) / r) * w.dw_dr(r)) as f64;
+                }
+            }
+        }
+    }
+    s as f32
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gradient_moment_matches_the_direct_value() {
+        assert!((lattice_gradient_moment(2.0) - 0.95629).abs() < 1e-4);
+        assert!((lattice_gradient_moment(4.0) - 1.0).abs() < 0.02);
+    }
 
     #[test]
     fn lattice_sum_matches_the_direct_value() {

@@ -40,6 +40,67 @@ impl NeighborChunk {
     }
 }
 
+/// The candidate points of one cell's 27-cell neighbourhood, as flat arrays.
+#[derive(Debug, Default)]
+struct CandidateSet {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    idx: Vec<u32>,
+}
+
+impl CandidateSet {
+    fn gather(&mut self, rows: &Rows, pos: &[Vec3]) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.idx.clear();
+        for &(a, b) in rows {
+            for j in a..b {
+                let p = pos[j as usize];
+                self.x.push(p.x);
+                self.y.push(p.y);
+                self.z.push(p.z);
+                self.idx.push(j);
+            }
+        }
+    }
+
+    /// Append to `out` the candidates strictly closer than `sqrt(h2)` to `q`, in order.
+    /// Two passes: a branch-free distance test the compiler vectorises, then a
+    /// compaction of the hits.
+    #[inline]
+    fn select_within(&self, q: Vec3, h2: f32, hits: &mut Vec<u8>, out: &mut Vec<u32>) {
+        let n = self.idx.len();
+        hits.clear();
+        hits.extend(self.x.iter().zip(&self.y).zip(&self.z).map(|((&x, &y), &z)| {
+            let (dx, dy, dz) = (x - q.x, y - q.y, z - q.z);
+            (dx * dx + dy * dy + dz * dz < h2) as u8
+        }));
+        out.reserve(n);
+        let base = out.len();
+        let mut m = 0usize;
+        // SAFETY: `reserve(n)` leaves room for `n` more elements; `m <= k < n` at
+        // every write, and `hits` and `idx` both have length `n`. Every slot below
+        // `base + m` has been written when the length is set.
+        unsafe {
+            let dst = out.as_mut_ptr().add(base);
+            for k in 0..n {
+                *dst.add(m) = *self.idx.get_unchecked(k);
+                m += *hits.get_unchecked(k) as usize;
+            }
+            out.set_len(base + m);
+        }
+    }
+}
+
+#[derive(Debug, Default)]
+struct Candidates {
+    fluid: CandidateSet,
+    bnd: CandidateSet,
+    hits: Vec<u8>,
+}
+
 /// Fluid–fluid and fluid–boundary neighbour lists (pairs closer than `h`).
 #[derive(Debug, Default)]
 pub struct Neighbors {
@@ -57,30 +118,26 @@ impl Neighbors {
         self.chunks.resize_with(n.div_ceil(CHUNK), Default::default);
         let h2 = h * h;
         let (rows_f, rows_b, bpos) = (&self.rows_f, &self.rows_b, &bnd.pos);
-        self.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
+        self.chunks.par_iter_mut().enumerate().for_each_init(Candidates::default, |cand, (c, ch)| {
             ch.fluid.clear();
             ch.bnd.clear();
             ch.fluid_off.clear();
             ch.bnd_off.clear();
             ch.fluid_off.push(0);
             ch.bnd_off.push(0);
+            // Consecutive particles share a cell: gather that cell's candidates once
+            // into flat coordinate arrays, then test each particle against them.
+            let mut cached = usize::MAX;
             for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                let xi = pos[i];
                 let cell = grid.particle_cell(i);
-                for &(a, b) in &rows_f[cell] {
-                    for j in a..b {
-                        if (pos[j as usize] - xi).length_squared() < h2 {
-                            ch.fluid.push(j);
-                        }
-                    }
+                if cell != cached {
+                    cand.fluid.gather(&rows_f[cell], pos);
+                    cand.bnd.gather(&rows_b[cell], bpos);
+                    cached = cell;
                 }
-                for &(a, b) in &rows_b[cell] {
-                    for j in a..b {
-                        if (bpos[j as usize] - xi).length_squared() < h2 {
-                            ch.bnd.push(j);
-                        }
-                    }
-                }
+                let xi = pos[i];
+                cand.fluid.select_within(xi, h2, &mut cand.hits, &mut ch.fluid);
+                cand.bnd.select_within(xi, h2, &mut cand.hits, &mut ch.bnd);
                 ch.fluid_off.push(ch.fluid.len() as u32);
                 ch.bnd_off.push(ch.bnd.len() as u32);
             }
@@ -165,17 +222,26 @@ pub fn forces(
     acc: &mut [Vec3],
 ) {
     let h = params.h();
-    let spiky = Spiky::new(h);
-    let visc = Viscosity::new(h);
     let m = params.particle_mass();
     let mu = params.mu();
     let mu_b = params.boundary_viscosity;
     let rho0 = params.rest_density;
     let g = params.gravity;
     let standard = params.solver == SolverKind::Wcsph;
+    // constants of ∇W_spiky = grad_c (h − r)² d / r and ∇²W_visc = lap_c (h − r)
+    let grad_c = -45.0 / (std::f32::consts::PI * h.powi(6));
+    let lap_c = 45.0 / (std::f32::consts::PI * h.powi(6));
+    let ps = params.pressure_force_scale();
+    debug_assert_eq!(Spiky::new(h).dw_dr(0.5 * h), grad_c * 0.25 * h * h);
+    debug_assert_eq!(Viscosity::new(h).laplacian(0.5 * h), lap_c * 0.5 * h);
+    // per-particle factors, so the pair loop does no division
+    let inv_rho: Vec<f32> = rho.par_iter().map(|&r| 1.0 / r).collect();
+    // pressure term of j: p_j (paper) or p_j / ρ_j² (standard)
+    let pq: Vec<f32> = p.par_iter().zip(inv_rho.par_iter()).map(|(&p, &ir)| if standard { p * ir * ir } else { p }).collect();
     nb.map_into(acc, |i, fl, bl| {
-        let (xi, vi, pi, rhoi) = (pos[i], vel[i], p[i], rho[i]);
-        let inv_rhoi = 1.0 / rhoi;
+        let (xi, vi, pi) = (pos[i], vel[i], p[i]);
+        let inv_rhoi = inv_rho[i];
+        let pqi = pq[i];
         let mut fp = Vec3::ZERO;
         let mut fv = Vec3::ZERO;
         for &j in fl {
@@ -186,18 +252,15 @@ pub fn forces(
                 continue;
             }
             let r = r2.sqrt();
-            let inv_rhoj = 1.0 / rho[j];
-            // ∇W_spiky(d) = d/r · dW/dr
-            let coef = if standard {
-                m * (pi * inv_rhoi * inv_rhoi + p[j] * inv_rhoj * inv_rhoj) * rhoi
-            } else {
-                m * (pi + p[j]) * 0.5 * inv_rhoj
-            };
-            fp -= spiky.grad(d, r) * coef;
-            fv += (vel[j] - vi) * (m * inv_rhoj * visc.laplacian(r));
+            let t = h - r;
+            let gs = grad_c * t * t / r;
+            // paper: m (p_i + p_j) / (2 ρ_j); standard: m (p_i/ρ_i² + p_j/ρ_j²) ρ_i
+            let coef = if standard { (pqi + pq[j]) * (1.0 / inv_rhoi) } else { 0.5 * (pi + pq[j]) * inv_rho[j] };
+            fp -= d * (gs * coef);
+            fv += (vel[j] - vi) * (inv_rho[j] * lap_c * t);
         }
-        let mut fb = Vec3::ZERO;
-        let mut fbv = Vec3::ZERO;
+        let mut sb = Vec3::ZERO;
+        let mut sbv = 0.0f32;
         for &b in bl {
             let b = b as usize;
             let d = xi - bnd.pos[b];
@@ -206,11 +269,15 @@ pub fn forces(
                 continue;
             }
             let r = r2.sqrt();
+            let t = h - r;
             let psi = bnd.psi[b];
-            fb -= spiky.grad(d, r) * (psi * pi * inv_rhoi);
-            fbv -= vi * (psi / rho0 * visc.laplacian(r));
+            sb += d * (psi * grad_c * t * t / r);
+            sbv += psi * lap_c * t;
         }
-        (fp + fb + fv * mu + fbv * mu_b) * inv_rhoi + g
+        // boundary: −Σ_b Ψ_b p_i/ρ_i ∇W (pressure mirrored), friction μ_b Σ_b Ψ_b (0 − v_i)/ρ0 ∇²W
+        let fb = -sb * (pi * inv_rhoi);
+        let fbv = -vi * (sbv / rho0);
+        ((fp * ps + fv * mu) * m + fb * ps + fbv * mu_b) * inv_rhoi + g
     });
 }
 
@@ -264,4 +331,100 @@ pub fn resolve_solids(solids: &Solids, pos: &mut [Vec3], vel: &mut [Vec3], eps: 
             first_depth.map(|d| (i, d))
         })
         .reduce_with(|a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{naive_neighbors, permute};
+    use rand::{RngExt, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    #[test]
+    fn neighbour_lists_equal_the_naive_search() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        let h = 0.05f32;
+        let raw: Vec<Vec3> = (0..3000).map(|_| Vec3::new(rng.random_range(0.0..0.5), rng.random_range(0.0..0.3), rng.random_range(0.0..0.2))).collect();
+        let bsamples: Vec<Vec3> = (0..1500).map(|_| Vec3::new(rng.random_range(0.0..0.5), rng.random_range(0.0..0.3), 0.0)).collect();
+        let bnd = Boundary::from_samples(bsamples, h, 1000.0);
+        let mut grid = CellGrid::new(h);
+        grid.build(&raw);
+        let mut pos = Vec::new();
+        permute(grid.permutation(), &raw, &mut pos);
+        let mut nb = Neighbors::default();
+        nb.build(&grid, &pos, &bnd, h);
+        let seen = std::sync::atomic::AtomicUsize::new(0);
+        nb.for_each(|i, fl, bl| {
+            let mut f: Vec<usize> = fl.iter().map(|&j| j as usize).collect();
+            f.sort_unstable();
+            assert_eq!(f, naive_neighbors(&pos, pos[i], h), "fluid neighbours of {i}");
+            let mut b: Vec<usize> = bl.iter().map(|&j| j as usize).collect();
+            b.sort_unstable();
+            assert_eq!(b, naive_neighbors(&bnd.pos, pos[i], h), "boundary neighbours of {i}");
+            seen.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        });
+        assert_eq!(seen.into_inner(), pos.len());
+    }
+}
+
+#[cfg(test)]
+mod force_tests {
+    use super::*;
+    use crate::grid::permute;
+    use crate::sph::kernel::{Kernel, Spiky, Viscosity};
+    use rand::{RngExt, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// The accelerations of `forces` equal a direct O(n²) evaluation of SPEC eq. 7–10
+    /// with the Akinci boundary terms, for both pressure forms (the `wcsph` pressure
+    /// terms scaled by `pressure_force_scale`).
+    #[test]
+    fn forces_equal_a_direct_evaluation() {
+        for solver in ["paper", "wcsph"] {
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+            let mut params: WaterParams = serde_json::from_value(serde_json::json!({
+                "spacing": 0.02, "solver": solver, "boundary_viscosity": 0.3})).unwrap();
+            params.viscosity = Some(0.7);
+            let h = params.h();
+            let raw: Vec<Vec3> = (0..800).map(|_| Vec3::new(rng.random_range(0.0..0.2), rng.random_range(0.0..0.2), rng.random_range(0.0..0.1))).collect();
+            let bnd = Boundary::from_samples((0..400).map(|_| Vec3::new(rng.random_range(0.0..0.2), rng.random_range(0.0..0.2), 0.0)).collect(), h, 1000.0);
+            let mut grid = CellGrid::new(h);
+            grid.build(&raw);
+            let mut pos = Vec::new();
+            permute(grid.permutation(), &raw, &mut pos);
+            let n = pos.len();
+            let vel: Vec<Vec3> = (0..n).map(|_| Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect();
+            let rho: Vec<f32> = (0..n).map(|_| rng.random_range(900.0..1100.0)).collect();
+            let p: Vec<f32> = (0..n).map(|_| rng.random_range(0.0..5000.0)).collect();
+            let mut nb = Neighbors::default();
+            nb.build(&grid, &pos, &bnd, h);
+            let mut acc = vec![Vec3::ZERO; n];
+            forces(&nb, &params, &pos, &vel, &rho, &p, &bnd, &mut acc);
+            let (spiky, visc, m, mu) = (Spiky::new(h), Viscosity::new(h), params.particle_mass(), params.mu());
+            for i in 0..n {
+                let (mut f, mut fpr) = (Vec3::ZERO, Vec3::ZERO);
+                for j in 0..n {
+                    let d = pos[i] - pos[j];
+                    let r = d.length();
+                    if j == i || r >= h {
+                        continue;
+                    }
+                    let coef = if solver == "paper" { m * (p[i] + p[j]) / (2.0 * rho[j]) } else { m * rho[i] * (p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j])) };
+                    fpr -= spiky.grad(d, r) * coef;
+                    f += (vel[j] - vel[i]) * (mu * m / rho[j] * visc.laplacian(r));
+                }
+                for b in 0..bnd.len() {
+                    let d = pos[i] - bnd.pos[b];
+                    let r = d.length();
+                    if r >= h {
+                        continue;
+                    }
+                    fpr -= spiky.grad(d, r) * (bnd.psi[b] * p[i] / rho[i]);
+                    f -= vel[i] * (params.boundary_viscosity * bnd.psi[b] / 1000.0 * visc.laplacian(r));
+                }
+                let want = (f + fpr * params.pressure_force_scale()) / rho[i] + params.gravity;
+                assert!((acc[i] - want).length() <= 1e-3 * want.length().max(1.0), "{solver}: particle {i}: {} vs {want}", acc[i]);
+            }
+        }
+    }
 }
