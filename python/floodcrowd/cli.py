@@ -165,6 +165,9 @@ def main(argv=None) -> int:
     except FloodcrowdError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":
