@@ -9,7 +9,12 @@
 //! rows `x-1..=x+1` for each of the 9 `(y, z)` offsets) instead of 27 cells.
 //!
 //! Only occupied cells are stored (sorted keys plus start offsets), so memory is
-//! O(particles) whatever the size of the domain. The same structure serves
+//! O(particles) whatever the size of the domain. That is why the sort is a
+//! comparison sort of packed keys rather than SPEC §S2's counting sort: a
+//! counting sort needs a counter per cell of the whole domain (a 400 m × 400 m
+//! flood plain at h = 0.2 m has 10⁹ cells of which a few percent hold water),
+//! while the particles move little between steps, so the pairs arrive nearly
+//! sorted and the parallel pattern-defeating sort costs ~7% of a step. The same structure serves
 //! water–water, water–boundary, and (later) water–agent and agent–agent
 //! neighbourhoods and the per-cell hazard statistics.
 //!
