@@ -15,6 +15,7 @@
 pub mod error;
 pub mod geom;
 pub mod grid;
+pub mod nav;
 pub mod sim;
 pub mod sph;
 

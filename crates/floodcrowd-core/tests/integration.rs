@@ -7,4 +7,5 @@ mod integration {
     mod water_determinism;
     mod water_hydrostatic;
     mod water_blowup;
+    mod nav_properties;
 }

@@ -1,0 +1,25 @@
+//! Navigation (SPEC §S5.1–§S5.3): the plane partition of the walkable area, the
+//! least-effort A* over it, and the path methods compared in the paper's Fig. 2.
+//!
+//! - [`NavMesh`]: constrained Delaunay triangulation (spade) of an outer ring
+//!   minus holes; triangles in one array with adjacency and portals; a uniform
+//!   grid for point location. Immutable once built.
+//! - [`QueryFilter`]: per-polygon cost and passable flag (Recast's
+//!   `dtQueryFilter`); eq. 14 lives in [`QueryFilter::from_crowd_and_water`].
+//! - [`astar`]: A* over triangles minimising `∫ (1 + cost) dl`, with a
+//!   Dijkstra oracle, returning a [`Corridor`] (complete or partial).
+//! - [`smoothing`]: pure functions of a corridor: `min_rotation` (the paper),
+//!   `midpoint`, `funnel`.
+//! - [`metrics`]: length, rotation, turns, clearance for any path.
+//!
+//! `nav` depends on `geom` only.
+
+pub mod astar;
+mod filter;
+mod mesh;
+pub mod metrics;
+pub mod smoothing;
+
+pub use astar::{find_corridor, Corridor};
+pub use filter::QueryFilter;
+pub use mesh::{NavMesh, NavMeshError};
