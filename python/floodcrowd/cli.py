@@ -119,6 +119,18 @@ def cmd_demo(args) -> int:
     return 0
 
 
+def cmd_paths_compare(args) -> int:
+    from floodcrowd.paths import compare, figure2, format_table, write_table
+
+    out = Path(args.output)
+    png = figure2(out / "fig2_path_methods.png")
+    rows = compare(pairs=args.pairs, radius=args.radius, seed=args.seed)
+    write_table(rows, out / "path_metrics.csv")
+    print(format_table(rows))
+    print(f"figure: {png}; table: {out / 'path_metrics.csv'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="floodcrowd", description="Crowd evacuation in flowing floodwater (SPH water).")
     sub = p.add_subparsers(dest="command", required=True)
@@ -141,6 +153,14 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--threads", type=int, default=None)
     v.add_argument("--tolerance", type=float, default=0.25, help="exit 1 if the RMS error in Z is above this")
     v.set_defaults(func=cmd_validate)
+    pa = sub.add_parser("paths", help="path-planning studies")
+    pa_sub = pa.add_subparsers(dest="paths_command", required=True)
+    pc = pa_sub.add_parser("compare", help="the paper's Fig. 2 and a metrics table of min_rotation, midpoint and funnel")
+    pc.add_argument("-o", "--output", default="runs/paths")
+    pc.add_argument("--pairs", type=int, default=1000, help="random start/goal pairs per map")
+    pc.add_argument("--radius", type=float, default=0.25, help="body radius [m]")
+    pc.add_argument("--seed", type=int, default=0)
+    pc.set_defaults(func=cmd_paths_compare)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
     d = sub.add_parser("demo", help="run the flagship scenario on built-in defaults and print a summary")

@@ -2,6 +2,7 @@
 //! No logic lives here: conversions, bulk numpy arrays, and the error mapping.
 
 mod errors;
+mod nav;
 mod world;
 
 use pyo3::prelude::*;
@@ -12,5 +13,6 @@ fn _floodcrowd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     world::register(m)?;
+    nav::register(m)?;
     Ok(())
 }
