@@ -5,7 +5,6 @@
 
 use super::{NavMesh, QueryFilter};
 use glam::DVec2;
-use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 /// The polygons and portals from start to goal (complete or partial).
@@ -40,33 +39,64 @@ pub enum PathError {
     StartImpassable,
 }
 
-#[derive(Copy, Clone, PartialEq)]
-struct Node {
-    f: f64,
-    t: usize,
-}
-impl Eq for Node {}
-impl Ord for Node {
-    fn cmp(&self, o: &Self) -> Ordering {
-        // min-heap on f, ties by lower triangle index: deterministic
-        o.f.total_cmp(&self.f).then_with(|| o.t.cmp(&self.t))
+/// A heap entry: `f` as its IEEE bits (monotone for non-negative values, so the
+/// heap compares integers), ties broken by the lower triangle index.
+#[derive(Copy, Clone, PartialEq, Eq, PartialOrd, Ord)]
+struct Node(std::cmp::Reverse<(u64, u32)>);
+
+impl Node {
+    #[inline]
+    fn new(f: f64, t: usize) -> Self {
+        debug_assert!(f >= 0.0);
+        Node(std::cmp::Reverse((f.to_bits(), t as u32)))
     }
-}
-impl PartialOrd for Node {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
+    #[inline]
+    fn t(self) -> usize {
+        (self.0).0 .1 as usize
     }
 }
 
-fn mid(mesh: &NavMesh, t: usize, k: usize) -> DVec2 {
-    let (a, b) = mesh.edge(t, k);
-    0.5 * (a + b)
-}
-
-/// Cost of the leg from `t`'s centre across edge `k` to the neighbour's centre.
+/// Cost of the leg from `t`'s centre across edge `k` to the neighbour `u`'s centre
+/// (both half legs precomputed by the mesh).
+#[inline]
 fn leg(mesh: &NavMesh, f: &QueryFilter, t: usize, k: usize, u: usize) -> f64 {
-    let m = mid(mesh, t, k);
-    (mesh.centroids[t] - m).length() * (1.0 + f.cost[t]) + (m - mesh.centroids[u]).length() * (1.0 + f.cost[u])
+    mesh.half_leg[t][k] * (1.0 + f.cost[t]) + mesh.half_leg[u][mesh.back[t][k] as usize] * (1.0 + f.cost[u])
+}
+
+/// Per-thread search state, reused across queries: entries are valid only when
+/// their stamp equals the current query's, so nothing is cleared per query.
+#[derive(Default)]
+struct Search {
+    query: u32,
+    seen: Vec<u32>,
+    closed: Vec<u32>,
+    dist: Vec<f64>,
+    prev: Vec<u32>,
+    heap: BinaryHeap<Node>,
+}
+
+impl Search {
+    fn begin(&mut self, n: usize) {
+        if self.seen.len() != n || self.query == u32::MAX {
+            *self = Search { seen: vec![0; n], closed: vec![0; n], dist: vec![0.0; n], prev: vec![0; n], ..Default::default() };
+        }
+        self.query += 1;
+        self.heap.clear();
+    }
+    #[inline]
+    fn dist(&self, t: usize) -> f64 {
+        if self.seen[t] == self.query { self.dist[t] } else { f64::INFINITY }
+    }
+    #[inline]
+    fn set(&mut self, t: usize, d: f64, p: usize) {
+        self.seen[t] = self.query;
+        self.dist[t] = d;
+        self.prev[t] = p as u32;
+    }
+}
+
+thread_local! {
+    static SEARCH: std::cell::RefCell<Search> = std::cell::RefCell::new(Search::default());
 }
 
 fn locate_both(mesh: &NavMesh, start: DVec2, goal: DVec2) -> Result<(usize, usize), PathError> {
@@ -81,52 +111,57 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
     if !filter.passable[s] {
         return Err(PathError::StartImpassable);
     }
-    let n = mesh.len();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut prev = vec![usize::MAX; n];
-    let mut closed = vec![false; n];
-    let h = |t: usize| (mesh.centroids[t] - goal).length();
-    dist[s] = (start - mesh.centroids[s]).length() * (1.0 + filter.cost[s]);
-    let mut heap = BinaryHeap::new();
-    heap.push(Node { f: dist[s] + h(s), t: s });
-    let mut best = (h(s), s); // closest reached triangle to the goal, for partial paths
-    let mut reached = false;
-    while let Some(Node { t, .. }) = heap.pop() {
-        if closed[t] {
-            continue;
-        }
-        closed[t] = true;
-        if t == g && filter.passable[g] {
-            reached = true;
-            break;
-        }
-        let ht = h(t);
-        if ht < best.0 || (ht == best.0 && t < best.1) {
-            best = (ht, t);
-        }
-        for k in 0..3 {
-            let u = mesh.neighbors[t][k];
-            if u < 0 {
+    SEARCH.with_borrow_mut(|sr| {
+        sr.begin(mesh.len());
+        let h = |t: usize| (mesh.centroids[t] - goal).length();
+        let d0 = (start - mesh.centroids[s]).length() * (1.0 + filter.cost[s]);
+        sr.set(s, d0, s);
+        sr.heap.push(Node::new(d0 + h(s), s));
+        let mut best = (h(s), s); // closest reached triangle to the goal, for partial paths
+        let mut reached = false;
+        while let Some(node) = sr.heap.pop() {
+            let t = node.t();
+            if sr.closed[t] == sr.query {
                 continue;
             }
-            let u = u as usize;
-            if closed[u] || !filter.passable[u] {
-                continue;
+            sr.closed[t] = sr.query;
+            if t == g && filter.passable[g] {
+                reached = true;
+                break;
             }
-            let d = dist[t] + leg(mesh, filter, t, k, u);
-            if d < dist[u] {
-                dist[u] = d;
-                prev[u] = t;
-                heap.push(Node { f: d + h(u), t: u });
+            let ht = h(t);
+            if ht < best.0 || (ht == best.0 && t < best.1) {
+                best = (ht, t);
+            }
+            let dt = sr.dist[t];
+            for k in 0..3 {
+                let u = mesh.neighbors[t][k];
+                if u < 0 {
+                    continue;
+                }
+                let u = u as usize;
+                if sr.closed[u] == sr.query || !filter.passable[u] {
+                    continue;
+                }
+                let d = dt + leg(mesh, filter, t, k, u);
+                if d < sr.dist(u) {
+                    sr.set(u, d, t);
+                    sr.heap.push(Node::new(d + h(u), u));
+                }
             }
         }
-    }
-    let (last, end, partial) = if reached { (g, goal, false) } else { (best.1, mesh.closest_in_triangle(best.1, goal), true) };
-    let mut tris = vec![last];
-    while *tris.last().unwrap() != s {
-        tris.push(prev[*tris.last().unwrap()]);
-    }
-    tris.reverse();
+        let (last, end, partial) = if reached { (g, goal, false) } else { (best.1, mesh.closest_in_triangle(best.1, goal), true) };
+        let mut tris = vec![last];
+        while *tris.last().unwrap() != s {
+            tris.push(sr.prev[*tris.last().unwrap()] as usize);
+        }
+        tris.reverse();
+        let cost = sr.dist[last] + (mesh.centroids[last] - end).length() * (1.0 + filter.cost[last]);
+        Ok(finish(mesh, start, end, tris, partial, cost))
+    })
+}
+
+fn finish(mesh: &NavMesh, start: DVec2, end: DVec2, tris: Vec<usize>, partial: bool, cost: f64) -> Corridor {
     let portals = tris
         .windows(2)
         .map(|w| {
@@ -135,8 +170,7 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
             (b, a) // leaving a counter-clockwise triangle across a→b: b is on the left
         })
         .collect();
-    let cost = dist[last] + (mesh.centroids[last] - end).length() * (1.0 + filter.cost[last]);
-    Ok(Corridor { start, end, triangles: tris, portals, partial, cost })
+    Corridor { start, end, triangles: tris, portals, partial, cost }
 }
 
 /// Oracle: Dijkstra over the whole triangle graph with the same legs; the cost

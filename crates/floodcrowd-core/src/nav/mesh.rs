@@ -39,6 +39,10 @@ pub struct NavMesh {
     pub centroids: Vec<DVec2>,
     /// Wall segments (edges without a neighbour) [m].
     pub walls: Vec<(DVec2, DVec2)>,
+    /// `half_leg[t][k]`: distance from `t`'s centroid to the midpoint of its edge `k` [m].
+    pub half_leg: Vec<[f64; 3]>,
+    /// `back[t][k]`: the index of the same edge in the neighbour across it.
+    pub back: Vec<[u8; 3]>,
     locator: Locator,
 }
 
@@ -172,7 +176,7 @@ impl NavMesh {
                 i += 1;
             }
         }
-        let centroids = triangles
+        let centroids: Vec<DVec2> = triangles
             .iter()
             .map(|t| (vertices[t[0] as usize] + vertices[t[1] as usize] + vertices[t[2] as usize]) / 3.0)
             .collect();
@@ -185,7 +189,25 @@ impl NavMesh {
             }
         }
         let locator = Locator::build(&vertices, &triangles);
-        NavMesh { vertices, triangles, neighbors, centroids, walls, locator }
+        let centroids: Vec<DVec2> = centroids;
+        let half_leg = (0..triangles.len())
+            .map(|t| {
+                let tri = triangles[t];
+                std::array::from_fn(|k| {
+                    let m = 0.5 * (vertices[tri[k] as usize] + vertices[tri[(k + 1) % 3] as usize]);
+                    (centroids[t] - m).length()
+                })
+            })
+            .collect();
+        let back = (0..triangles.len())
+            .map(|t| {
+                std::array::from_fn(|k| {
+                    let u = neighbors[t][k];
+                    if u < 0 { 0 } else { (0..3).find(|&j| neighbors[u as usize][j] == t as i32).unwrap_or(0) as u8 }
+                })
+            })
+            .collect();
+        NavMesh { vertices, triangles, neighbors, centroids, walls, half_leg, back, locator }
     }
 
     /// Number of triangles.
