@@ -76,13 +76,6 @@ def time_queries(mesh, s, g, method: str, threads: int, repeats: int = 3) -> flo
     return len(s) / float(np.median(best))
 
 
-def find_anchor_figure(res: dict, name_part: str):
-    for k in res.get("kernels", res.get("results", [])) if isinstance(res.get("kernels", res.get("results")), list) else []:
-        if name_part in str(k.get("name", "")):
-            return k
-    return None
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--pairs", type=int, default=10000)
@@ -118,31 +111,19 @@ def main() -> int:
     corr = mesh.find_paths(s[:2000], g[:2000], method="funnel", threads=0)
     mean_corridor = float(np.mean([len(p.polygons) for p in corr]))
 
-    wasm_qps = None
+    wasm_qps = wasm_fp = None
     if anchor is not None:
-        # the anchor's JSON: find the (b) findPath + findStraightPath kernel
-        txt = json.dumps(anchor)
-        for key in ("findPath+straight", "findPath + findStraightPath"):
-            pass
-        kern = anchor.get("kernels") or anchor.get("timings") or {}
-        if isinstance(kern, dict):
-            for k, v in kern.items():
-                if "straight" in k and "raw" not in k and "compute" not in k:
-                    wasm_qps = v.get("qps_median") if isinstance(v, dict) else v
-        elif isinstance(kern, list):
-            for v in kern:
-                name = v.get("name", "")
-                if "straight" in name and "raw" not in name and "compute" not in name:
-                    wasm_qps = v.get("qps_median") or v.get("qps")
-        if wasm_qps is None:
-            print("anchor JSON keys:", list(anchor), file=sys.stderr)
+        by_name = {r["name"]: r for r in anchor["results"]}
+        wasm_qps = by_name["findPath+findStraightPath"]["median_qps"]
+        wasm_fp = by_name["findPath"]["median_qps"]
 
     print(f"\nNavigation queries, village 400 m x 400 m, {len(vil.holes)} buildings, {len(s)} pairs "
           f"(mean straight-line distance {dist:.0f} m) ({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)")
     print(f"floodcrowd mesh: {len(mesh)} triangles (polygons), built in {build_s:.3f} s; mean corridor {mean_corridor:.1f} triangles")
     if anchor is not None:
-        nm = anchor.get("navmesh", {})
-        print(f"Recast/Detour (WASM) mesh: {nm.get('polygons', nm)} polygons, built in {anchor.get('build_ms_median', 'n/a')} ms")
+        nm = anchor["navmesh"]
+        print(f"Recast/Detour (WASM) mesh: {nm['polygons']} polygons, built in {anchor['build_ms_median_after_first'] / 1000:.2f} s "
+              f"(floodcrowd {anchor['build_ms_median_after_first'] / 1000 / build_s:.0f}x faster); Detour findPath alone {wasm_fp:,} q/s")
     print("| method | queries/s, 1 thread | queries/s, all cores | ratio vs Detour WASM (same run) | ratio vs Detour native (RESULTS.md) |")
     print("|---|---|---|---|---|")
     for method, q1, qn in rows:
