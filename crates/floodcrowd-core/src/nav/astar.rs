@@ -117,7 +117,6 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
         let d0 = (start - mesh.centroids[s]).length() * (1.0 + filter.cost[s]);
         sr.set(s, d0, s);
         sr.heap.push(Node::new(d0 + h(s), s));
-        let mut best = (h(s), s); // closest reached triangle to the goal, for partial paths
         let mut reached = false;
         while let Some(node) = sr.heap.pop() {
             let t = node.t();
@@ -128,10 +127,6 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
             if t == g && filter.passable[g] {
                 reached = true;
                 break;
-            }
-            let ht = h(t);
-            if ht < best.0 || (ht == best.0 && t < best.1) {
-                best = (ht, t);
             }
             let dt = sr.dist[t];
             for k in 0..3 {
@@ -150,7 +145,18 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
                 }
             }
         }
-        let (last, end, partial) = if reached { (g, goal, false) } else { (best.1, mesh.closest_in_triangle(best.1, goal), true) };
+        let (last, end, partial) = if reached {
+            (g, goal, false)
+        } else {
+            // unreachable: every reachable triangle is closed now; take the one closest to
+            // the goal (lowest index on ties), found only on this rare path
+            let q = sr.query;
+            let best = (0..mesh.len())
+                .filter(|&t| sr.closed[t] == q)
+                .min_by(|&a, &b| h(a).total_cmp(&h(b)).then(a.cmp(&b)))
+                .expect("the start triangle is closed");
+            (best, mesh.closest_in_triangle(best, goal), true)
+        };
         let mut tris = vec![last];
         while *tris.last().unwrap() != s {
             tris.push(sr.prev[*tris.last().unwrap()] as usize);
