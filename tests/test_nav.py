@@ -99,3 +99,21 @@ def test_village_generator_matches_the_recast_anchor_scene():
     built = sum((h[1][0] - h[0][0]) * (h[2][1] - h[1][1]) for h in v.holes) / 400.0**2
     assert abs(built - 0.132) < 0.0005  # RESULTS.md: 13.2 % built
     assert len(bent_corridor().navmesh()) > 0
+
+
+def test_paths_compare_writes_figure_and_table(tmp_path):
+    import csv
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "paths", "compare", "-o", str(tmp_path), "--pairs", "60"],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    rows = list(csv.DictReader(open(tmp_path / "path_metrics.csv")))
+    assert {r["map"] for r in rows} == {"corridor", "village", "obstacles"} and len(rows) == 9
+    for m in {r["map"] for r in rows}:
+        by = {r["method"]: r for r in rows if r["map"] == m}
+        # the funnel is the shortest on every pair, hence on average
+        assert float(by["funnel"]["length_mean"]) <= min(float(by["midpoint"]["length_mean"]), float(by["min_rotation"]["length_mean"])) + 1e-9
+        assert float(by["funnel"]["least_length_share"]) == 1.0
+    assert (tmp_path / "fig2_path_methods.png").stat().st_size > 20_000

@@ -5,7 +5,6 @@ map) and a table of path metrics over random start/goal pairs on the maps in
 from __future__ import annotations
 
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
