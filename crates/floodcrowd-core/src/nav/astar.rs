@@ -187,8 +187,7 @@ pub fn dijkstra_cost(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
     let mut dist = vec![f64::INFINITY; n];
     dist[s] = (start - mesh.centroids[s]).length() * (1.0 + filter.cost[s]);
     let mut done = vec![false; n];
-    loop {
-        let Some(t) = (0..n).filter(|&t| !done[t] && dist[t].is_finite()).min_by(|&a, &b| dist[a].total_cmp(&dist[b])) else { break };
+    while let Some(t) = (0..n).filter(|&t| !done[t] && dist[t].is_finite()).min_by(|&a, &b| dist[a].total_cmp(&dist[b])) {
         done[t] = true;
         for k in 0..3 {
             let u = mesh.neighbors[t][k];

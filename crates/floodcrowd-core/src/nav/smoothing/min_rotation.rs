@@ -20,13 +20,14 @@ fn crossing(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Option<DVec2> {
         // parallel: a degenerate (collapsed) portal lying on the line counts as crossed
         if s.length_squared() < 1e-24 && (a - p).perp_dot(r).abs() < EPS * r.length().max(1.0) {
             let t = (a - p).dot(r) / r.length_squared().max(1e-300);
-            return (t >= -EPS && t <= 1.0 + EPS).then_some(a);
+            return (-EPS..=1.0 + EPS).contains(&t).then_some(a);
         }
         return None;
     }
     let t = (a - p).perp_dot(s) / den; // along p → q
     let u = (a - p).perp_dot(r) / den; // along a → b
-    (t >= -EPS && t <= 1.0 + EPS && u >= -EPS && u <= 1.0 + EPS).then(|| a + s * u.clamp(0.0, 1.0))
+    let ok = (-EPS..=1.0 + EPS).contains(&t) && (-EPS..=1.0 + EPS).contains(&u);
+    ok.then(|| a + s * u.clamp(0.0, 1.0))
 }
 
 /// The paper's minimal-rotation path [m] (SPEC §S5.3 pseudo-code).
