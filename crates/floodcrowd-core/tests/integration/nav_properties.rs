@@ -45,6 +45,18 @@ fn inside_walkable(mesh: &NavMesh, p: DVec2) -> bool {
     (0..mesh.len()).any(|t| mesh.triangle_contains(t, p, 1e-6))
 }
 
+/// Where segment `p-q` meets segment `a-b` (inclusive, 1e-9 tolerance).
+fn crossing_point(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Option<DVec2> {
+    let (r, s) = (q - p, b - a);
+    let den = r.perp_dot(s);
+    if den.abs() < 1e-15 {
+        return None;
+    }
+    let t = (a - p).perp_dot(s) / den;
+    let u = (a - p).perp_dot(r) / den;
+    (t >= -1e-9 && t <= 1.0 + 1e-9 && u >= -1e-9 && u <= 1.0 + 1e-9).then(|| a + s * u.clamp(0.0, 1.0))
+}
+
 /// Shortest path through the shrunk portals in order, by brute force over the
 /// visibility graph of start, portal end points and goal.
 fn visibility_shortest(c: &Corridor, radius: f64) -> f64 {
@@ -140,6 +152,17 @@ proptest! {
                     }
                 }
                 lengths.push(measure(&mesh, &pts).length);
+                // radius clearance where the corridor allows it: every portal at least 2r wide
+                // is crossed at least r from both of its ends
+                for &(l, r) in &c.portals {
+                    if (r - l).length() < 2.0 * radius {
+                        continue;
+                    }
+                    let hit = pts.windows(2).find_map(|w| crossing_point(w[0], w[1], l, r));
+                    let q = hit.ok_or_else(|| TestCaseError::fail(format!("{m:?} does not cross portal {l}-{r}")))?;
+                    prop_assert!((q - l).length() >= radius - 1e-6 && (q - r).length() >= radius - 1e-6,
+                        "{m:?} crosses portal {l}-{r} at {q}, closer than {radius} m to an end");
+                }
             }
             prop_assert!(lengths[0] <= lengths[1] + 1e-9 && lengths[0] <= lengths[2] + 1e-9, "funnel {:?}", lengths);
             let best = visibility_shortest(&c, radius);
