@@ -12,6 +12,7 @@
 //! The core does no file I/O and draws nothing; the Python package does that.
 #![warn(missing_docs)]
 
+pub mod agents;
 pub mod error;
 pub mod geom;
 pub mod grid;
