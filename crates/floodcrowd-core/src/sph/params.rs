@@ -304,21 +304,26 @@ impl WaterParams {
     }
 }
 
-/// `Σ_k W_poly6(|k| d) d³` over the integer lattice `k ∈ Z³`, for `h = factor · d`
-/// (exactly 1 for a continuous integral; 1.0098 at factor 2).
-pub fn lattice_kernel_sum(factor: f32) -> f32 {
-    use crate::sph::kernel::{Kernel, Poly6};
-    let w = Poly6::new(factor);
+/// `Σ_k f(k)` over the integer lattice points `k ∈ Z³` with `|k| ≤ ceil(factor)` per axis.
+fn lattice_sum(factor: f32, f: impl Fn(i32, i32, i32) -> f64) -> f32 {
     let n = factor.ceil() as i32;
     let mut s = 0.0f64;
     for i in -n..=n {
         for j in -n..=n {
             for k in -n..=n {
-                s += w.w_r2((i * i + j * j + k * k) as f32) as f64;
+                s += f(i, j, k);
             }
         }
     }
     s as f32
+}
+
+/// `Σ_k W_poly6(|k| d) d³` over the integer lattice `k ∈ Z³`, for `h = factor · d`
+/// (exactly 1 for a continuous integral; 1.0098 at factor 2).
+pub fn lattice_kernel_sum(factor: f32) -> f32 {
+    use crate::sph::kernel::{Kernel, Poly6};
+    let w = Poly6::new(factor);
+    lattice_sum(factor, |i, j, k| w.w_r2((i * i + j * j + k * k) as f32) as f64)
 }
 
 /// `Σ_k (k_z d) ∂W_spiky/∂z (−k d) d³` over the lattice `k ∈ Z³` for
@@ -327,20 +332,15 @@ pub fn lattice_kernel_sum(factor: f32) -> f32 {
 pub fn lattice_gradient_moment(factor: f32) -> f32 {
     use crate::sph::kernel::{Kernel, Spiky};
     let w = Spiky::new(factor);
-    let n = factor.ceil() as i32;
-    let mut s = 0.0f64;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let r = ((i * i + j * j + k * k) as f32).sqrt();
-                if r > 0.0 && r < factor {
-                    // x_i − x_j = −k, so ∂W/∂z_i = (−k / r) dW/dr; the moment weights it by (x_j − x_i)_z = k
-                    s += (k as f32 * (-(k as f32) / r) * w.dw_dr(r)) as f64;
-                }
-            }
+    lattice_sum(factor, |i, j, k| {
+        let r = ((i * i + j * j + k * k) as f32).sqrt();
+        if r > 0.0 && r < factor {
+            // x_i − x_j = −k, so ∂W/∂z_i = (−k / r) dW/dr; the moment weights it by (x_j − x_i)_z = k
+            (k as f32 * (-(k as f32) / r) * w.dw_dr(r)) as f64
+        } else {
+            0.0
         }
-    }
-    s as f32
+    })
 }
 
 #[cfg(test)]
