@@ -119,7 +119,8 @@ def main() -> int:
 
     print(f"\nNavigation queries, village 400 m x 400 m, {len(vil.holes)} buildings, {len(s)} pairs "
           f"(mean straight-line distance {dist:.0f} m) ({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)")
-    print(f"floodcrowd mesh: {len(mesh)} triangles (polygons), built in {build_s:.3f} s; mean corridor {mean_corridor:.1f} triangles")
+    print(f"floodcrowd mesh: {len(mesh.triangles)} triangles merged into {len(mesh)} convex polygons, built in {build_s:.3f} s; "
+          f"mean corridor {mean_corridor:.1f} polygons")
     if anchor is not None:
         nm = anchor["navmesh"]
         print(f"Recast/Detour (WASM) mesh: {nm['polygons']} polygons, built in {anchor['build_ms_median_after_first'] / 1000:.2f} s "

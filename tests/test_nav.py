@@ -14,16 +14,24 @@ HOLE = [(8, 8), (12, 8), (12, 12), (8, 12)]
 
 def test_mesh_arrays_and_locate_against_point_in_polygon():
     mesh = NavMesh.from_polygons(SQUARE, holes=[HOLE])
-    assert mesh.vertices.shape[1] == 2 and mesh.polygons.shape[1] == 3 and mesh.portals.shape[1:] == (2, 2)
+    assert mesh.vertices.shape[1] == 2 and mesh.portals.shape[1:] == (2, 2)
+    assert len(mesh.polygons) == len(mesh) == len(mesh.neighbors) < len(mesh.triangles)
+    # the merged polygons tile the same area as the triangles: 20² − 4²
+    assert mesh.areas.sum() == pytest.approx(400 - 16)
+    assert all(len(p) == len(n) >= 3 for p, n in zip(mesh.polygons, mesh.neighbors))
     rng = np.random.default_rng(0)
     pts = rng.uniform(-2, 22, size=(2000, 2))
     got = mesh.locate(pts)
     # brute force: inside the square and outside the hole (points on edges are excluded by the sampler's measure-zero odds)
     inside = MplPath(SQUARE).contains_points(pts) & ~MplPath(HOLE).contains_points(pts)
     assert np.array_equal(got >= 0, inside)
-    tri = mesh.vertices[mesh.polygons[got[inside]]]
-    for p, t in zip(pts[inside], tri):
+    polys = mesh.polygons
+    for p, k in zip(pts[inside], got[inside]):
+        t = mesh.vertices[polys[k]]
         assert MplPath(t).contains_point(p, radius=1e-9) or MplPath(t[::-1]).contains_point(p, radius=1e-9)
+    # the bare triangulation locates the same points
+    tri = NavMesh.from_polygons(SQUARE, holes=[HOLE], merge=False)
+    assert len(tri) == len(tri.triangles) and np.array_equal(tri.locate(pts) >= 0, inside)
 
 
 @settings(max_examples=30, deadline=None)
@@ -56,7 +64,7 @@ def test_costs_steer_the_route_and_blocked_goals_are_partial():
     free = mesh.find_path((1, 10), (19, 10), method="funnel")
     side = np.sign(np.mean(free.points[:, 1]) - 10)
     # make every polygon on that side expensive: the route moves to the other side of the hole
-    c = mesh.vertices[mesh.polygons].mean(axis=1)
+    c = np.array([mesh.vertices[p].mean(axis=0) for p in mesh.polygons])
     costs = np.where(np.sign(c[:, 1] - 10) == side, 50.0, 0.0)
     steered = mesh.find_path((1, 10), (19, 10), method="funnel", costs=costs)
     assert np.sign(np.mean(steered.points[:, 1]) - 10) == -side

@@ -123,8 +123,9 @@ def cmd_paths_compare(args) -> int:
     from floodcrowd.paths import compare, figure2, format_table, write_table
 
     out = Path(args.output)
-    png = figure2(out / "fig2_path_methods.png")
-    rows = compare(pairs=args.pairs, radius=args.radius, seed=args.seed)
+    merge = not args.triangles
+    png = figure2(out / "fig2_path_methods.png", merge=merge)
+    rows = compare(pairs=args.pairs, radius=args.radius, seed=args.seed, merge=merge)
     write_table(rows, out / "path_metrics.csv")
     print(format_table(rows))
     print(f"figure: {png}; table: {out / 'path_metrics.csv'}")
@@ -160,6 +161,7 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("--pairs", type=int, default=1000, help="random start/goal pairs per map")
     pc.add_argument("--radius", type=float, default=0.25, help="body radius [m]")
     pc.add_argument("--seed", type=int, default=0)
+    pc.add_argument("--triangles", action="store_true", help="plan on the bare triangles instead of merged convex polygons")
     pc.set_defaults(func=cmd_paths_compare)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)

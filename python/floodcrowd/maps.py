@@ -30,10 +30,11 @@ class Map:
     holes: list = field(default_factory=list)
     description: str = ""
 
-    def navmesh(self):
+    def navmesh(self, merge: bool = True):
+        """The map's navigation mesh (convex polygons; ``merge=False``: bare triangles)."""
         from floodcrowd.nav import NavMesh
 
-        return NavMesh.from_polygons(self.outer, self.holes)
+        return NavMesh.from_polygons(self.outer, self.holes, merge=merge)
 
     def to_toml(self) -> str:
         def ring(r):

@@ -59,7 +59,7 @@ class Terrain:
         return (h[iy, ix] * (1 - fx) + h[iy, ix + 1] * fx) * (1 - fy) + (h[iy + 1, ix] * (1 - fx) + h[iy + 1, ix + 1] * fx) * fy
 
 
-@dataclass
+@dataclass(slots=True)
 class Path:
     """A path from a query. ``points`` is ``(K, 2)``, or ``(K, 3)`` on a terrain."""
 
@@ -102,21 +102,25 @@ class Path:
 
 
 class NavMesh:
-    """The walkable area as polygons (triangles of a constrained Delaunay triangulation)."""
+    """The walkable area as convex polygons: the triangles of a constrained Delaunay
+    triangulation, merged (Hertel–Mehlhorn, longest shared edge first) unless
+    ``merge=False``."""
 
     def __init__(self, native: _NativeNavMesh, terrain: Optional[Terrain] = None):
         self._native = native
         self.terrain = terrain
 
     @classmethod
-    def from_polygons(cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None) -> "NavMesh":
+    def from_polygons(cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None,
+                      merge: bool = True) -> "NavMesh":
         """From an outer ring and holes (sequences of (x, y) [m] or shapely Polygons).
         ``terrain`` (a :class:`Terrain` or a dict with origin, cell, heights) lifts
-        path points to 3D. Raises :class:`NavError` on invalid rings."""
+        path points to 3D; ``merge=False`` keeps the bare triangles as polygons.
+        Raises :class:`NavError` on invalid rings."""
         o, hs = _rings_of(outer, holes)
         if isinstance(terrain, dict):
             terrain = Terrain(tuple(terrain["origin"]), float(terrain["cell"]), np.asarray(terrain["heights"]))
-        return cls(_NativeNavMesh.from_polygons(o, hs), terrain)
+        return cls(_NativeNavMesh.from_polygons(o, hs, merge), terrain)
 
     def __len__(self) -> int:
         return len(self._native)
@@ -127,14 +131,32 @@ class NavMesh:
         return self._native.vertices
 
     @property
-    def polygons(self) -> np.ndarray:
-        """``[(P, 3) i64]`` vertex indices, counter-clockwise."""
-        return self._native.polygons
+    def polygons(self) -> list:
+        """Vertex indices of each polygon, counter-clockwise: a list of ``[(k,) i64]``."""
+        v, off = self._native.polygon_vertices, self._native.polygon_offsets
+        return np.split(v, off[1:-1])
 
     @property
-    def neighbors(self) -> np.ndarray:
-        """``[(P, 3) i64]`` polygon across each edge, −1 at a wall."""
-        return self._native.neighbors
+    def neighbors(self) -> list:
+        """The polygon across each edge (edge ``k`` runs from vertex ``k`` to ``k + 1``),
+        −1 at a wall: a list of ``[(k,) i64]``, aligned with :attr:`polygons`."""
+        v, off = self._native.edge_neighbors, self._native.polygon_offsets
+        return np.split(v, off[1:-1])
+
+    @property
+    def areas(self) -> np.ndarray:
+        """``[(P,) f64]`` polygon areas [m²]."""
+        return self._native.areas
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """``[(T, 3) i64]`` the constrained Delaunay triangles, counter-clockwise."""
+        return self._native.triangles
+
+    @property
+    def triangle_polygon(self) -> np.ndarray:
+        """``[(T,) i64]`` the polygon each triangle was merged into."""
+        return self._native.triangle_polygon
 
     @property
     def portals(self) -> np.ndarray:
@@ -176,10 +198,14 @@ class NavMesh:
         c, p = self._filter(costs, passable)
         s = np.ascontiguousarray(np.asarray(starts, dtype=np.float64)[:, :2])
         g = np.ascontiguousarray(np.asarray(goals, dtype=np.float64)[:, :2])
-        out = []
-        for d in self._native.find_paths(s, g, method, float(radius), c, p, threads):
-            out.append(NavError(d["error"]) if "error" in d else self._path(d))
-        return out
+        d = self._native.find_paths(s, g, method, float(radius), c, p, threads)
+        pts, po = d["points"], d["point_offsets"].tolist()
+        if self.terrain is not None:
+            pts = np.column_stack([pts, self.terrain.height(pts)])
+        polys, go = d["polygons"], d["polygon_offsets"].tolist()
+        partial, cost, errors = d["partial"].tolist(), d["cost"].tolist(), d["errors"]
+        return [NavError(errors[i]) if i in errors else Path(pts[po[i]:po[i + 1]], polys[go[i]:go[i + 1]], partial[i], cost[i], self)
+                for i in range(len(partial))]
 
     def costs_from_crowd_and_water(self, agents, water_positions, water_velocities, alpha: float = 1.0, beta: float = 1.0,
                                    wet_cell: float = 0.1) -> np.ndarray:

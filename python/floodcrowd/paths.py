@@ -32,12 +32,13 @@ def random_pairs(mesh: NavMesh, n: int, seed: int, min_distance: float = 0.0):
     return s, g
 
 
-def compare(maps=None, pairs: int = 1000, radius: float = 0.25, seed: int = 0) -> list[dict]:
-    """Per map and method: mean and median of each metric over ``pairs`` queries."""
+def compare(maps=None, pairs: int = 1000, radius: float = 0.25, seed: int = 0, merge: bool = True) -> list[dict]:
+    """Per map and method: mean and median of each metric over ``pairs`` queries
+    (on merged convex polygons, or on the bare triangles with ``merge=False``)."""
     names = maps or sorted(p.stem for p in MAP_DIR.glob("*.toml"))
     rows = []
     for k, name in enumerate(names):
-        mesh = load_map(name).navmesh()
+        mesh = load_map(name).navmesh(merge)
         s, g = random_pairs(mesh, pairs, seed + k)
         for method in METHODS:
             paths = mesh.find_paths(s, g, method=method, radius=radius)
@@ -81,7 +82,8 @@ def format_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25) -> Path:
+def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25,
+            merge: bool = True) -> Path:
     """The three methods on one map (the paper's Fig. 2)."""
     import matplotlib
 
@@ -90,10 +92,10 @@ def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5
     from matplotlib.collections import PolyCollection
 
     m = load_map(map_name)
-    mesh = m.navmesh()
+    mesh = m.navmesh(merge)
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
-    tris = mesh.vertices[mesh.polygons]
-    ax.add_collection(PolyCollection(tris, facecolor="#f3f3f0", edgecolor="#cfcfc8", linewidth=0.4))
+    polys = [mesh.vertices[p] for p in mesh.polygons]
+    ax.add_collection(PolyCollection(polys, facecolor="#f3f3f0", edgecolor="#cfcfc8", linewidth=0.4))
     ax.add_collection(PolyCollection([np.array(h) for h in m.holes], facecolor="#8a8a84", edgecolor="none"))
     colors = {"min_rotation": "tab:red", "midpoint": "tab:blue", "funnel": "tab:green"}
     for method in METHODS:

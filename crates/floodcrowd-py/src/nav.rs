@@ -60,7 +60,7 @@ struct Found {
 
 fn query(mesh: &NavMesh, s: DVec2, g: DVec2, m: Method, radius: f64, f: &QueryFilter) -> Result<Found, String> {
     let c = find_corridor(mesh, s, g, f).map_err(|e| e.to_string())?;
-    Ok(Found { points: smooth(m, &c, radius), polygons: c.triangles.clone(), partial: c.partial, cost: c.cost })
+    Ok(Found { points: smooth(m, &c, radius), polygons: c.polygons.clone(), partial: c.partial, cost: c.cost })
 }
 
 fn to_dict<'py>(py: Python<'py>, f: Found) -> PyResult<Bound<'py, PyDict>> {
@@ -73,7 +73,7 @@ fn to_dict<'py>(py: Python<'py>, f: Found) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// The navigation mesh of a walkable area (triangles of a constrained Delaunay triangulation).
+/// The navigation mesh of a walkable area (convex polygons merged from a constrained Delaunay triangulation).
 #[pyclass(name = "NavMesh", module = "floodcrowd._floodcrowd")]
 pub struct PyNavMesh {
     inner: NavMesh,
@@ -81,16 +81,18 @@ pub struct PyNavMesh {
 
 #[pymethods]
 impl PyNavMesh {
-    /// Build from an outer ring `[(N, 2) f64]` [m] and hole rings.
+    /// Build from an outer ring `[(N, 2) f64]` [m] and hole rings; `merge = False`
+    /// keeps the triangles of the constrained Delaunay triangulation as the polygons.
     #[staticmethod]
-    fn from_polygons(outer: PyReadonlyArray2<f64>, holes: Vec<PyReadonlyArray2<f64>>) -> PyResult<Self> {
+    #[pyo3(signature = (outer, holes, merge=true))]
+    fn from_polygons(outer: PyReadonlyArray2<f64>, holes: Vec<PyReadonlyArray2<f64>>, merge: bool) -> PyResult<Self> {
         let o: Vec<Vec2> = points2(&outer, "outer")?.iter().map(|p| p.as_vec2()).collect();
         let hs = holes
             .iter()
             .enumerate()
             .map(|(i, h)| Ok(points2(h, &format!("holes[{i}]"))?.iter().map(|p| p.as_vec2()).collect::<Vec<Vec2>>()))
             .collect::<PyResult<Vec<_>>>()?;
-        NavMesh::from_polygons(&o, &hs).map(|inner| PyNavMesh { inner }).map_err(|e| NavError::new_err(e.to_string()))
+        NavMesh::build(&o, &hs, merge).map(|inner| PyNavMesh { inner }).map_err(|e| NavError::new_err(e.to_string()))
     }
 
     /// Polygon index holding each point `[(N, 2) f64]`, −1 outside: `[(N,) i64]`.
@@ -118,8 +120,10 @@ impl PyNavMesh {
         to_dict(py, found)
     }
 
-    /// Many queries `[(N, 2) f64]` in parallel (GIL released); a list of dicts
-    /// (a query that has no path gives a dict with its `error`).
+    /// Many queries `[(N, 2) f64]` in parallel (GIL released), returned in bulk:
+    /// a dict of `points [(M, 2) f64]` with `point_offsets [(N + 1,) i64]`,
+    /// `polygons [(L,) i64]` with `polygon_offsets [(N + 1,) i64]`, `partial [(N,) bool]`,
+    /// `cost [(N,) f64]` and `errors` (a dict: query index → message, for queries without a path).
     #[pyo3(signature = (starts, goals, method="min_rotation", radius=0.25, costs=None, passable=None, threads=0))]
     #[allow(clippy::too_many_arguments)]
     fn find_paths<'py>(
@@ -132,7 +136,7 @@ impl PyNavMesh {
         costs: Option<PyReadonlyArray1<f64>>,
         passable: Option<PyReadonlyArray1<bool>>,
         threads: usize,
-    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let (s, g) = (points2(&starts, "starts")?, points2(&goals, "goals")?);
         if s.len() != g.len() {
             return Err(PyValueError::new_err(format!("starts ({}) and goals ({}) differ in length", s.len(), g.len())));
@@ -142,16 +146,36 @@ impl PyNavMesh {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| PyValueError::new_err(e.to_string()))?;
         let res: Vec<Result<Found, String>> =
             py.detach(|| pool.install(|| s.par_iter().zip(g.par_iter()).map(|(&a, &b)| query(mesh, a, b, m, radius, &f)).collect()));
-        res.into_iter()
-            .map(|r| match r {
-                Ok(found) => to_dict(py, found),
-                Err(e) => {
-                    let d = PyDict::new(py);
-                    d.set_item("error", e)?;
-                    Ok(d)
+        let (mut pts, mut poff, mut polys, mut goff) = (Vec::new(), vec![0i64], Vec::new(), vec![0i64]);
+        let (mut partial, mut cost) = (Vec::with_capacity(res.len()), Vec::with_capacity(res.len()));
+        let errors = PyDict::new(py);
+        for (i, r) in res.into_iter().enumerate() {
+            match r {
+                Ok(found) => {
+                    pts.extend(found.points.iter().flat_map(|p| [p.x, p.y]));
+                    polys.extend(found.polygons.iter().map(|&t| t as i64));
+                    partial.push(found.partial);
+                    cost.push(found.cost);
                 }
-            })
-            .collect()
+                Err(e) => {
+                    errors.set_item(i, e)?;
+                    partial.push(false);
+                    cost.push(f64::NAN);
+                }
+            }
+            poff.push((pts.len() / 2) as i64);
+            goff.push(polys.len() as i64);
+        }
+        let d = PyDict::new(py);
+        let npts = pts.len() / 2;
+        d.set_item("points", PyArray1::from_vec(py, pts).reshape([npts, 2])?)?;
+        d.set_item("point_offsets", PyArray1::from_vec(py, poff))?;
+        d.set_item("polygons", PyArray1::from_vec(py, polys))?;
+        d.set_item("polygon_offsets", PyArray1::from_vec(py, goff))?;
+        d.set_item("partial", PyArray1::from_vec(py, partial))?;
+        d.set_item("cost", PyArray1::from_vec(py, cost))?;
+        d.set_item("errors", errors)?;
+        Ok(d)
     }
 
     /// Metrics of a path `[(K, 2) f64]`: length [m], total_rotation [rad], turns,
@@ -202,32 +226,54 @@ impl PyNavMesh {
         PyArray1::from_vec(py, flat).reshape([self.inner.vertices.len(), 2])
     }
 
-    /// Polygons (triangles) as vertex indices `[(P, 3) i64]`, counter-clockwise.
+    /// All polygons' vertex indices, counter-clockwise, concatenated `[(L,) i64]`;
+    /// polygon `p` is `polygon_vertices[polygon_offsets[p]:polygon_offsets[p + 1]]`.
     #[getter]
-    fn polygons<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    fn polygon_vertices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        PyArray1::from_vec(py, self.inner.poly_verts.iter().map(|&v| v as i64).collect())
+    }
+
+    /// Offsets into `polygon_vertices` and `edge_neighbors` `[(P + 1,) i64]`.
+    #[getter]
+    fn polygon_offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        PyArray1::from_vec(py, self.inner.poly_start.iter().map(|&v| v as i64).collect())
+    }
+
+    /// The polygon across each edge (same layout as `polygon_vertices`; edge `e`
+    /// runs from vertex slot `e` to the next), −1 at a wall `[(L,) i64]`.
+    #[getter]
+    fn edge_neighbors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        PyArray1::from_vec(py, self.inner.edge_neighbor.iter().map(|&v| v as i64).collect())
+    }
+
+    /// Polygon areas `[(P,) f64]` [m²].
+    #[getter]
+    fn areas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.areas.clone())
+    }
+
+    /// The constrained Delaunay triangles `[(T, 3) i64]`, counter-clockwise.
+    #[getter]
+    fn triangles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let flat: Vec<i64> = self.inner.triangles.iter().flat_map(|t| t.map(|v| v as i64)).collect();
         PyArray1::from_vec(py, flat).reshape([self.inner.triangles.len(), 3])
     }
 
-    /// Neighbour polygon across each edge, −1 at a wall: `[(P, 3) i64]`.
+    /// The polygon each triangle belongs to `[(T,) i64]`.
     #[getter]
-    fn neighbors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<i64>>> {
-        let flat: Vec<i64> = self.inner.neighbors.iter().flat_map(|t| t.map(|v| v as i64)).collect();
-        PyArray1::from_vec(py, flat).reshape([self.inner.neighbors.len(), 3])
+    fn triangle_polygon<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        PyArray1::from_vec(py, self.inner.triangle_polygon.iter().map(|&v| v as i64).collect())
     }
 
-    /// Portals (edges shared by two polygons) as segments `[(E, 4) f64]`: x0, y0, x1, y1 [m].
+    /// Portals (edges shared by two polygons), each once, as segments `[(E, 4) f64]`: x0, y0, x1, y1 [m].
     #[getter]
     fn portals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = &self.inner;
         let mut flat = Vec::new();
-        for t in 0..m.len() {
-            for k in 0..3 {
-                let u = m.neighbors[t][k];
-                if u > t as i32 {
-                    let (a, b) = m.edge(t, k);
-                    flat.extend([a.x, a.y, b.x, b.y]);
-                }
+        for e in 0..m.edge_neighbor.len() {
+            if m.edge_neighbor[e] > m.edge_poly[e] as i32 {
+                let (a, b) = m.edge(e);
+                flat.extend([a.x, a.y, b.x, b.y]);
             }
         }
         let n = flat.len() / 4;

@@ -1,4 +1,4 @@
-//! Least-effort global planning (SPEC §S5.2, eq. 1): A* over the triangles,
+//! Least-effort global planning (SPEC §S5.2, eq. 1): A* over the polygons,
 //! minimising `∫ (1 + cost) dl` along centre → portal midpoint → centre legs,
 //! with the straight-line distance to the goal as the (admissible, consistent)
 //! heuristic, since `1 + cost ≥ 1`. [`dijkstra_cost`] is the oracle.
@@ -14,9 +14,9 @@ pub struct Corridor {
     pub start: DVec2,
     /// End point [m]: the goal, or the reachable point closest to it when `partial`.
     pub end: DVec2,
-    /// Triangles from the start's to the end's.
-    pub triangles: Vec<usize>,
-    /// Portal `k` (between `triangles[k]` and `triangles[k + 1]`) as (left, right)
+    /// Polygons from the start's to the end's.
+    pub polygons: Vec<usize>,
+    /// Portal `k` (between `polygons[k]` and `polygons[k + 1]`) as (left, right)
     /// seen in the direction of travel [m].
     pub portals: Vec<(DVec2, DVec2)>,
     /// The goal could not be reached; the corridor leads to the closest reachable polygon.
@@ -40,7 +40,7 @@ pub enum PathError {
 }
 
 /// A heap entry: `f` as its IEEE bits (monotone for non-negative values, so the
-/// heap compares integers), ties broken by the lower triangle index.
+/// heap compares integers), ties broken by the lower polygon index.
 #[derive(Copy, Clone, PartialEq, Eq, PartialOrd, Ord)]
 struct Node(std::cmp::Reverse<(u64, u32)>);
 
@@ -56,11 +56,23 @@ impl Node {
     }
 }
 
-/// Cost of the leg from `t`'s centre across edge `k` to the neighbour `u`'s centre
-/// (both half legs precomputed by the mesh).
+/// Cost of the leg from `t`'s centre across its edge `e` to the neighbour `u`'s
+/// centre (both half legs precomputed by the mesh).
 #[inline]
-fn leg(mesh: &NavMesh, f: &QueryFilter, t: usize, k: usize, u: usize) -> f64 {
-    mesh.half_leg[t][k] * (1.0 + f.cost[t]) + mesh.half_leg[u][mesh.back[t][k] as usize] * (1.0 + f.cost[u])
+fn leg(mesh: &NavMesh, f: &QueryFilter, t: usize, e: usize, u: usize) -> f64 {
+    mesh.half_leg[e] * (1.0 + f.cost[t]) + mesh.half_leg[mesh.edge_twin[e] as usize] * (1.0 + f.cost[u])
+}
+
+/// One polygon's search state; valid only when `seen` equals the current query.
+#[derive(Clone, Copy, Default)]
+struct Slot {
+    seen: u32,
+    closed: u32,
+    /// The polygon this one was reached from.
+    prev: u32,
+    /// The edge of `prev` crossed to get here.
+    via: u32,
+    dist: f64,
 }
 
 /// Per-thread search state, reused across queries: entries are valid only when
@@ -68,30 +80,17 @@ fn leg(mesh: &NavMesh, f: &QueryFilter, t: usize, k: usize, u: usize) -> f64 {
 #[derive(Default)]
 struct Search {
     query: u32,
-    seen: Vec<u32>,
-    closed: Vec<u32>,
-    dist: Vec<f64>,
-    prev: Vec<u32>,
+    slots: Vec<Slot>,
     heap: BinaryHeap<Node>,
 }
 
 impl Search {
     fn begin(&mut self, n: usize) {
-        if self.seen.len() != n || self.query == u32::MAX {
-            *self = Search { seen: vec![0; n], closed: vec![0; n], dist: vec![0.0; n], prev: vec![0; n], ..Default::default() };
+        if self.slots.len() != n || self.query == u32::MAX {
+            *self = Search { slots: vec![Slot::default(); n], ..Default::default() };
         }
         self.query += 1;
         self.heap.clear();
-    }
-    #[inline]
-    fn dist(&self, t: usize) -> f64 {
-        if self.seen[t] == self.query { self.dist[t] } else { f64::INFINITY }
-    }
-    #[inline]
-    fn set(&mut self, t: usize, d: f64, p: usize) {
-        self.seen[t] = self.query;
-        self.dist[t] = d;
-        self.prev[t] = p as u32;
     }
 }
 
@@ -113,34 +112,36 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
     }
     SEARCH.with_borrow_mut(|sr| {
         sr.begin(mesh.len());
+        let q = sr.query;
         let h = |t: usize| (mesh.centroids[t] - goal).length();
         let d0 = (start - mesh.centroids[s]).length() * (1.0 + filter.cost[s]);
-        sr.set(s, d0, s);
+        sr.slots[s] = Slot { seen: q, closed: 0, prev: s as u32, via: u32::MAX, dist: d0 };
         sr.heap.push(Node::new(d0 + h(s), s));
         let mut reached = false;
         while let Some(node) = sr.heap.pop() {
             let t = node.t();
-            if sr.closed[t] == sr.query {
+            if sr.slots[t].closed == q {
                 continue;
             }
-            sr.closed[t] = sr.query;
+            sr.slots[t].closed = q;
             if t == g && filter.passable[g] {
                 reached = true;
                 break;
             }
-            let dt = sr.dist[t];
-            for k in 0..3 {
-                let u = mesh.neighbors[t][k];
+            let dt = sr.slots[t].dist;
+            for e in mesh.edges(t) {
+                let u = mesh.edge_neighbor[e];
                 if u < 0 {
                     continue;
                 }
                 let u = u as usize;
-                if sr.closed[u] == sr.query || !filter.passable[u] {
+                let su = sr.slots[u];
+                if su.seen == q && su.closed == q || !filter.passable[u] {
                     continue;
                 }
-                let d = dt + leg(mesh, filter, t, k, u);
-                if d < sr.dist(u) {
-                    sr.set(u, d, t);
+                let d = dt + leg(mesh, filter, t, e, u);
+                if su.seen != q || d < su.dist {
+                    sr.slots[u] = Slot { seen: q, closed: 0, prev: t as u32, via: e as u32, dist: d };
                     sr.heap.push(Node::new(d + h(u), u));
                 }
             }
@@ -148,38 +149,40 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
         let (last, end, partial) = if reached {
             (g, goal, false)
         } else {
-            // unreachable: every reachable triangle is closed now; take the one closest to
+            // unreachable: every reachable polygon is closed now; take the one closest to
             // the goal (lowest index on ties), found only on this rare path
-            let q = sr.query;
             let best = (0..mesh.len())
-                .filter(|&t| sr.closed[t] == q)
+                .filter(|&t| sr.slots[t].seen == q && sr.slots[t].closed == q)
                 .min_by(|&a, &b| h(a).total_cmp(&h(b)).then(a.cmp(&b)))
-                .expect("the start triangle is closed");
-            (best, mesh.closest_in_triangle(best, goal), true)
+                .expect("the start polygon is closed");
+            (best, mesh.closest_in_polygon(best, goal), true)
         };
-        let mut tris = vec![last];
-        while *tris.last().unwrap() != s {
-            tris.push(sr.prev[*tris.last().unwrap()] as usize);
+        let mut polys = vec![last];
+        let mut vias = Vec::new();
+        while *polys.last().unwrap() != s {
+            let sl = sr.slots[*polys.last().unwrap()];
+            vias.push(sl.via as usize);
+            polys.push(sl.prev as usize);
         }
-        tris.reverse();
-        let cost = sr.dist[last] + (mesh.centroids[last] - end).length() * (1.0 + filter.cost[last]);
-        Ok(finish(mesh, start, end, tris, partial, cost))
+        polys.reverse();
+        vias.reverse();
+        let cost = sr.slots[last].dist + (mesh.centroids[last] - end).length() * (1.0 + filter.cost[last]);
+        Ok(finish(mesh, start, end, polys, &vias, partial, cost))
     })
 }
 
-fn finish(mesh: &NavMesh, start: DVec2, end: DVec2, tris: Vec<usize>, partial: bool, cost: f64) -> Corridor {
-    let portals = tris
-        .windows(2)
-        .map(|w| {
-            let k = (0..3).find(|&k| mesh.neighbors[w[0]][k] == w[1] as i32).expect("adjacent");
-            let (a, b) = mesh.edge(w[0], k);
-            (b, a) // leaving a counter-clockwise triangle across a→b: b is on the left
+fn finish(mesh: &NavMesh, start: DVec2, end: DVec2, polygons: Vec<usize>, vias: &[usize], partial: bool, cost: f64) -> Corridor {
+    let portals = vias
+        .iter()
+        .map(|&e| {
+            let (a, b) = mesh.edge(e);
+            (b, a) // leaving a counter-clockwise polygon across a→b: b is on the left
         })
         .collect();
-    Corridor { start, end, triangles: tris, portals, partial, cost }
+    Corridor { start, end, polygons, portals, partial, cost }
 }
 
-/// Oracle: Dijkstra over the whole triangle graph with the same legs; the cost
+/// Oracle: Dijkstra over the whole polygon graph with the same legs; the cost
 /// of the least-effort route to `goal`, or `None` when it is unreachable.
 pub fn dijkstra_cost(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFilter) -> Result<Option<f64>, PathError> {
     let (s, g) = locate_both(mesh, start, goal)?;
@@ -189,10 +192,10 @@ pub fn dijkstra_cost(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
     let mut done = vec![false; n];
     while let Some(t) = (0..n).filter(|&t| !done[t] && dist[t].is_finite()).min_by(|&a, &b| dist[a].total_cmp(&dist[b])) {
         done[t] = true;
-        for k in 0..3 {
-            let u = mesh.neighbors[t][k];
+        for e in mesh.edges(t) {
+            let u = mesh.edge_neighbor[e];
             if u >= 0 && filter.passable[u as usize] {
-                let d = dist[t] + leg(mesh, filter, t, k, u as usize);
+                let d = dist[t] + leg(mesh, filter, t, e, u as usize);
                 if d < dist[u as usize] {
                     dist[u as usize] = d;
                 }

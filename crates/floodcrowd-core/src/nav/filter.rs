@@ -52,8 +52,7 @@ impl QueryFilter {
         }
         let cost = (0..n)
             .map(|t| {
-                let [a, b, c] = mesh.corners(t);
-                let area = 0.5 * (b - a).perp_dot(c - a).abs();
+                let area = mesh.areas[t].max(1e-12);
                 let crowd = count[t] as f64 / area;
                 let water = if wet_n[t] == 0 {
                     0.0

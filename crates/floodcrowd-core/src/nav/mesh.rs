@@ -1,4 +1,5 @@
-//! The navigation mesh: a constrained Delaunay triangulation of the walkable area.
+//! The navigation mesh: a constrained Delaunay triangulation of the walkable
+//! area, merged into convex polygons.
 
 use crate::geom::polygon::{ring_problem, segments_intersect};
 use glam::{DVec2, Vec2};
@@ -26,23 +27,37 @@ pub enum NavMeshError {
     Triangulation(String),
 }
 
-/// The walkable area as triangles (SPEC §S5.1).
+/// The walkable area as convex polygons (SPEC §S5.1): the constrained Delaunay
+/// triangles, optionally merged (Hertel & Mehlhorn 1983) into larger convex
+/// polygons. Polygons and their edges live in flat arrays: polygon `p` owns the
+/// vertex slots and edges `poly_start[p]..poly_start[p + 1]`, edge `e` runs from
+/// `poly_verts[e]` to the next vertex of its polygon, counter-clockwise.
 #[derive(Debug, Clone)]
 pub struct NavMesh {
     /// Vertex positions (x, y) [m].
     pub vertices: Vec<DVec2>,
-    /// Triangles as counter-clockwise vertex indices.
-    pub triangles: Vec<[u32; 3]>,
-    /// `neighbors[t][k]`: the triangle across edge `k` (from vertex `k` to `k + 1`), or −1 (a wall).
-    pub neighbors: Vec<[i32; 3]>,
-    /// Centroid of each triangle [m].
+    /// Offsets of each polygon's vertices and edges (`len() + 1` entries).
+    pub poly_start: Vec<u32>,
+    /// Vertex indices of all polygons, counter-clockwise.
+    pub poly_verts: Vec<u32>,
+    /// The polygon owning each edge.
+    pub edge_poly: Vec<u32>,
+    /// The polygon across each edge, or −1 (a wall).
+    pub edge_neighbor: Vec<i32>,
+    /// The same edge seen from the neighbour (its index), or `u32::MAX` at a wall.
+    pub edge_twin: Vec<u32>,
+    /// Distance from the owning polygon's centroid to the edge's midpoint [m].
+    pub half_leg: Vec<f64>,
+    /// Area centroid of each polygon [m].
     pub centroids: Vec<DVec2>,
+    /// Area of each polygon [m²].
+    pub areas: Vec<f64>,
+    /// The triangles of the constrained Delaunay triangulation, counter-clockwise.
+    pub triangles: Vec<[u32; 3]>,
+    /// The polygon each triangle was merged into.
+    pub triangle_polygon: Vec<u32>,
     /// Wall segments (edges without a neighbour) [m].
     pub walls: Vec<(DVec2, DVec2)>,
-    /// `half_leg[t][k]`: distance from `t`'s centroid to the midpoint of its edge `k` [m].
-    pub half_leg: Vec<[f64; 3]>,
-    /// `back[t][k]`: the index of the same edge in the neighbour across it.
-    pub back: Vec<[u8; 3]>,
     locator: Locator,
 }
 
@@ -96,9 +111,93 @@ pub fn closest_on_segment(a: DVec2, b: DVec2, p: DVec2) -> DVec2 {
     a + ab * ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
 }
 
+/// `c` is left of `a → b` (> 0), on the line (0) or right (< 0).
+#[inline]
+fn orient(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    (b - a).perp_dot(c - a)
+}
+
+/// Merge triangles into convex polygons by removing diagonals (Hertel & Mehlhorn
+/// 1983), longest shared edge first (as Recast merges its polygons), ties by the
+/// vertex indices, so the result is deterministic. A diagonal is removed when
+/// both of its end points stay convex (a straight angle counts as convex).
+/// Returns the polygons as counter-clockwise vertex loops and each triangle's polygon.
+fn merge_convex(vertices: &[DVec2], triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, Vec<u32>) {
+    let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(triangles.len() * 3);
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges.push((a.min(b), a.max(b), t as u32, k as u8));
+        }
+    }
+    edges.sort_unstable();
+    // shared edges: (length, a, b, t1, t2) where t1 holds a→b
+    let mut shared: Vec<(f64, u32, u32, u32, u32)> = Vec::new();
+    for w in edges.windows(2) {
+        if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
+            let (t1, k1) = (w[0].2, w[0].3 as usize);
+            let a = triangles[t1 as usize][k1];
+            let b = triangles[t1 as usize][(k1 + 1) % 3];
+            shared.push(((vertices[a as usize] - vertices[b as usize]).length(), a, b, t1, w[1].2));
+        }
+    }
+    shared.sort_by(|x, y| y.0.total_cmp(&x.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+    let mut loops: Vec<Vec<u32>> = triangles.iter().map(|t| t.to_vec()).collect();
+    let mut owner: Vec<u32> = (0..triangles.len() as u32).collect();
+    fn find(owner: &mut [u32], mut t: u32) -> u32 {
+        while owner[t as usize] != t {
+            owner[t as usize] = owner[owner[t as usize] as usize];
+            t = owner[t as usize];
+        }
+        t
+    }
+    for &(_, a, b, t1, t2) in &shared {
+        let (p, q) = (find(&mut owner, t1), find(&mut owner, t2));
+        if p == q {
+            continue;
+        }
+        let (lp, lq) = (&loops[p as usize], &loops[q as usize]);
+        let np = lp.len();
+        let nq = lq.len();
+        // p holds a→b, q holds b→a (both counter-clockwise)
+        let (Some(ia), Some(jb)) = ((0..np).find(|&i| lp[i] == a && lp[(i + 1) % np] == b), (0..nq).find(|&j| lq[j] == b && lq[(j + 1) % nq] == a))
+        else {
+            continue;
+        };
+        // merged loop: p from b round to a, then q from after a round to before b
+        let mut m: Vec<u32> = (0..np).map(|s| lp[(ia + 1 + s) % np]).collect(); // b … a
+        m.extend((0..nq - 2).map(|s| lq[(jb + 2 + s) % nq])); // after a … before b
+        let v = |i: u32| vertices[i as usize];
+        let n = m.len();
+        let convex_at = |i: usize| orient(v(m[(i + n - 1) % n]), v(m[i]), v(m[(i + 1) % n])) >= 0.0;
+        if convex_at(0) && convex_at(np - 1) {
+            loops[p as usize] = m;
+            loops[q as usize].clear();
+            owner[q as usize] = p;
+        }
+    }
+    let mut index = vec![u32::MAX; triangles.len()];
+    let mut polys = Vec::new();
+    for t in 0..triangles.len() {
+        if !loops[t].is_empty() {
+            index[t] = polys.len() as u32;
+            polys.push(std::mem::take(&mut loops[t]));
+        }
+    }
+    let tri_poly = (0..triangles.len() as u32).map(|t| index[find(&mut owner, t) as usize]).collect();
+    (polys, tri_poly)
+}
+
 impl NavMesh {
-    /// Build from a walkable outer ring [m] and holes (obstacles, buildings).
+    /// Build from a walkable outer ring [m] and holes (obstacles, buildings),
+    /// with the triangles merged into convex polygons.
     pub fn from_polygons(outer: &[Vec2], holes: &[Vec<Vec2>]) -> Result<NavMesh, NavMeshError> {
+        Self::build(outer, holes, true)
+    }
+
+    /// Build from a walkable outer ring [m] and holes; `merge = false` keeps
+    /// the constrained Delaunay triangles as the polygons.
+    pub fn build(outer: &[Vec2], holes: &[Vec<Vec2>], merge: bool) -> Result<NavMesh, NavMeshError> {
         let outer = ring_f64(outer);
         let holes: Vec<Vec<DVec2>> = holes.iter().map(|h| ring_f64(h)).collect();
         let as32 = |r: &[DVec2]| r.iter().map(|p| p.as_vec2()).collect::<Vec<_>>();
@@ -150,118 +249,145 @@ impl NavMesh {
         if triangles.is_empty() {
             return Err(NavMeshError::Triangulation("no walkable triangle".into()));
         }
-        Ok(Self::from_triangles(vertices, triangles))
-    }
-
-    /// Assemble adjacency, centroids, walls and the locator from triangles.
-    fn from_triangles(vertices: Vec<DVec2>, triangles: Vec<[u32; 3]>) -> NavMesh {
-        // adjacency through a sorted edge list (deterministic, no hashing)
-        let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(triangles.len() * 3);
-        for (t, tri) in triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                edges.push((a.min(b), a.max(b), t as u32, k as u8));
-            }
-        }
-        edges.sort_unstable();
-        let mut neighbors = vec![[-1i32; 3]; triangles.len()];
-        let mut i = 0;
-        while i < edges.len() {
-            if i + 1 < edges.len() && edges[i].0 == edges[i + 1].0 && edges[i].1 == edges[i + 1].1 {
-                let (e, f) = (edges[i], edges[i + 1]);
-                neighbors[e.2 as usize][e.3 as usize] = f.2 as i32;
-                neighbors[f.2 as usize][f.3 as usize] = e.2 as i32;
-                i += 2;
-            } else {
-                i += 1;
-            }
-        }
-        let centroids: Vec<DVec2> = triangles
-            .iter()
-            .map(|t| (vertices[t[0] as usize] + vertices[t[1] as usize] + vertices[t[2] as usize]) / 3.0)
-            .collect();
-        let mut walls = Vec::new();
-        for (t, tri) in triangles.iter().enumerate() {
-            for k in 0..3 {
-                if neighbors[t][k] < 0 {
-                    walls.push((vertices[tri[k] as usize], vertices[tri[(k + 1) % 3] as usize]));
-                }
-            }
-        }
-        let locator = Locator::build(&vertices, &triangles);
-        let centroids: Vec<DVec2> = centroids;
-        let half_leg = (0..triangles.len())
-            .map(|t| {
-                let tri = triangles[t];
-                std::array::from_fn(|k| {
-                    let m = 0.5 * (vertices[tri[k] as usize] + vertices[tri[(k + 1) % 3] as usize]);
-                    (centroids[t] - m).length()
-                })
-            })
-            .collect();
-        let back = (0..triangles.len())
-            .map(|t| {
-                std::array::from_fn(|k| {
-                    let u = neighbors[t][k];
-                    if u < 0 { 0 } else { (0..3).find(|&j| neighbors[u as usize][j] == t as i32).unwrap_or(0) as u8 }
-                })
-            })
-            .collect();
-        NavMesh { vertices, triangles, neighbors, centroids, walls, half_leg, back, locator }
-    }
-
-    /// Number of triangles.
-    pub fn len(&self) -> usize {
-        self.triangles.len()
-    }
-
-    /// True when the mesh has no triangle.
-    pub fn is_empty(&self) -> bool {
-        self.triangles.is_empty()
-    }
-
-    /// Corners of triangle `t` [m].
-    pub fn corners(&self, t: usize) -> [DVec2; 3] {
-        self.triangles[t].map(|v| self.vertices[v as usize])
-    }
-
-    /// The portal between `t` and its neighbour across edge `k`: (start, end) [m]
-    /// in `t`'s counter-clockwise order.
-    pub fn edge(&self, t: usize, k: usize) -> (DVec2, DVec2) {
-        let tri = self.triangles[t];
-        (self.vertices[tri[k] as usize], self.vertices[tri[(k + 1) % 3] as usize])
-    }
-
-    /// Does triangle `t` contain `p` (boundary included, within `eps` [m])?
-    pub fn triangle_contains(&self, t: usize, p: DVec2, eps: f64) -> bool {
-        let [a, b, c] = self.corners(t);
-        let e = |u: DVec2, v: DVec2| {
-            let d = v - u;
-            d.perp_dot(p - u) / d.length().max(1e-300)
+        let (polys, triangle_polygon) = if merge {
+            merge_convex(&vertices, &triangles)
+        } else {
+            (triangles.iter().map(|t| t.to_vec()).collect(), (0..triangles.len() as u32).collect())
         };
-        e(a, b) >= -eps && e(b, c) >= -eps && e(c, a) >= -eps
+        Ok(Self::assemble(vertices, triangles, triangle_polygon, &polys))
     }
 
-    /// The triangle holding `p`, or `None` outside the walkable area (lowest index on a shared edge).
+    /// Adjacency, twins, centroids, areas, walls, half legs and the locator from polygon loops.
+    fn assemble(vertices: Vec<DVec2>, triangles: Vec<[u32; 3]>, triangle_polygon: Vec<u32>, polys: &[Vec<u32>]) -> NavMesh {
+        let mut poly_start = Vec::with_capacity(polys.len() + 1);
+        let mut poly_verts = Vec::new();
+        let mut edge_poly = Vec::new();
+        for (p, l) in polys.iter().enumerate() {
+            poly_start.push(poly_verts.len() as u32);
+            poly_verts.extend_from_slice(l);
+            edge_poly.extend(std::iter::repeat_n(p as u32, l.len()));
+        }
+        poly_start.push(poly_verts.len() as u32);
+        let ne = poly_verts.len();
+        let next = |e: usize| {
+            let p = edge_poly[e] as usize;
+            if e + 1 == poly_start[p + 1] as usize { poly_start[p] as usize } else { e + 1 }
+        };
+        // twins through a sorted edge list (deterministic, no hashing)
+        let mut keys: Vec<(u32, u32, u32)> = (0..ne)
+            .map(|e| {
+                let (a, b) = (poly_verts[e], poly_verts[next(e)]);
+                (a.min(b), a.max(b), e as u32)
+            })
+            .collect();
+        keys.sort_unstable();
+        let mut edge_twin = vec![u32::MAX; ne];
+        let mut edge_neighbor = vec![-1i32; ne];
+        for w in keys.windows(2) {
+            if w[0].0 == w[1].0 && w[0].1 == w[1].1 {
+                let (e, f) = (w[0].2 as usize, w[1].2 as usize);
+                edge_twin[e] = f as u32;
+                edge_twin[f] = e as u32;
+                edge_neighbor[e] = edge_poly[f] as i32;
+                edge_neighbor[f] = edge_poly[e] as i32;
+            }
+        }
+        let mut centroids = Vec::with_capacity(polys.len());
+        let mut areas = Vec::with_capacity(polys.len());
+        for l in polys {
+            let o = vertices[l[0] as usize];
+            let (mut a2, mut c) = (0.0, DVec2::ZERO);
+            for k in 1..l.len() - 1 {
+                let (b, d) = (vertices[l[k] as usize], vertices[l[k + 1] as usize]);
+                let w = orient(o, b, d);
+                a2 += w;
+                c += w * (o + b + d) / 3.0;
+            }
+            areas.push(0.5 * a2);
+            centroids.push(if a2 > 0.0 { c / a2 } else { l.iter().map(|&i| vertices[i as usize]).sum::<DVec2>() / l.len() as f64 });
+        }
+        let mut walls = Vec::new();
+        let mut half_leg = Vec::with_capacity(ne);
+        for e in 0..ne {
+            let (a, b) = (vertices[poly_verts[e] as usize], vertices[poly_verts[next(e)] as usize]);
+            if edge_neighbor[e] < 0 {
+                walls.push((a, b));
+            }
+            half_leg.push((centroids[edge_poly[e] as usize] - 0.5 * (a + b)).length());
+        }
+        let boxes: Vec<(DVec2, DVec2)> = polys
+            .iter()
+            .map(|l| l.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), &i| (lo.min(vertices[i as usize]), hi.max(vertices[i as usize]))))
+            .collect();
+        let locator = Locator::build(&vertices, &boxes);
+        NavMesh { vertices, poly_start, poly_verts, edge_poly, edge_neighbor, edge_twin, half_leg, centroids, areas, triangles, triangle_polygon, walls, locator }
+    }
+
+    /// Number of polygons.
+    pub fn len(&self) -> usize {
+        self.centroids.len()
+    }
+
+    /// True when the mesh has no polygon.
+    pub fn is_empty(&self) -> bool {
+        self.centroids.is_empty()
+    }
+
+    /// The edges (and vertex slots) of polygon `p`, as indices into the edge arrays.
+    #[inline]
+    pub fn edges(&self, p: usize) -> std::ops::Range<usize> {
+        self.poly_start[p] as usize..self.poly_start[p + 1] as usize
+    }
+
+    /// Vertex indices of polygon `p`, counter-clockwise.
+    pub fn polygon(&self, p: usize) -> &[u32] {
+        &self.poly_verts[self.edges(p)]
+    }
+
+    /// Corners of polygon `p` [m], counter-clockwise.
+    pub fn corners(&self, p: usize) -> impl Iterator<Item = DVec2> + '_ {
+        self.polygon(p).iter().map(|&v| self.vertices[v as usize])
+    }
+
+    /// Edge `e` as (start, end) [m], counter-clockwise in its polygon.
+    #[inline]
+    pub fn edge(&self, e: usize) -> (DVec2, DVec2) {
+        let p = self.edge_poly[e] as usize;
+        let n = if e + 1 == self.poly_start[p + 1] as usize { self.poly_start[p] as usize } else { e + 1 };
+        (self.vertices[self.poly_verts[e] as usize], self.vertices[self.poly_verts[n] as usize])
+    }
+
+    /// Does polygon `p` contain `pt` (boundary included, within `eps` [m])?
+    pub fn polygon_contains(&self, p: usize, pt: DVec2, eps: f64) -> bool {
+        self.edges(p).all(|e| {
+            let (a, b) = self.edge(e);
+            let d = b - a;
+            d.perp_dot(pt - a) / d.length().max(1e-300) >= -eps
+        })
+    }
+
+    /// The polygon holding `p`, or `None` outside the walkable area (lowest index on a shared edge).
     pub fn locate(&self, p: DVec2) -> Option<usize> {
-        self.locator.candidates(p).iter().map(|&t| t as usize).filter(|&t| self.triangle_contains(t, p, 1e-9)).min()
+        self.locator.candidates(p).iter().map(|&t| t as usize).filter(|&t| self.polygon_contains(t, p, 1e-9)).min()
     }
 
     /// Brute-force reference for [`NavMesh::locate`].
     pub fn locate_linear(&self, p: DVec2) -> Option<usize> {
-        (0..self.len()).find(|&t| self.triangle_contains(t, p, 1e-9))
+        (0..self.len()).find(|&t| self.polygon_contains(t, p, 1e-9))
     }
 
-    /// The point of triangle `t` closest to `p`.
-    pub fn closest_in_triangle(&self, t: usize, p: DVec2) -> DVec2 {
-        if self.triangle_contains(t, p, 0.0) {
+    /// The point of polygon `t` closest to `p`.
+    pub fn closest_in_polygon(&self, t: usize, p: DVec2) -> DVec2 {
+        if self.polygon_contains(t, p, 0.0) {
             return p;
         }
-        let [a, b, c] = self.corners(t);
-        [closest_on_segment(a, b, p), closest_on_segment(b, c, p), closest_on_segment(c, a, p)]
-            .into_iter()
+        self.edges(t)
+            .map(|e| {
+                let (a, b) = self.edge(e);
+                closest_on_segment(a, b, p)
+            })
             .min_by(|x, y| (*x - p).length_squared().total_cmp(&(*y - p).length_squared()))
-            .unwrap()
+            .expect("a polygon has edges")
     }
 
     /// Smallest distance from segment `a-b` to any wall [m].
@@ -288,15 +414,15 @@ pub fn segment_distance(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> f64 {
 }
 
 impl Locator {
-    fn build(vertices: &[DVec2], triangles: &[[u32; 3]]) -> Locator {
+    fn build(vertices: &[DVec2], boxes: &[(DVec2, DVec2)]) -> Locator {
         let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
         for v in vertices {
             lo = lo.min(*v);
             hi = hi.max(*v);
         }
         let size = (hi - lo).max(DVec2::splat(1e-9));
-        // about two triangles per cell
-        let cell = (size.x * size.y / (triangles.len() as f64 / 2.0).max(1.0)).sqrt().max(1e-9);
+        // about two polygons per cell
+        let cell = (size.x * size.y / (boxes.len() as f64 / 2.0).max(1.0)).sqrt().max(1e-9);
         let nx = ((size.x / cell).ceil() as usize).clamp(1, 4096);
         let ny = ((size.y / cell).ceil() as usize).clamp(1, 4096);
         let cellv = DVec2::new(size.x / nx as f64, size.y / ny as f64);
@@ -305,9 +431,8 @@ impl Locator {
             ((q.x.floor().max(0.0) as usize).min(nx - 1), (q.y.floor().max(0.0) as usize).min(ny - 1))
         };
         let mut per_cell: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
-        for (t, tri) in triangles.iter().enumerate() {
-            let ps = tri.map(|v| vertices[v as usize]);
-            let (a, b) = (idx(ps[0].min(ps[1]).min(ps[2])), idx(ps[0].max(ps[1]).max(ps[2])));
+        for (t, &(bl, bh)) in boxes.iter().enumerate() {
+            let (a, b) = (idx(bl), idx(bh));
             for y in a.1..=b.1 {
                 for x in a.0..=b.0 {
                     per_cell[y * nx + x].push(t as u32);

@@ -2,11 +2,12 @@
 //! least-effort A* over it, and the path methods compared in the paper's Fig. 2.
 //!
 //! - [`NavMesh`]: constrained Delaunay triangulation (spade) of an outer ring
-//!   minus holes; triangles in one array with adjacency and portals; a uniform
-//!   grid for point location. Immutable once built.
+//!   minus holes, merged into convex polygons (Hertel–Mehlhorn); polygons and
+//!   edges in flat arrays with adjacency and portals; a uniform grid for point
+//!   location. Immutable once built.
 //! - [`QueryFilter`]: per-polygon cost and passable flag (Recast's
 //!   `dtQueryFilter`); eq. 14 lives in [`QueryFilter::from_crowd_and_water`].
-//! - [`astar`]: A* over triangles minimising `∫ (1 + cost) dl`, with a
+//! - [`astar`]: A* over polygons minimising `∫ (1 + cost) dl`, with a
 //!   Dijkstra oracle, returning a [`Corridor`] (complete or partial).
 //! - [`smoothing`]: pure functions of a corridor: `min_rotation` (the paper),
 //!   `midpoint`, `funnel`.

@@ -9,7 +9,8 @@ use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
 /// A square field `[0, 60]²` with up to 12 non-overlapping rectangular obstacles
-/// on a jittered 4 × 4 layout (so the walkable area stays connected).
+/// on a jittered 4 × 4 layout (so the walkable area stays connected); odd seeds
+/// keep the bare triangles, even seeds merge them into convex polygons.
 fn random_map(seed: u64) -> NavMesh {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let outer = vec![Vec2::new(0.0, 0.0), Vec2::new(60.0, 0.0), Vec2::new(60.0, 60.0), Vec2::new(0.0, 60.0)];
@@ -29,7 +30,7 @@ fn random_map(seed: u64) -> NavMesh {
             ]);
         }
     }
-    NavMesh::from_polygons(&outer, &holes).expect("valid random map")
+    NavMesh::build(&outer, &holes, seed.is_multiple_of(2)).expect("valid random map")
 }
 
 fn random_walkable(mesh: &NavMesh, rng: &mut Xoshiro256PlusPlus) -> DVec2 {
@@ -42,7 +43,7 @@ fn random_walkable(mesh: &NavMesh, rng: &mut Xoshiro256PlusPlus) -> DVec2 {
 }
 
 fn inside_walkable(mesh: &NavMesh, p: DVec2) -> bool {
-    (0..mesh.len()).any(|t| mesh.triangle_contains(t, p, 1e-6))
+    (0..mesh.len()).any(|t| mesh.polygon_contains(t, p, 1e-6))
 }
 
 /// Where segment `p-q` meets segment `a-b` (inclusive, 1e-9 tolerance).
@@ -54,7 +55,7 @@ fn crossing_point(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> Option<DVec2> {
     }
     let t = (a - p).perp_dot(s) / den;
     let u = (a - p).perp_dot(r) / den;
-    (t >= -1e-9 && t <= 1.0 + 1e-9 && u >= -1e-9 && u <= 1.0 + 1e-9).then(|| a + s * u.clamp(0.0, 1.0))
+    ((-1e-9..=1.0 + 1e-9).contains(&t) && (-1e-9..=1.0 + 1e-9).contains(&u)).then(|| a + s * u.clamp(0.0, 1.0))
 }
 
 /// Shortest path through the shrunk portals in order, by brute force over the
@@ -103,6 +104,42 @@ fn visibility_shortest(c: &Corridor, radius: f64) -> f64 {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn merged_polygons_are_convex_and_cover_the_triangles(seed in 0u64..1_000_000) {
+        let mesh = random_map(seed & !1);
+        let tri_area: f64 = mesh.triangles.iter().map(|t| {
+            let [a, b, c] = t.map(|v| mesh.vertices[v as usize]);
+            0.5 * (b - a).perp_dot(c - a)
+        }).sum();
+        let poly_area: f64 = mesh.areas.iter().sum();
+        prop_assert!((tri_area - poly_area).abs() < 1e-9 * tri_area, "areas {tri_area} vs {poly_area}");
+        prop_assert!(mesh.len() < mesh.triangles.len(), "{} polygons from {} triangles", mesh.len(), mesh.triangles.len());
+        for p in 0..mesh.len() {
+            let c: Vec<DVec2> = mesh.corners(p).collect();
+            let n = c.len();
+            for i in 0..n {
+                prop_assert!((c[(i + 1) % n] - c[i]).perp_dot(c[(i + 2) % n] - c[(i + 1) % n]) >= -1e-9, "polygon {p} is not convex");
+            }
+            prop_assert!(mesh.polygon_contains(p, mesh.centroids[p], 0.0));
+        }
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            let p = mesh.triangle_polygon[t] as usize;
+            for &v in tri {
+                prop_assert!(mesh.polygon_contains(p, mesh.vertices[v as usize], 1e-9));
+            }
+        }
+        // adjacency is symmetric and twins are the same segment reversed
+        for e in 0..mesh.edge_neighbor.len() {
+            if mesh.edge_neighbor[e] >= 0 {
+                let f = mesh.edge_twin[e] as usize;
+                prop_assert_eq!(mesh.edge_twin[f] as usize, e);
+                prop_assert_eq!(mesh.edge_neighbor[f] as u32, mesh.edge_poly[e]);
+                let ((a, b), (c, d)) = (mesh.edge(e), mesh.edge(f));
+                prop_assert!(a == d && b == c);
+            }
+        }
+    }
 
     #[test]
     fn locate_equals_a_linear_scan(seed in 0u64..1_000_000) {
@@ -180,7 +217,7 @@ fn unreachable_goal_gives_a_partial_corridor() {
     f.passable[gt] = false;
     let c = find_corridor(&mesh, DVec2::new(1.0, 1.0), g, &f).unwrap();
     assert!(c.partial);
-    assert!(!c.triangles.contains(&gt));
+    assert!(!c.polygons.contains(&gt));
     assert!(dijkstra_cost(&mesh, DVec2::new(1.0, 1.0), g, &f).unwrap().is_none());
     // it ends in a polygon next to the blocked one, as close to the goal as the walkable area allows
     assert!((c.end - g).length() < 5.0, "ends at {}", c.end);
@@ -202,19 +239,25 @@ fn invalid_rings_are_rejected_with_their_reason() {
 fn min_rotation_goes_straight_when_the_goal_is_visible_and_turns_at_a_bend() {
     // an L-shaped corridor
     let outer = vec![Vec2::new(0.0, 0.0), Vec2::new(20.0, 0.0), Vec2::new(20.0, 20.0), Vec2::new(16.0, 20.0), Vec2::new(16.0, 4.0), Vec2::new(0.0, 4.0)];
-    let mesh = NavMesh::from_polygons(&outer, &[]).unwrap();
-    let f = QueryFilter::uniform(mesh.len());
-    // along the first leg the goal is in sight: one straight segment
-    let c = find_corridor(&mesh, DVec2::new(1.0, 2.0), DVec2::new(15.0, 2.5), &f).unwrap();
-    assert_eq!(smooth(Method::MinRotation, &c, 0.25), vec![DVec2::new(1.0, 2.0), DVec2::new(15.0, 2.5)]);
-    // round the bend it must turn, and no method beats the funnel on length
-    let c = find_corridor(&mesh, DVec2::new(1.0, 2.0), DVec2::new(18.0, 19.0), &f).unwrap();
-    let mr = measure(&mesh, &smooth(Method::MinRotation, &c, 0.25));
-    let mp = measure(&mesh, &smooth(Method::Midpoint, &c, 0.25));
-    let fu = measure(&mesh, &smooth(Method::Funnel, &c, 0.25));
-    // Measured 2026-12-13: rotation min_rotation 2.122, midpoint 1.571, funnel 1.332 rad:
-    // on this map the paper's claim of least rotation does not hold (docs follow in issue 3).
-    eprintln!("rotation: min_rotation {:.3}, midpoint {:.3}, funnel {:.3} rad", mr.total_rotation, mp.total_rotation, fu.total_rotation);
-    assert!(mr.turns >= 1 && mr.total_rotation >= std::f64::consts::FRAC_PI_2 - 0.2);
-    assert!(fu.length <= mr.length + 1e-9 && fu.length <= mp.length + 1e-9);
+    // Measured 2026-12-13 (rotation min_rotation / midpoint / funnel, rad): merged
+    // polygons 1.332 / 1.571 / 1.332, bare triangles 2.122 / 1.571 / 1.332: on the
+    // finer corridor the paper's claim of least rotation does not hold.
+    for merge in [true, false] {
+        let mesh = NavMesh::build(&outer, &[], merge).unwrap();
+        let f = QueryFilter::uniform(mesh.len());
+        // along the first leg the goal is in sight: one straight segment
+        let c = find_corridor(&mesh, DVec2::new(1.0, 2.0), DVec2::new(15.0, 2.5), &f).unwrap();
+        assert_eq!(smooth(Method::MinRotation, &c, 0.25), vec![DVec2::new(1.0, 2.0), DVec2::new(15.0, 2.5)]);
+        // round the bend it must turn; the taut string turns the least any path
+        // through the corridor can, and no method beats it on length
+        let c = find_corridor(&mesh, DVec2::new(1.0, 2.0), DVec2::new(18.0, 19.0), &f).unwrap();
+        let mr = measure(&mesh, &smooth(Method::MinRotation, &c, 0.25));
+        let mp = measure(&mesh, &smooth(Method::Midpoint, &c, 0.25));
+        let fu = measure(&mesh, &smooth(Method::Funnel, &c, 0.25));
+        eprintln!("merge {merge}: rotation min_rotation {:.3}, midpoint {:.3}, funnel {:.3} rad", mr.total_rotation, mp.total_rotation, fu.total_rotation);
+        assert!(mr.turns >= 1 && fu.turns >= 1);
+        assert!(mr.total_rotation >= fu.total_rotation - 1e-9 && mp.total_rotation >= fu.total_rotation - 1e-9);
+        assert!(fu.total_rotation > 1.0, "the bend forces a turn");
+        assert!(fu.length <= mr.length + 1e-9 && fu.length <= mp.length + 1e-9);
+    }
 }
