@@ -8,4 +8,5 @@ mod integration {
     mod water_hydrostatic;
     mod water_blowup;
     mod nav_properties;
+    pub mod agents_crowd;
 }

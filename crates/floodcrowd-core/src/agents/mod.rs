@@ -1,11 +1,21 @@
-//! People in floodwater (SPEC §S4, §S6). This first part holds the criteria that
-//! judge a person in water of a given depth and speed, as pure functions:
+//! People in floodwater (SPEC §S4, §S6).
 //!
+//! - [`crowd`]: the agents as structure of arrays, their crowd, wall, active and
+//!   casual forces, integration, states and events;
+//! - [`model`]: the parameters shared by all agents;
+//! - [`body`]: the body as the water sees it (volume, submerged volume, drag);
 //! - [`stability::xia2014`]: incipient velocities for sliding and toppling;
 //! - [`stability::fd2320`]: the UK hazard rating and its classes;
 //! - [`walking_speed`]: walking speed reduced by depth and flow.
 //!
-//! The agents themselves (bodies, forces, two-way coupling) come with issue 4.
+//! This module never sees a water particle: `sim` senses the water at each
+//! body and hands over one load per agent.
 
+pub mod body;
+pub mod crowd;
+pub mod model;
 pub mod stability;
 pub mod walking_speed;
+
+pub use crowd::{AgentSpec, AgentState, Agents, Arrival, Event, Walls};
+pub use model::{AgentModel, BuoyancyModel};

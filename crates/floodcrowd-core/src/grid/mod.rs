@@ -174,6 +174,26 @@ impl CellGrid {
         out.par_extend(self.cell_keys.par_iter().map(|&key| other.rows_around(key_coord(key))));
     }
 
+    /// Visit every particle of this grid in the cells overlapping the box
+    /// `[lo, hi]` (a superset of the particles inside it), row by row; `f` gets
+    /// the sorted index.
+    pub fn for_each_in_box(&self, lo: Vec3, hi: Vec3, mut f: impl FnMut(usize)) {
+        let (a, b) = (cell_coord(lo, self.inv_h), cell_coord(hi, self.inv_h));
+        for z in a.z..=b.z {
+            for y in a.y..=b.y {
+                let k0 = cell_key(IVec3::new(a.x, y, z));
+                let k1 = cell_key(IVec3::new(b.x, y, z));
+                let s = self.cell_keys.partition_point(|&k| k < k0);
+                let e = self.cell_keys.partition_point(|&k| k <= k1);
+                if s < e {
+                    for j in self.cell_start[s] as usize..self.cell_start[e] as usize {
+                        f(j);
+                    }
+                }
+            }
+        }
+    }
+
     /// Visit every particle of this grid within `radius <= h` of `q` (strictly
     /// closer than `radius`); `sorted_pos` are the positions in sorted order.
     pub fn for_each_within(&self, sorted_pos: &[Vec3], q: Vec3, radius: f32, mut f: impl FnMut(usize, f32)) {
@@ -228,6 +248,31 @@ mod tests {
         grid.for_each_within(sorted, q, h, |j, _| v.push(perm[j] as usize));
         v.sort_unstable();
         v
+    }
+
+    #[test]
+    fn box_query_covers_every_point_in_the_box() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+        let pos: Vec<Vec3> = (0..2000).map(|_| Vec3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0))).collect();
+        let mut grid = CellGrid::new(0.17);
+        grid.build(&pos);
+        let perm = grid.permutation().to_vec();
+        for _ in 0..50 {
+            let c = Vec3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0));
+            let e = Vec3::new(rng.random_range(0.0..0.6), rng.random_range(0.0..0.6), rng.random_range(0.0..0.6));
+            let (lo, hi) = (c - e, c + e);
+            let mut got = Vec::new();
+            grid.for_each_in_box(lo, hi, |j| got.push(perm[j] as usize));
+            let mut uniq = got.clone();
+            uniq.sort_unstable();
+            uniq.dedup();
+            assert_eq!(uniq.len(), got.len(), "a particle visited twice");
+            for (i, p) in pos.iter().enumerate() {
+                if p.cmpge(lo).all() && p.cmple(hi).all() {
+                    assert!(uniq.binary_search(&i).is_ok(), "missed {i}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The world's configuration: what the Python scenario loader resolves a
 //! scenario file into and hands to the core as JSON.
 
+use crate::agents::{AgentModel, AgentSpec};
 use crate::error::{FloodcrowdError, Result};
 use crate::geom::{Domain, Heightfield};
 use crate::sph::sources::{BlockConfig, EmitterConfig, SinkConfig};
@@ -17,6 +18,17 @@ pub struct PrismConfig {
     pub z_min: f32,
     /// Top [m].
     pub z_max: f32,
+}
+
+/// A walkable area: an outer ring and holes, (x, y) [m].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NavigationConfig {
+    /// Outer ring.
+    pub outer: Vec<[f64; 2]>,
+    /// Holes (obstacles, buildings).
+    #[serde(default)]
+    pub holes: Vec<Vec<[f64; 2]>>,
 }
 
 /// Everything needed to build a [`super::World`].
@@ -42,6 +54,19 @@ pub struct WorldConfig {
     /// Outflow sinks.
     #[serde(default)]
     pub sinks: Vec<SinkConfig>,
+    /// People (SPEC §S4), one entry per agent (the Python loader expands groups).
+    #[serde(default)]
+    pub agents: Vec<AgentSpec>,
+    /// Parameters shared by all agents.
+    #[serde(default)]
+    pub agent_model: AgentModel,
+    /// The walkable area for the agents' navigation mesh; by default the
+    /// domain's footprint minus the building footprints.
+    #[serde(default)]
+    pub navigation: Option<NavigationConfig>,
+    /// Seed of the run's random streams (the casual force).
+    #[serde(default)]
+    pub seed: u64,
     /// Worker threads; 0 means one per core.
     #[serde(default)]
     pub threads: usize,
@@ -84,6 +109,29 @@ impl WorldConfig {
             }
             if !b.velocity.is_finite() {
                 return Err(FloodcrowdError::invalid(format!("water.blocks[{i}].velocity"), b.velocity, "finite numbers [m/s]"));
+            }
+        }
+        self.agent_model.validate()?;
+        for (i, a) in self.agents.iter().enumerate() {
+            let check = |name: &str, v: f64, lo: f64, hi: f64, unit: &str| -> Result<()> {
+                if v.is_finite() && v > lo && v <= hi {
+                    Ok(())
+                } else {
+                    Err(FloodcrowdError::invalid(format!("agents[{i}].{name}"), v, format!("a number in ({lo}, {hi}] {unit}")))
+                }
+            };
+            check("radius", a.radius, 0.0, 2.0, "[m]")?;
+            check("height", a.height, 0.0, 3.0, "[m]")?;
+            check("mass", a.mass, 0.0, 500.0, "[kg]")?;
+            check("speed", a.speed, 0.0, 10.0, "[m/s]")?;
+            check("age", a.age, 0.0, 130.0, "[years]")?;
+            if !(a.position[0].is_finite() && a.position[1].is_finite()) {
+                return Err(FloodcrowdError::invalid(format!("agents[{i}].position"), format!("{:?}", a.position), "finite (x, y) [m]"));
+            }
+            if let Some(g) = a.goal {
+                if !(g[0].is_finite() && g[1].is_finite()) {
+                    return Err(FloodcrowdError::invalid(format!("agents[{i}].goal"), format!("{g:?}"), "finite (x, y) [m]"));
+                }
             }
         }
         for (i, s) in self.sinks.iter().enumerate() {

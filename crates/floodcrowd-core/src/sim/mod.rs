@@ -1,22 +1,33 @@
 //! The world and its step (SPEC §S11). `World` owns every data set (water
-//! particles, boundary samples, emitters, sinks, solids) and runs one step as a
-//! short, ordered list of named, timed stages. It is the only module that will
-//! see water and people together; today it steps the water.
+//! particles, boundary samples, emitters, sinks, solids, agents and their
+//! navigation mesh) and runs one step as a short, ordered list of named, timed
+//! stages. It is the only module that sees water and people together
+//! ([`coupling`]).
+//!
+//! Time stepping: agents take the water's (CFL-limited) step, so water and
+//! bodies advance together and the coupling is exactly momentum-conserving; a
+//! world without water steps at `agent_model.dt`.
 
+pub mod coupling;
 mod config;
 mod timers;
 
-pub use config::{PrismConfig, WorldConfig};
+pub use config::{NavigationConfig, PrismConfig, WorldConfig};
 pub use timers::StageTimers;
 
+use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, StepInputs};
+use crate::agents::stability::fd2320::LandUse;
+use crate::agents::{AgentModel, Agents, Event, Walls};
 use crate::error::{BlowUpKind, FloodcrowdError, Result};
+use crate::nav::smoothing::Method;
+use crate::nav::{NavMesh, QueryFilter};
 use crate::geom::{Aabb, Polygon2, Prism, Solids};
 use crate::grid::CellGrid;
 use crate::sph::particles::Scratch;
 use crate::sph::sources::{fill_block, Emitter};
 use crate::sph::wcsph::{self, Neighbors};
 use crate::sph::{Boundary, TimeStepMode, WaterParams, WaterParticles};
-use glam::{Vec2, Vec3};
+use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 /// The water budget (SPEC §S3: "the water budget must balance").
@@ -69,6 +80,26 @@ pub struct World {
     pub budget: WaterBudget,
     /// Accumulated wall time per stage.
     pub timers: StageTimers,
+    /// The people.
+    pub agents: Agents,
+    /// Parameters shared by all agents.
+    pub agent_model: AgentModel,
+    /// The agents' navigation mesh (built when there are agents).
+    pub navmesh: Option<NavMesh>,
+    /// Every change of agent state so far.
+    pub events: Vec<Event>,
+    /// Water particles put back out of bodies at the last step.
+    pub last_projected: usize,
+    /// Largest body overlap before the position correction of the last step [fraction of R].
+    pub last_overlap: f64,
+    walls: Walls,
+    agent_grid: CellGrid,
+    tables: coupling::WallTables,
+    touches: Vec<Vec<coupling::Touch>>,
+    crowd_buf: Vec<DVec3>,
+    method: Method,
+    land: LandUse,
+    seed: u64,
     pool: std::sync::Arc<rayon::ThreadPool>,
     threads: usize,
 }
@@ -145,7 +176,25 @@ impl World {
             Ok((boundary, water, emitters))
         })?;
         let n0 = water.len() as u64;
+        let model = config.agent_model.clone();
+        let method: Method = model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
+        let land = model.land_use()?;
+        let (agents, navmesh, walls) = build_agents(&config, &solids, &model, method)?;
         Ok(World {
+            agents,
+            agent_model: model,
+            navmesh,
+            events: Vec::new(),
+            last_projected: 0,
+            last_overlap: 0.0,
+            walls,
+            agent_grid: CellGrid::new(1.0),
+            tables: coupling::WallTables::new(h),
+            touches: Vec::new(),
+            crowd_buf: Vec::new(),
+            method,
+            land,
+            seed: config.seed,
             next_id: n0 as u32,
             budget: WaterBudget { initial: n0, removed_by_sink: vec![0; config.sinks.len()], ..Default::default() },
             sinks: config.sinks.iter().map(|s| s.aabb()).collect(),
@@ -214,28 +263,123 @@ impl World {
     }
 
     fn step_inner(&mut self, max_dt: Option<f32>) -> Result<f32> {
+        let water_world = !self.water.is_empty() || !self.emitters.is_empty();
+        let dt = if water_world {
+            self.water_step(max_dt)?
+        } else {
+            let mut dt = self.agent_model.dt as f32;
+            if let Some(m) = max_dt {
+                dt = dt.min(m.max(1e-6));
+            }
+            let mut t = StageTimers::start();
+            self.agent_step(dt as f64, None);
+            t.lap(&mut self.timers, "agents");
+            dt
+        };
+        self.time += dt as f64;
+        self.step_count += 1;
+        self.last_dt = dt;
+        Ok(dt)
+    }
+
+    /// Stages 6–7 for the agents over `dt` [s]: desired directions, crowd and
+    /// wall forces, the water's loads (already sensed, in `loads`), integration,
+    /// states and events, replanning of agents that got up.
+    fn agent_step(&mut self, dt: f64, loads: Option<coupling::Loads>) {
+        if self.agents.is_empty() {
+            return;
+        }
+        let model = &self.agent_model;
+        let n = self.agents.len();
+        // tactical layer (SPEC §S11.5): replan agents pushed off their legs
+        if let Some(mesh) = &self.navmesh {
+            let off: Vec<usize> = (0..n).filter(|&i| self.agents.off_path(i, model.replan_distance)).collect();
+            if !off.is_empty() {
+                let f = QueryFilter::uniform(mesh.len());
+                for i in off {
+                    self.agents.plan(i, mesh, &f, self.method);
+                }
+            }
+        }
+        let dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, model)).collect();
+        crowd_forces(&self.agents, &self.walls, model, &mut self.agent_grid, &dirs, dt, &mut self.crowd_buf);
+        self.agents.crowd_force.clone_from(&self.crowd_buf);
+        let lift = match loads {
+            Some(l) => {
+                self.agents.water_force = l.force;
+                l.lift
+            }
+            None => {
+                self.agents.water_force.iter_mut().for_each(|f| *f = DVec3::ZERO);
+                vec![0.0; n]
+            }
+        };
+        let solids = &self.solids;
+        let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
+        let inp = StepInputs { model, ground: &ground, gravity: self.params.gravity.length() as f64, seed: self.seed, step: self.step_count, time: self.time, dt };
+        step_agents(&mut self.agents, &dirs, &lift, &inp);
+        self.last_overlap = separate_bodies(&mut self.agents, &mut self.agent_grid, model.max_overlap, 4);
+        let b = solids.domain.bounds;
+        let inside = |p: DVec3| p.x >= b.min.x as f64 && p.x <= b.max.x as f64 && p.y >= b.min.y as f64 && p.y <= b.max.y as f64;
+        let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.events);
+        if let Some(mesh) = &self.navmesh {
+            let f = QueryFilter::uniform(mesh.len());
+            for i in recovered {
+                self.agents.plan(i, mesh, &f, self.method);
+            }
+        }
+    }
+
+    /// One step of water (and of the agents in it); returns dt [s].
+    fn water_step(&mut self, max_dt: Option<f32>) -> Result<f32> {
         let params = &self.params;
         let h = params.h();
         let d = params.spacing;
         let mass = params.particle_mass();
         let mut t = StageTimers::start();
+        let has_agents = !self.agents.is_empty();
 
         // 1. the cell grid (SPEC §S2): sort particles by cell, reorder every array
         let perm = self.grid.build(&self.water.pos);
         self.water.reorder(perm, &mut self.scratch);
         t.lap(&mut self.timers, "grid");
 
-        // 2. neighbours, density, pressure (eq. 4–6)
+        // 2. neighbours, density (with the bodies' share), pressure (eq. 4–6)
         let w = &mut self.water;
         self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
         t.lap(&mut self.timers, "neighbours");
         wcsph::density(&self.neighbors, &w.pos, &self.boundary, mass, h, &mut w.rho);
+        let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
+        if has_agents {
+            coupling::touches(&cols, &self.grid, &w.pos, h, &mut self.touches);
+            coupling::add_density(&self.touches, &self.tables, params.rest_density, &mut w.rho);
+        }
         wcsph::pressure(params, &w.rho, &mut w.p);
         t.lap(&mut self.timers, "density_pressure");
 
-        // 3. forces on the water (eq. 7–10, gravity, boundaries)
+        // 3. forces on the water (eq. 7–10, gravity, boundaries), then the bodies' (stage 6 loads)
         wcsph::forces(&self.neighbors, params, &w.pos, &w.vel, &w.rho, &w.p, &self.boundary, &mut w.acc);
         t.lap(&mut self.timers, "forces");
+        let loads = if has_agents {
+            let side = coupling::WaterSide {
+                pos: &w.pos,
+                vel: &w.vel,
+                rho: &w.rho,
+                p: &w.p,
+                mass,
+                rho0: params.rest_density,
+                ps: params.pressure_force_scale(),
+                mu_b: params.boundary_viscosity,
+                h,
+                spacing: d,
+                g: params.gravity.length(),
+            };
+            let l = coupling::exchange(&mut self.agents, &cols, &self.touches, &self.grid, &side, &self.tables, &self.agent_model, &mut w.acc);
+            t.lap(&mut self.timers, "coupling");
+            Some(l)
+        } else {
+            None
+        };
 
         // 9 (chosen before integrating, from the current v and a): the time step
         let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
@@ -256,11 +400,19 @@ impl World {
             return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite acceleration".into()));
         }
 
-        // 8. integrate, keep water out of solids
+        // 8. integrate, keep water out of solids and bodies
         wcsph::integrate(&mut w.pos, &mut w.vel, &w.acc, dt);
         t.lap(&mut self.timers, "integrate");
         let deepest = wcsph::resolve_solids(&self.solids, &mut w.pos, &mut w.vel, 1e-3 * d);
         t.lap(&mut self.timers, "solids");
+        if has_agents {
+            self.agent_step(dt as f64, loads);
+            let w = &mut self.water;
+            self.last_projected = coupling::project_out(&mut self.agents, &self.grid, &mut w.pos, &mut w.vel, mass, h);
+            t.lap(&mut self.timers, "agents");
+        }
+        let params = &self.params;
+        let w = &mut self.water;
         if let Some(i) = w.pos.par_iter().zip(w.vel.par_iter()).position_first(|(x, v)| !x.is_finite() || !v.is_finite()) {
             return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite position or velocity".into()));
         }
@@ -318,13 +470,49 @@ impl World {
             self.budget.emitted += e.emitted - before;
         }
         t.lap(&mut self.timers, "sources");
-
-        self.time += dt as f64;
-        self.step_count += 1;
-        self.last_dt = dt;
         self.last_max_speed = vmax;
         Ok(dt)
     }
+}
+
+/// The agents, their navigation mesh and walls, every agent planned to its goal.
+fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, method: Method) -> Result<(Agents, Option<NavMesh>, Walls)> {
+    let mut agents = Agents::default();
+    if config.agents.is_empty() {
+        return Ok((agents, None, Walls::default()));
+    }
+    let (outer, holes): (Vec<Vec2>, Vec<Vec<Vec2>>) = match &config.navigation {
+        Some(n) => (
+            n.outer.iter().map(|p| Vec2::new(p[0] as f32, p[1] as f32)).collect(),
+            n.holes.iter().map(|h| h.iter().map(|p| Vec2::new(p[0] as f32, p[1] as f32)).collect()).collect(),
+        ),
+        None => {
+            let b = solids.domain.bounds;
+            let outer = vec![Vec2::new(b.min.x, b.min.y), Vec2::new(b.max.x, b.min.y), Vec2::new(b.max.x, b.max.y), Vec2::new(b.min.x, b.max.y)];
+            let holes = solids.prisms.iter().map(|p| p.footprint.vertices.clone()).collect();
+            (outer, holes)
+        }
+    };
+    let mesh = NavMesh::from_polygons(&outer, &holes)
+        .map_err(|e| FloodcrowdError::Geometry { field: if config.navigation.is_some() { "navigation".into() } else { "buildings (as holes of the walkable area)".into() }, reason: e.to_string() })?;
+    for (i, a) in config.agents.iter().enumerate() {
+        let p = DVec2::new(a.position[0], a.position[1]);
+        if mesh.locate(p).is_none() {
+            return Err(FloodcrowdError::Geometry { field: format!("agents[{i}].position"), reason: format!("({}, {}) is outside the walkable area", p.x, p.y) });
+        }
+        if let Some(g) = a.goal {
+            if mesh.locate(DVec2::new(g[0], g[1])).is_none() {
+                return Err(FloodcrowdError::Geometry { field: format!("agents[{i}].goal"), reason: format!("({}, {}) is outside the walkable area", g[0], g[1]) });
+            }
+        }
+        agents.push(a, solids.ground_height(p.x as f32, p.y as f32) as f64);
+    }
+    let f = QueryFilter::uniform(mesh.len());
+    for i in 0..agents.len() {
+        agents.plan(i, &mesh, &f, method);
+    }
+    let walls = Walls::new(mesh.walls.clone(), (2.0 * config.agents.iter().map(|a| a.radius).fold(0.0, f64::max) + model.interaction_cutoff).max(1.0));
+    Ok((agents, Some(mesh), walls))
 }
 
 fn argmax(v: &[Vec3]) -> usize {

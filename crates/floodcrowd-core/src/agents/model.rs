@@ -1,0 +1,168 @@
+//! Parameters of the agent model (SPEC §S4, §S6), with their defaults and the
+//! source of each. One set per world; per-agent values (mass, height, speed,
+//! radius, age) live in [`super::AgentSpec`].
+
+use crate::error::{FloodcrowdError, Result};
+use serde::{Deserialize, Serialize};
+
+/// How the water loads a body (SPEC §S4, `F_buoy`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum BuoyancyModel {
+    /// Archimedes on the submerged volume (Xia et al. 2014 body-volume law) plus
+    /// quadratic drag `½ ρ C_d A_wet |u − v| (u − v)`; the water gets the opposite
+    /// of the whole hydrodynamic load (see `sim::coupling`).
+    #[default]
+    Physical,
+    /// The paper's eq. 11, `F = m_i · 45/(π h⁶) Σ_j (v_j/ρ_j)(h − r_j)`, read as
+    /// a force with `v_j/ρ_j → ν_b (m_j/ρ_j)(v_j − v_i)` (docs/agents.md says why),
+    /// added to the SPH contact forces of the water on the body.
+    Paper,
+}
+
+/// The model parameters shared by all agents of a world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AgentModel {
+    /// Hydrodynamic load model.
+    pub buoyancy: BuoyancyModel,
+    /// Drag coefficient C_d of an upright body [-] (a circular cylinder at
+    /// Re ~ 1e5: about 1.1–1.2; Xia's incipient formulas fold it into α).
+    pub drag_coefficient: f64,
+    /// ν_b of the `paper` model [m²/s].
+    pub paper_coefficient: f64,
+    /// Relaxation time τ of the active force [s] (Helbing & Molnár 1995: 0.5 s).
+    pub tau: f64,
+    /// Friction coefficient μ between feet (or a fallen body) and the ground [-]:
+    /// the active force is capped at `μ (m g − buoyancy)`, and a fallen body slides
+    /// against `μ N`.
+    pub ground_friction: f64,
+    /// Social repulsion strength A [N] (Helbing, Farkas & Vicsek 2000: 2000 N).
+    pub repulsion_strength: f64,
+    /// Social repulsion range B [m] (Helbing et al. 2000: 0.08 m).
+    pub repulsion_range: f64,
+    /// Body compression stiffness k [kg/s²] (Helbing et al. 2000: 1.2e5).
+    pub body_stiffness: f64,
+    /// Sliding friction κ of touching bodies ("crowd traction") [kg/(m s)] (Helbing et al. 2000: 2.4e5).
+    pub body_friction: f64,
+    /// Weight of interactions behind an agent, λ of the anisotropic social force [-]
+    /// (1 = isotropic, as Helbing et al. 2000 and JuPedSim's SocialForceModel;
+    /// Helbing & Johansson 2009 fit about 0.3 to video data).
+    pub anisotropy: f64,
+    /// Largest overlap of two bodies, as a fraction of the smaller radius, that a
+    /// position correction after each step allows [-].
+    pub max_overlap: f64,
+    /// Interactions are cut off beyond this gap between bodies [m].
+    pub interaction_cutoff: f64,
+    /// Bound η of the casual force (eq. 12) [N]: uniform in the disc `|f| < η`.
+    pub casual_force: f64,
+    /// Velocity decay λ per second when no force acts (§P3.1) [-], `0 < λ < 1`.
+    pub decay: f64,
+    /// An agent is in water (wading) above this depth [m].
+    pub wet_depth: f64,
+    /// A fallen or swept agent gets up after the flow has been below its Xia
+    /// thresholds for this long [s].
+    pub recovery_time: f64,
+    /// A waypoint counts as reached within this distance [m].
+    pub waypoint_tolerance: f64,
+    /// The goal counts as reached within this distance [m].
+    pub goal_tolerance: f64,
+    /// An agent pushed this far off its path [m] plans a new one from where it is.
+    pub replan_distance: f64,
+    /// Path method for following (`min_rotation`, `funnel`, `midpoint`).
+    pub path_method: String,
+    /// Time step of a world without water [s] (with water, agents take the water's step).
+    pub dt: f64,
+    /// Land use for the debris factor of the hazard rating (`urban`, `woodland`, `pasture`).
+    pub land_use: String,
+}
+
+impl Default for AgentModel {
+    fn default() -> Self {
+        AgentModel {
+            buoyancy: BuoyancyModel::Physical,
+            drag_coefficient: 1.1,
+            paper_coefficient: 3.5e-5,
+            tau: 0.5,
+            ground_friction: 0.5,
+            repulsion_strength: 2000.0,
+            repulsion_range: 0.08,
+            body_stiffness: 1.2e5,
+            body_friction: 2.4e5,
+            anisotropy: 1.0,
+            max_overlap: 0.05,
+            interaction_cutoff: 0.6,
+            casual_force: 5.0,
+            decay: 0.2,
+            wet_depth: 0.05,
+            recovery_time: 3.0,
+            waypoint_tolerance: 0.4,
+            goal_tolerance: 0.5,
+            replan_distance: 0.5,
+            path_method: "min_rotation".into(),
+            dt: 0.01,
+            land_use: "urban".into(),
+        }
+    }
+}
+
+impl AgentModel {
+    /// Check every value; errors name the field under `agent_model.`.
+    pub fn validate(&self) -> Result<()> {
+        let pos = |name: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(FloodcrowdError::invalid(format!("agent_model.{name}"), v, "a finite number > 0"))
+            }
+        };
+        let nonneg = |name: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(FloodcrowdError::invalid(format!("agent_model.{name}"), v, "a finite number >= 0"))
+            }
+        };
+        pos("drag_coefficient", self.drag_coefficient)?;
+        nonneg("paper_coefficient", self.paper_coefficient)?;
+        pos("tau", self.tau)?;
+        nonneg("ground_friction", self.ground_friction)?;
+        nonneg("repulsion_strength", self.repulsion_strength)?;
+        pos("repulsion_range", self.repulsion_range)?;
+        nonneg("body_stiffness", self.body_stiffness)?;
+        nonneg("body_friction", self.body_friction)?;
+        nonneg("interaction_cutoff", self.interaction_cutoff)?;
+        if !(0.0..=1.0).contains(&self.max_overlap) {
+            return Err(FloodcrowdError::invalid("agent_model.max_overlap", self.max_overlap, "a fraction of the radius in [0, 1]"));
+        }
+        nonneg("casual_force", self.casual_force)?;
+        nonneg("wet_depth", self.wet_depth)?;
+        nonneg("recovery_time", self.recovery_time)?;
+        pos("waypoint_tolerance", self.waypoint_tolerance)?;
+        pos("goal_tolerance", self.goal_tolerance)?;
+        pos("replan_distance", self.replan_distance)?;
+        pos("dt", self.dt)?;
+        if !(0.0..=1.0).contains(&self.anisotropy) {
+            return Err(FloodcrowdError::invalid("agent_model.anisotropy", self.anisotropy, "a number in [0, 1]"));
+        }
+        if !(self.decay > 0.0 && self.decay < 1.0) {
+            return Err(FloodcrowdError::invalid("agent_model.decay", self.decay, "a number strictly between 0 and 1"));
+        }
+        if self.path_method.parse::<crate::nav::smoothing::Method>().is_err() {
+            return Err(FloodcrowdError::invalid("agent_model.path_method", &self.path_method, "\"min_rotation\", \"funnel\" or \"midpoint\""));
+        }
+        self.land_use()?;
+        Ok(())
+    }
+
+    /// The land use for the debris factor.
+    pub fn land_use(&self) -> Result<super::stability::fd2320::LandUse> {
+        use super::stability::fd2320::LandUse;
+        match self.land_use.as_str() {
+            "urban" => Ok(LandUse::Urban),
+            "woodland" => Ok(LandUse::Woodland),
+            "pasture" => Ok(LandUse::Pasture),
+            other => Err(FloodcrowdError::invalid("agent_model.land_use", other, "\"urban\", \"woodland\" or \"pasture\"")),
+        }
+    }
+}

@@ -1,0 +1,450 @@
+//! Water ↔ body coupling (SPEC §S4 `F_p`, `F_v`, `F_buoy`; §S11 stages 2, 3, 6, 8).
+//! This is where water particles and people meet; nothing else does.
+//!
+//! A body is a vertical column of radius `R` from below the ground to the head
+//! (`z_foot + H`). The water sees it as a moving solid wall, in the continuum
+//! form of Akinci et al. 2012: a water particle at signed distance `q` from the
+//! body's surface (outward normal `n`) gets
+//! - density `ρ0 Φ_W(q)`, the share of its poly6 kernel inside the body,
+//! - pressure acceleration `ps · ρ0 A_∇(q) · p/ρ² · n`, with `A_∇(q)` the spiky
+//!   kernel's cross-section at distance `q` (the continuum limit of the
+//!   boundary-sample sum the static walls use),
+//! - wall friction `μ_b L(q) (v_body − v)/ρ`,
+//!
+//! and the body gets exactly the opposite of each (two-way, momentum-exact).
+//! After integration any particle found inside a body is put back on its
+//! surface with its inward relative velocity removed, the removed momentum
+//! going to the body: no water is ever inside a body at the end of a step.
+//!
+//! Hydrodynamic loads (`agent_model.buoyancy`):
+//! - `physical`: the body's total load from the water is prescribed, Archimedes
+//!   `ρ g V_f(d)` (Xia body law) upward plus drag `½ ρ C_d A_wet |u − v|(u − v)`;
+//!   the water gets the opposite of that total, so the difference between it and
+//!   the contact forces above is spread over the particles touching the body
+//!   (weighted by the kernel). Momentum stays exact; the contact forces shape
+//!   the flow around the body, the prescribed load is what the body feels.
+//! - `paper`: the contact forces plus eq. 11 read as
+//!   `m_i ν_b Σ_j (m_j/ρ_j)(v_j − v_i) 45/(π h⁶)(h − q_j)`, with the opposite on each `j`.
+//!
+//! Depth and flow at a body come from the water around it: the particles whose
+//! horizontal distance from the axis is within `[R + s, R + s + 2h]` (`s` the
+//! spacing) are binned into columns of `s × s`; the depth is the mean over the
+//! columns of that ring of (top particle + s/2 − foot), dry columns counting 0;
+//! the flow is the mean velocity of those particles.
+
+use crate::agents::body;
+use crate::agents::{AgentModel, AgentState, Agents, BuoyancyModel};
+use crate::grid::CellGrid;
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+/// Kernel integrals over a half-space at distance `q ∈ [0, h]`, tabulated.
+#[derive(Debug, Clone)]
+pub struct WallTables {
+    h: f32,
+    /// Φ_W(q): share of the poly6 kernel's mass beyond a plane at distance q.
+    phi: Vec<f32>,
+    /// A_∇(q) = 2π ∫_q^h |dW_spiky/dr|… the spiky cross-section (see module docs).
+    grad: Vec<f32>,
+    /// L(q) = ∫_{beyond q} ∇²W_visc dV.
+    lap: Vec<f32>,
+}
+
+const TABLE_N: usize = 512;
+
+impl WallTables {
+    /// Tabulate for support radius `h` [m].
+    pub fn new(h: f32) -> WallTables {
+        let hd = h as f64;
+        let pi = std::f64::consts::PI;
+        let poly6 = |s: f64| if s < hd { 315.0 / (64.0 * pi * hd.powi(9)) * (hd * hd - s * s).powi(3) } else { 0.0 };
+        let visc_lap = |s: f64| if s < hd { 45.0 / (pi * hd.powi(6)) * (hd - s) } else { 0.0 };
+        // cross-section of a radial kernel f at plane distance t: 2π ∫_t^h f(s) s ds
+        let section = |f: &dyn Fn(f64) -> f64, t: f64| {
+            let n = 400;
+            let ds = (hd - t) / n as f64;
+            (0..n).map(|k| {
+                let s = t + (k as f64 + 0.5) * ds;
+                f(s) * s
+            }).sum::<f64>() * ds * 2.0 * pi
+        };
+        // spiky: A(t) = 30/h⁶ [h (h−t)⁴/4 − (h−t)⁵/5] (closed form)
+        let spiky_section = |t: f64| 30.0 / hd.powi(6) * (hd * (hd - t).powi(4) / 4.0 - (hd - t).powi(5) / 5.0);
+        let qs: Vec<f64> = (0..=TABLE_N).map(|k| hd * k as f64 / TABLE_N as f64).collect();
+        let sec_w: Vec<f64> = qs.iter().map(|&t| section(&poly6, t)).collect();
+        let sec_l: Vec<f64> = qs.iter().map(|&t| section(&visc_lap, t)).collect();
+        // Φ(q) = ∫_q^h section(t) dt, by the trapezoid rule from the far end
+        let integrate = |sec: &[f64]| {
+            let mut out = vec![0.0f64; TABLE_N + 1];
+            let dq = hd / TABLE_N as f64;
+            for k in (0..TABLE_N).rev() {
+                out[k] = out[k + 1] + 0.5 * (sec[k] + sec[k + 1]) * dq;
+            }
+            out
+        };
+        let phi = integrate(&sec_w).into_iter().map(|v| v as f32).collect();
+        let lap = integrate(&sec_l).into_iter().map(|v| v as f32).collect();
+        let grad = qs.iter().map(|&t| spiky_section(t) as f32).collect();
+        WallTables { h, phi, grad, lap }
+    }
+
+    #[inline]
+    fn lookup(&self, t: &[f32], q: f32) -> f32 {
+        let x = (q.abs() / self.h * TABLE_N as f32).min(TABLE_N as f32);
+        let k = (x as usize).min(TABLE_N - 1);
+        let f = x - k as f32;
+        t[k] * (1.0 - f) + t[k + 1] * f
+    }
+
+    /// Share of the density kernel inside the wall for a particle at signed distance `q` [m].
+    pub fn phi(&self, q: f32) -> f32 {
+        if q >= self.h {
+            return 0.0;
+        }
+        let v = self.lookup(&self.phi, q);
+        if q >= 0.0 { v } else { 1.0 - v }
+    }
+    /// Pressure-gradient weight at signed distance `q` [1/m].
+    pub fn grad(&self, q: f32) -> f32 {
+        if q >= self.h { 0.0 } else { self.lookup(&self.grad, q) }
+    }
+    /// Viscous weight at signed distance `q` [1/m²].
+    pub fn lap(&self, q: f32) -> f32 {
+        if q >= self.h {
+            return 0.0;
+        }
+        let v = self.lookup(&self.lap, q);
+        if q >= 0.0 { v } else { 2.0 * self.lookup(&self.lap, 0.0) - v }
+    }
+}
+
+/// A body as the water sees it for one step.
+#[derive(Debug, Clone, Copy)]
+pub struct Column {
+    /// Axis (x, y) [m].
+    pub cx: f32,
+    /// See `cx`.
+    pub cy: f32,
+    /// Radius [m].
+    pub r: f32,
+    /// Bottom (below the ground) and top (head) [m].
+    pub z0: f32,
+    /// See `z0`.
+    pub z1: f32,
+    /// Velocity [m/s].
+    pub v: Vec3,
+}
+
+impl Column {
+    /// Signed distance [m] from the surface (negative inside) and the outward normal.
+    #[inline]
+    pub fn sdf(&self, p: Vec3) -> (f32, Vec3) {
+        let (dx, dy) = (p.x - self.cx, p.y - self.cy);
+        let rho = (dx * dx + dy * dy).sqrt();
+        let radial = if rho > 1e-9 { Vec3::new(dx / rho, dy / rho, 0.0) } else { Vec3::X };
+        let dr = rho - self.r;
+        let (dz, zn) = if p.z > self.z1 { (p.z - self.z1, Vec3::Z) } else if p.z < self.z0 { (self.z0 - p.z, -Vec3::Z) } else { (-(p.z - self.z0).min(self.z1 - p.z), if p.z - self.z0 < self.z1 - p.z { -Vec3::Z } else { Vec3::Z }) };
+        if dr > 0.0 && dz > 0.0 {
+            let q = (dr * dr + dz * dz).sqrt();
+            (q, (radial * dr + zn * dz) / q)
+        } else if dr > dz {
+            (dr, radial)
+        } else {
+            (dz, zn)
+        }
+    }
+}
+
+/// One water particle near one body: its sorted index, signed distance and normal.
+#[derive(Debug, Clone, Copy)]
+pub struct Touch {
+    /// Water particle (sorted index).
+    pub j: u32,
+    /// Signed distance to the body's surface [m].
+    pub q: f32,
+    /// Outward normal.
+    pub n: Vec3,
+}
+
+/// The columns of every body still in the world (exited agents are gone).
+pub fn columns(agents: &Agents, h: f32) -> Vec<Option<Column>> {
+    (0..agents.len())
+        .map(|i| {
+            (agents.state[i] != AgentState::Exited).then(|| {
+                let p = agents.pos[i];
+                Column { cx: p.x as f32, cy: p.y as f32, r: agents.radius[i] as f32, z0: p.z as f32 - 2.0 * h, z1: (p.z + agents.height[i]) as f32, v: agents.vel[i].as_vec3() }
+            })
+        })
+        .collect()
+}
+
+/// The water particles within `h` of each body's surface (or inside it).
+pub fn touches(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], h: f32, out: &mut Vec<Vec<Touch>>) {
+    out.resize_with(cols.len(), Vec::new);
+    out.par_iter_mut().zip(cols.par_iter()).for_each(|(t, c)| {
+        t.clear();
+        let Some(c) = c else { return };
+        let e = c.r + h;
+        grid.for_each_in_box(Vec3::new(c.cx - e, c.cy - e, c.z0 - h), Vec3::new(c.cx + e, c.cy + e, c.z1 + h), |j| {
+            let (q, n) = c.sdf(pos[j]);
+            if q < h {
+                t.push(Touch { j: j as u32, q, n });
+            }
+        });
+    });
+}
+
+/// Stage 2: add the bodies' share to the water density.
+pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: &mut [f32]) {
+    for ts in touches {
+        for t in ts {
+            rho[t.j as usize] += rho0 * tables.phi(t.q);
+        }
+    }
+}
+
+/// What the water did to each body in one step.
+#[derive(Debug, Clone, Default)]
+pub struct Loads {
+    /// Force on each body [N].
+    pub force: Vec<DVec3>,
+    /// Its upward (Archimedes) part, for the normal force [N].
+    pub lift: Vec<f64>,
+}
+
+/// Everything the coupling needs from the water parameters.
+pub struct WaterSide<'a> {
+    /// Positions, velocities, densities, pressures of the (sorted) water particles.
+    pub pos: &'a [Vec3],
+    /// See `pos`.
+    pub vel: &'a [Vec3],
+    /// See `pos`.
+    pub rho: &'a [f32],
+    /// See `pos`.
+    pub p: &'a [f32],
+    /// Particle mass [kg].
+    pub mass: f32,
+    /// Rest density [kg/m³].
+    pub rho0: f32,
+    /// Pressure force scale of the solver.
+    pub ps: f32,
+    /// Wall friction μ_b.
+    pub mu_b: f32,
+    /// Support radius [m].
+    pub h: f32,
+    /// Spacing [m].
+    pub spacing: f32,
+    /// Gravity magnitude [m/s²].
+    pub g: f32,
+}
+
+/// Stage 3 and 6: sense depth and flow at every body, compute the water's
+/// loads on the bodies and add the opposite to the water's accelerations.
+pub fn exchange(
+    agents: &mut Agents,
+    cols: &[Option<Column>],
+    touches: &[Vec<Touch>],
+    grid: &CellGrid,
+    w: &WaterSide,
+    tables: &WallTables,
+    model: &AgentModel,
+    acc: &mut [Vec3],
+) -> Loads {
+    let n = agents.len();
+    // sense (parallel over bodies)
+    let sensed: Vec<(f64, DVec3, Vec<u32>)> = (0..n)
+        .into_par_iter()
+        .map(|i| match cols[i] {
+            Some(c) => sense(&c, agents.pos[i].z as f32, grid, w),
+            None => (0.0, DVec3::ZERO, Vec::new()),
+        })
+        .collect();
+    // per body: contact accelerations on its particles and the load it feels
+    let per: Vec<(Vec<(u32, Vec3)>, DVec3, f64)> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let Some(c) = cols[i] else { return (Vec::new(), DVec3::ZERO, 0.0) };
+            let ts = &touches[i];
+            let mut out: Vec<(u32, Vec3)> = Vec::with_capacity(ts.len());
+            let mut f_c = DVec3::ZERO; // total force the contact puts on the water [N]
+            for t in ts {
+                let j = t.j as usize;
+                let inv_rho = 1.0 / w.rho[j];
+                let mut a = t.n * (w.ps * w.rho0 * tables.grad(t.q) * w.p[j] * inv_rho * inv_rho);
+                a += (c.v - w.vel[j]) * (w.mu_b * tables.lap(t.q) * inv_rho);
+                f_c += (a * w.mass).as_dvec3();
+                out.push((t.j, a));
+            }
+            let (depth, flow, ring) = (&sensed[i].0, sensed[i].1, &sensed[i].2);
+            let v_body = agents.vel[i];
+            match model.buoyancy {
+                BuoyancyModel::Physical => {
+                    let lift = body::buoyancy(agents.height[i], agents.mass[i], *depth, w.rho0 as f64) * (w.g as f64 / body::G);
+                    let drag = body::drag(agents.radius[i], agents.height[i], *depth, flow, v_body, w.rho0 as f64, model.drag_coefficient);
+                    let target = drag + DVec3::Z * lift;
+                    // the water gets −target in all: −f_c is already on the body, spread the rest
+                    let corr = target + f_c;
+                    spread(&mut out, ts, ring, tables, -corr, w.mass, w.h);
+                    (out, target, lift)
+                }
+                BuoyancyModel::Paper => {
+                    let mut f_b = DVec3::ZERO;
+                    let lap_c = 45.0 / (std::f32::consts::PI * w.h.powi(6));
+                    for t in ts {
+                        let j = t.j as usize;
+                        let q = t.q.max(0.0);
+                        let k = agents.mass[i] as f32 * model.paper_coefficient as f32 * (w.mass / w.rho[j]) * lap_c * (w.h - q);
+                        let f = (w.vel[j] - c.v) * k;
+                        f_b += f.as_dvec3();
+                        out.push((t.j, -f / w.mass));
+                    }
+                    let total = f_b - f_c;
+                    (out, total, total.z.max(0.0))
+                }
+            }
+        })
+        .collect();
+    let mut loads = Loads { force: vec![DVec3::ZERO; n], lift: vec![0.0; n] };
+    for (i, (out, f, lift)) in per.into_iter().enumerate() {
+        for (j, a) in out {
+            acc[j as usize] += a;
+        }
+        loads.force[i] = f;
+        loads.lift[i] = lift;
+        agents.depth[i] = sensed[i].0;
+        agents.flow[i] = sensed[i].1;
+    }
+    loads
+}
+
+/// Spread a force `f` [N] over the particles touching a body (weighted by the
+/// density kernel share), or over its sensing ring when none touches it.
+fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], tables: &WallTables, f: DVec3, mass: f32, h: f32) {
+    if f == DVec3::ZERO {
+        return;
+    }
+    let _ = h;
+    let ws: Vec<f32> = ts.iter().map(|t| tables.phi(t.q.max(0.0)) + 1e-6).collect();
+    let sum: f32 = ws.iter().sum();
+    if !ts.is_empty() && sum > 0.0 {
+        for (t, w) in ts.iter().zip(&ws) {
+            out.push((t.j, (f * (*w / sum) as f64 / mass as f64).as_vec3()));
+        }
+    } else if !ring.is_empty() {
+        let a = (f / (ring.len() as f64 * mass as f64)).as_vec3();
+        for &j in ring {
+            out.push((j, a));
+        }
+    }
+}
+
+/// Depth [m], mean flow [m/s] and the particles of the sensing ring of one body.
+fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, Vec<u32>) {
+    let s = w.spacing;
+    let (r_in, r_out) = (c.r + s, c.r + s + 2.0 * w.h);
+    let nb = (r_out / s).ceil() as i32 + 1;
+    let side = (2 * nb + 1) as usize;
+    // columns whose centre lies in the ring
+    let mut in_ring = vec![false; side * side];
+    let mut n_ring = 0usize;
+    for by in -nb..=nb {
+        for bx in -nb..=nb {
+            let (x, y) = ((bx as f32 + 0.5) * s, (by as f32 + 0.5) * s);
+            let r = (x * x + y * y).sqrt();
+            if r >= r_in && r <= r_out {
+                in_ring[((by + nb) as usize) * side + (bx + nb) as usize] = true;
+                n_ring += 1;
+            }
+        }
+    }
+    let mut top = vec![f32::NEG_INFINITY; side * side];
+    let mut ring = Vec::new();
+    let mut vsum = DVec3::ZERO;
+    grid.for_each_in_box(Vec3::new(c.cx - r_out - s, c.cy - r_out - s, foot - w.h), Vec3::new(c.cx + r_out + s, c.cy + r_out + s, c.z1 + 10.0 * w.h), |j| {
+        let p = w.pos[j];
+        if p.z < foot - w.h {
+            return;
+        }
+        let (bx, by) = (((p.x - c.cx) / s).floor() as i32, ((p.y - c.cy) / s).floor() as i32);
+        if bx < -nb || bx > nb || by < -nb || by > nb {
+            return;
+        }
+        let k = ((by + nb) as usize) * side + (bx + nb) as usize;
+        if in_ring[k] {
+            top[k] = top[k].max(p.z);
+            ring.push(j as u32);
+            vsum += w.vel[j].as_dvec3();
+        }
+    });
+    if ring.is_empty() || n_ring == 0 {
+        return (0.0, DVec3::ZERO, ring);
+    }
+    let depth: f64 = top.iter().filter(|t| t.is_finite()).map(|&t| ((t + 0.5 * s - foot) as f64).max(0.0)).sum::<f64>() / n_ring as f64;
+    let flow = vsum / ring.len() as f64;
+    ring.sort_unstable();
+    (depth, flow, ring)
+}
+
+/// Stage 8: put water found inside a body back on its surface and remove its
+/// inward velocity relative to the body; the momentum removed goes to the body
+/// (horizontal part; the ground takes the vertical). Returns the number moved.
+pub fn project_out(agents: &mut Agents, grid: &CellGrid, pos: &mut [Vec3], vel: &mut [Vec3], mass: f32, h: f32) -> usize {
+    let cols = columns(agents, h);
+    let eps = 1e-4 * h;
+    let mut moved = 0;
+    for (i, c) in cols.iter().enumerate() {
+        let Some(c) = c else { continue };
+        let e = c.r + h;
+        let mut dp = DVec3::ZERO;
+        let mut hits = Vec::new();
+        grid.for_each_in_box(Vec3::new(c.cx - e, c.cy - e, c.z0 - h), Vec3::new(c.cx + e, c.cy + e, c.z1 + h), |j| hits.push(j));
+        for j in hits {
+            let (q, n) = c.sdf(pos[j]);
+            if q < 0.0 {
+                pos[j] += n * (eps - q);
+                let vn = (vel[j] - c.v).dot(n);
+                if vn < 0.0 {
+                    let dv = n * (-vn);
+                    vel[j] += dv;
+                    dp -= (dv * mass).as_dvec3();
+                }
+                moved += 1;
+            }
+        }
+        let m = agents.mass[i];
+        agents.vel[i] += DVec3::new(dp.x, dp.y, 0.0) / m;
+    }
+    moved
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_tables_match_the_kernel_integrals() {
+        let h = 0.1f32;
+        let t = WallTables::new(h);
+        // half the kernel lies beyond a plane through the particle; none beyond h
+        assert!((t.phi(0.0) - 0.5).abs() < 1e-3, "{}", t.phi(0.0));
+        assert!(t.phi(h) == 0.0 && (t.phi(-0.999 * h) - 1.0).abs() < 1e-3);
+        // Φ decreases; −dΦ/dq of the poly6 table is its cross-section, which at 0 is 315/(256 h)
+        let dq = 1e-3 * h;
+        let slope = (t.phi(0.0) - t.phi(dq)) / dq;
+        assert!((slope - 315.0 / (256.0 * h)).abs() < 0.01 * slope, "{slope}");
+        // the spiky cross-section at 0 is 30/h⁶ (h⁵/4 − h⁵/5) = 1.5/h
+        assert!((t.grad(0.0) - 1.5 / h).abs() < 1e-3 / h);
+        assert_eq!(t.grad(h), 0.0);
+    }
+
+    #[test]
+    fn column_distance_and_normal() {
+        let c = Column { cx: 0.0, cy: 0.0, r: 0.25, z0: -0.2, z1: 1.7, v: Vec3::ZERO };
+        let (q, n) = c.sdf(Vec3::new(0.5, 0.0, 1.0));
+        assert!((q - 0.25).abs() < 1e-6 && (n - Vec3::X).length() < 1e-6);
+        let (q, n) = c.sdf(Vec3::new(0.0, 0.2, 0.5));
+        assert!((q + 0.05).abs() < 1e-6 && (n - Vec3::Y).length() < 1e-6);
+        let (q, n) = c.sdf(Vec3::new(0.0, 0.0, 1.8));
+        assert!((q - 0.1).abs() < 1e-6 && (n - Vec3::Z).length() < 1e-6);
+    }
+}

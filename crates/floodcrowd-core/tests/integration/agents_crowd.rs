@@ -1,0 +1,80 @@
+//! The crowd without water (issue 4): the bottleneck of SPEC §S8 and the
+//! JuPedSim anchor (room [0,10]², 1 m door in a 0.25 m wall, 100 agents).
+use floodcrowd_core::agents::AgentState;
+use floodcrowd_core::sim::World;
+use rand::{RngExt, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde_json::json;
+
+/// 100 positions uniform in the room, at least 0.6 m apart and 0.3 m from the walls.
+fn spawn(seed: u64) -> Vec<[f64; 2]> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    while pts.len() < 100 {
+        let p = [rng.random_range(0.3..9.7), rng.random_range(0.3..9.7)];
+        if pts.iter().all(|q| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() >= 0.6) {
+            pts.push(p);
+        }
+    }
+    pts
+}
+
+pub fn bottleneck(seed: u64) -> World {
+    let agents: Vec<_> = spawn(seed)
+        .into_iter()
+        .map(|p| json!({"position": p, "goal": [15.75, 5.0], "arrival": "exit"}))
+        .collect();
+    let outer = json!([[0.0, 0.0], [10.0, 0.0], [10.0, 4.5], [10.25, 4.5], [10.25, 0.0], [16.25, 0.0], [16.25, 10.0],
+                       [10.25, 10.0], [10.25, 5.5], [10.0, 5.5], [10.0, 10.0], [0.0, 10.0]]);
+    let cfg = json!({
+        "domain": {"bounds": {"min": [-1.0, -1.0, 0.0], "max": [17.0, 11.0, 3.0]}, "closed": []},
+        "water": {"spacing": 0.1},
+        "agents": agents,
+        "navigation": {"outer": outer},
+        "seed": seed,
+    });
+    super::common::world(cfg)
+}
+
+#[test]
+fn bottleneck_flow_is_in_the_published_range_and_bodies_do_not_overlap() {
+    let mut w = bottleneck(0);
+    let n = w.agents.len();
+    let line = 10.125;
+    let mut crossed = vec![None; n];
+    let mut worst_overlap: f64 = 0.0;
+    let mut worst_before: f64 = 0.0;
+    let mut steps = 0;
+    while w.agents.state.iter().any(|s| s.is_active()) && w.time < 300.0 {
+        w.step(None).unwrap();
+        steps += 1;
+        worst_before = worst_before.max(w.last_overlap);
+        for i in 0..n {
+            if crossed[i].is_none() && (w.agents.pos[i].x >= line || w.agents.state[i] == AgentState::Exited) {
+                crossed[i] = Some(w.time);
+            }
+        }
+        // overlap of bodies still in the room or the door
+        for i in 0..n {
+            if !w.agents.state[i].is_active() {
+                continue;
+            }
+            for j in (i + 1)..n {
+                if !w.agents.state[j].is_active() {
+                    continue;
+                }
+                let d = (w.agents.pos[i].truncate() - w.agents.pos[j].truncate()).length();
+                let ov = (w.agents.radius[i] + w.agents.radius[j] - d) / w.agents.radius[i];
+                worst_overlap = worst_overlap.max(ov);
+            }
+        }
+    }
+    let mut t: Vec<f64> = crossed.iter().map(|c| c.expect("every agent crossed the door")).collect();
+    t.sort_by(f64::total_cmp);
+    let flow = 80.0 / (t[89] - t[9]);
+    eprintln!("bottleneck: {steps} steps, last crossing {:.1} s, steady flow {flow:.2} p/s, worst overlap {:.3} R ({:.3} R before the position correction)", t[99], worst_overlap, worst_before);
+    // every agent left through the exit, and said so
+    assert_eq!(w.events.iter().filter(|e| e.to == AgentState::Exited && e.cause.contains("exit")).count(), n);
+    assert!((1.2..=2.0).contains(&flow), "flow {flow:.2} p/s outside 1.2–2.0");
+    assert!(worst_overlap <= 0.10, "bodies overlapped by {worst_overlap:.3} R");
+}
