@@ -9,4 +9,5 @@ mod integration {
     mod water_blowup;
     mod nav_properties;
     pub mod agents_crowd;
+    mod agents_water;
 }

@@ -26,11 +26,11 @@
 //! - `paper`: the contact forces plus eq. 11 read as
 //!   `m_i ν_b Σ_j (m_j/ρ_j)(v_j − v_i) 45/(π h⁶)(h − q_j)`, with the opposite on each `j`.
 //!
-//! Depth and flow at a body come from the water around it: the particles whose
-//! horizontal distance from the axis is within `[R + s, R + s + 2h]` (`s` the
-//! spacing) are binned into columns of `s × s`; the depth is the mean over the
-//! columns of that ring of (top particle + s/2 − foot), dry columns counting 0;
-//! the flow is the mean velocity of those particles.
+//! Depth and flow at a body come from the water around it: the particles in the
+//! columns (`s × s`, `s` the spacing) whose centres lie at a horizontal distance
+//! `[R + s, R + s + 2h]` from the axis. The depth is their SPH volume
+//! `Σ m/ρ_j` over the ring's area (the column height of the water standing
+//! there, robust to splashes, 0 when dry); the flow is their mean velocity.
 
 use crate::agents::body;
 use crate::agents::{AgentModel, AgentState, Agents, BuoyancyModel};
@@ -357,9 +357,9 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
             }
         }
     }
-    let mut top = vec![f32::NEG_INFINITY; side * side];
     let mut ring = Vec::new();
     let mut vsum = DVec3::ZERO;
+    let mut volume = 0.0f64;
     grid.for_each_in_box(Vec3::new(c.cx - r_out - s, c.cy - r_out - s, foot - w.h), Vec3::new(c.cx + r_out + s, c.cy + r_out + s, c.z1 + 10.0 * w.h), |j| {
         let p = w.pos[j];
         if p.z < foot - w.h {
@@ -371,15 +371,16 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
         }
         let k = ((by + nb) as usize) * side + (bx + nb) as usize;
         if in_ring[k] {
-            top[k] = top[k].max(p.z);
             ring.push(j as u32);
             vsum += w.vel[j].as_dvec3();
+            volume += (w.mass / w.rho[j]) as f64;
         }
     });
     if ring.is_empty() || n_ring == 0 {
         return (0.0, DVec3::ZERO, ring);
     }
-    let depth: f64 = top.iter().filter(|t| t.is_finite()).map(|&t| ((t + 0.5 * s - foot) as f64).max(0.0)).sum::<f64>() / n_ring as f64;
+    // the SPH volume of the water standing on the ring, per unit of its area
+    let depth = volume / (n_ring as f64 * (s as f64) * (s as f64));
     let flow = vsum / ring.len() as f64;
     ring.sort_unstable();
     (depth, flow, ring)

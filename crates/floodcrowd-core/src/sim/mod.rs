@@ -175,11 +175,18 @@ impl World {
                 .collect::<Result<Vec<_>>>()?;
             Ok((boundary, water, emitters))
         })?;
-        let n0 = water.len() as u64;
         let model = config.agent_model.clone();
         let method: Method = model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
         let land = model.land_use()?;
         let (agents, navmesh, walls) = build_agents(&config, &solids, &model, method)?;
+        let mut water = water;
+        if !agents.is_empty() {
+            // the bodies are where the people stand: no water starts inside them
+            let cols = coupling::columns(&agents, h);
+            let inside: Vec<bool> = water.pos.par_iter().map(|&p| cols.iter().flatten().any(|c| c.sdf(p).0 < 0.5 * d)).collect();
+            water.remove_flagged(&inside);
+        }
+        let n0 = water.len() as u64;
         Ok(World {
             agents,
             agent_model: model,

@@ -1,0 +1,137 @@
+//! Bodies in water (issue 4): buoyancy, two-way momentum exchange, no water
+//! inside bodies. Coarse scenes, release mode.
+use floodcrowd_core::agents::body::{buoyancy, submerged_volume};
+use floodcrowd_core::agents::AgentState;
+use floodcrowd_core::sim::coupling::columns;
+use floodcrowd_core::sim::World;
+use glam::DVec3;
+use serde_json::json;
+
+fn still_tank(spacing: f32, depth: f32, size: f32) -> World {
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [size, size, 1.2]}, "closed": ["x-", "x+", "y-", "y+", "z-", "z+"]},
+        "water": {"spacing": spacing},
+        "blocks": [{"min": [0.0, 0.0, 0.0], "max": [size, size, depth]}],
+        "agents": [{"position": [size as f64 / 2.0, size as f64 / 2.0], "height": 1.7, "mass": 70.0, "radius": 0.25}],
+        "threads": 2,
+    });
+    super::common::world(cfg)
+}
+
+#[test]
+fn buoyancy_in_still_water_is_archimedes_on_the_submerged_volume() {
+    let (d, depth, size) = (0.05f32, 0.5f32, 1.6f32);
+    let mut w = still_tank(d, depth, size);
+    w.advance_to(0.8, None).unwrap();
+    // the level the water stands at with the body displacing it: the water's SPH
+    // volume over the free area (the tank inside its wall layer, minus the body
+    // column and the half-spacing gap around it)
+    let vol: f64 = w.water.rho.iter().map(|&r| (w.params.particle_mass() / r) as f64).sum();
+    let r_eff = 0.25 + 0.5 * d as f64;
+    let side = (size - d) as f64;
+    let level = vol / (side * side - std::f64::consts::PI * r_eff * r_eff);
+    let (mut lift, mut sensed, mut n) = (0.0, 0.0, 0);
+    while w.time < 1.0 {
+        w.step(None).unwrap();
+        lift += w.agents.water_force[0].z;
+        sensed += w.agents.depth[0];
+        n += 1;
+    }
+    let (lift, sensed) = (lift / n as f64, sensed / n as f64);
+    let want = buoyancy(1.7, 70.0, level, 1000.0);
+    eprintln!("level {level:.4} m (filled {depth} m), sensed depth {sensed:.4} m, buoyancy {lift:.1} N vs ρ g V_f = {want:.1} N (V_f = {:.4} m³)", submerged_volume(1.7, 70.0, level));
+    assert!((lift - want).abs() <= 0.05 * want, "buoyancy {lift:.1} N vs {want:.1} N");
+    // the body stands: buoyancy below its weight
+    assert!(w.agents.state[0].is_upright());
+}
+
+/// A blob of water thrown at a free (swept) body in a closed box without gravity.
+fn throw_at_body(model: &str) -> World {
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [3.5, 3.0, 2.4]}, "closed": ["x-", "x+", "y-", "y+", "z-", "z+"]},
+        "water": {"spacing": 0.04, "gravity": [0.0, 0.0, 0.0]},
+        "blocks": [{"min": [0.8, 1.3, 0.7], "max": [1.5, 1.75, 1.2], "velocity": [1.5, 0.2, 0.0]}],
+        "agents": [{"position": [1.85, 1.5], "height": 1.7, "mass": 70.0, "radius": 0.25}],
+        "agent_model": {"buoyancy": model, "casual_force": 0.0},
+        "threads": 2,
+    });
+    let mut w = super::common::world(cfg);
+    w.agents.state[0] = AgentState::Swept;
+    w
+}
+
+fn horizontal_momentum(w: &World) -> DVec3 {
+    let m = w.params.particle_mass() as f64;
+    let water: DVec3 = w.water.vel.iter().map(|v| v.as_dvec3() * m).sum();
+    let bodies: DVec3 = (0..w.agents.len()).map(|i| w.agents.vel[i] * w.agents.mass[i]).sum();
+    let p = water + bodies;
+    DVec3::new(p.x, p.y, 0.0)
+}
+
+#[test]
+fn two_way_coupling_conserves_momentum_without_gravity() {
+    for model in ["physical", "paper"] {
+        let mut w = throw_at_body(model);
+        let p0 = horizontal_momentum(&w);
+        let mut peak: f64 = 0.0;
+        let h = w.params.h();
+        let (lo, hi) = (w.solids.domain.bounds.min, w.solids.domain.bounds.max);
+        // run until 0.3 s, or until water comes near a wall (from then on the walls
+        // would exchange momentum too)
+        while w.time < 0.3 {
+            if w.water.pos.iter().any(|p| (*p - lo).min_element() < 2.0 * h || (hi - *p).min_element() < 2.0 * h) {
+                break;
+            }
+            w.step(None).unwrap();
+            peak = peak.max(w.agents.vel[0].length());
+        }
+        assert!(w.time > 0.15, "{model}: water reached a wall already at t = {}", w.time);
+        let p1 = horizontal_momentum(&w);
+        let rel = (p1 - p0).length() / p0.length();
+        eprintln!("{model}: momentum {p0:?} -> {p1:?} over {:.3} s, relative change {rel:.2e}; body reached {peak:.3} m/s", w.time);
+        assert!(peak > 0.01, "{model}: the water must have pushed the body ({peak} m/s)");
+        assert!(rel < 1e-4, "{model}: relative momentum change {rel:.2e}");
+    }
+}
+
+/// The largest depth of any water particle inside any body [m] (0 when none is inside).
+fn deepest_inside(w: &World) -> f32 {
+    let cols = columns(&w.agents, w.params.h());
+    let mut worst = 0.0f32;
+    for c in cols.iter().flatten() {
+        for &p in &w.water.pos {
+            let (q, _) = c.sdf(p);
+            worst = worst.max(-q);
+        }
+    }
+    worst
+}
+
+#[test]
+fn no_water_is_inside_a_body_after_any_step_of_a_crossing() {
+    // a shallow channel flowing at 1.5 m/s along x, open downstream, three people
+    // walking across it
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [4.0, 3.0, 1.5]}, "closed": ["x-", "y-", "y+", "z-", "z+"]},
+        "water": {"spacing": 0.06},
+        "blocks": [{"min": [0.0, 0.0, 0.0], "max": [4.0, 3.0, 0.3], "velocity": [1.5, 0.0, 0.0]}],
+        "agents": [
+            {"position": [1.0, 0.4], "goal": [1.2, 2.6]},
+            {"position": [2.0, 0.4], "goal": [2.2, 2.6]},
+            {"position": [1.5, 2.6], "goal": [1.5, 0.4]}
+        ],
+        "threads": 2,
+    });
+    let mut w = super::common::world(cfg);
+    let mut steps = 0;
+    let mut projected = 0;
+    while w.time < 0.6 {
+        w.step(None).unwrap();
+        steps += 1;
+        projected += w.last_projected;
+        let worst = deepest_inside(&w);
+        assert!(worst <= 0.0, "step {steps}: a particle is {worst} m inside a body");
+    }
+    eprintln!("{steps} steps, {projected} particle corrections, depths {:?}", w.agents.depth);
+    assert!(w.agents.depth.iter().all(|&d| d > 0.15), "the bodies stand in the flow: {:?}", w.agents.depth);
+}
