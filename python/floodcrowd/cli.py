@@ -18,6 +18,8 @@ import sys
 import tomllib
 from pathlib import Path
 
+import numpy as np
+
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 
 
@@ -34,7 +36,7 @@ def cmd_run(args) -> int:
     from floodcrowd.scenario import load_scenario
     from floodcrowd.simulation import Simulation
 
-    sc = load_scenario(_builtin(args.scenario))
+    sc = load_scenario(_builtin(args.scenario), overrides=args.set)
     if args.duration is not None:
         sc.run.duration = args.duration
     if args.output_rate is not None:
@@ -42,7 +44,7 @@ def cmd_run(args) -> int:
     out = Path(args.output or f"runs/{sc.meta.name}")
     sim = Simulation(sc, args.threads)
     print(f"{sc.meta.name}: {sim.world.num_particles} water particles, {sim.world.num_boundary} boundary samples, "
-          f"h = {sim.world.support_radius:.4f} m, {sim.world.threads} threads -> {out}", file=sys.stderr)
+          f"h = {sim.world.support_radius:.4f} m, {sim.world.num_agents} agents, {sim.world.threads} threads -> {out}", file=sys.stderr)
     try:
         summary = run_to_dir(sim, out, progress=not args.quiet)
     except KeyboardInterrupt:
@@ -58,6 +60,10 @@ def _print_summary(s: dict) -> None:
           f"({s['steps']} steps, {s['steps_per_s']:.1f} steps/s); {s['frames']} frames")
     print(f"water: {b['initial']} initial + {b['emitted']} emitted - {sum(b['removed_by_sink']) + b['removed_open']} removed "
           f"= {b['present']} present")
+    a = s.get("agents") or {}
+    if a:
+        states = ", ".join(f"{n} {k}" for k, n in a["by_state"].items() if n)
+        print(f"agents: {a['agents']} ({states}); {a['events']} events; largest hazard rating met {a['max_hazard_met']:.2f}")
 
 
 def cmd_check(args) -> int:
@@ -65,20 +71,23 @@ def cmd_check(args) -> int:
 
     sc = load_scenario(_builtin(args.scenario))
     sc.world_config()  # resolves the terrain too, so an unreadable file fails here
-    print(f"{args.scenario}: OK ({sc.meta.name}: {len(sc.water.blocks)} water blocks, {len(sc.water.emitters)} emitters, "
-          f"{len(sc.water.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
-          f"spacing {sc.water.spacing} m)")
+    w = sc.water_or_default
+    n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
+    print(f"{args.scenario}: OK ({sc.meta.name}: {len(w.blocks)} water blocks, {len(w.emitters)} emitters, "
+          f"{len(w.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
+          f"spacing {w.spacing} m, {n_agents} agents in {len(sc.agents)} groups)")
     if args.print_resolved:
         print(json.dumps(sc.resolved(), indent=2))
     return 0
 
 
 def cmd_validate(args) -> int:
+    if args.case == "bottleneck":
+        return _validate_bottleneck(args)
+    if args.case == "river-crossing":
+        return _validate_river(args)
     from floodcrowd.validate import dam_break
 
-    if args.case != "dam-break":
-        print(f"unknown validation case '{args.case}'; available: dam-break", file=sys.stderr)
-        return 2
     r = dam_break(spacing=args.spacing, threads=args.threads)
     out = Path(args.output)
     png = r.plot(out / "dam_break_front.png")
@@ -87,7 +96,49 @@ def cmd_validate(args) -> int:
          "wall_s": r.wall_s, "T": r.T.tolist(), "Z": r.Z.tolist()}, indent=2))
     print(f"dam break vs Martin & Moyce 1952 (n^2 = 2): RMS error in Z over T in [0, {r.table_T[-1]:.2f}] = {r.rms:.3f} "
           f"({r.particles} particles, d = {r.spacing} m, {r.steps} steps, {r.wall_s:.1f} s); plot: {png}")
-    return 0 if r.rms <= args.tolerance else 1
+    return 0 if r.rms <= (args.tolerance if args.tolerance is not None else 0.25) else 1
+
+
+def _validate_bottleneck(args) -> int:
+    from floodcrowd.studies import bottleneck, plot_bottleneck
+
+    out = Path(args.output)
+    out.mkdir(parents=True, exist_ok=True)
+    results = [bottleneck(seed) for seed in range(args.seeds)]
+    rows = ["| seed | crossings | steady flow J [p/s] | last crossing [s] | worst overlap [R] | wall [s] |", "|---|---|---|---|---|---|"]
+    for r in results:
+        rows.append(f"| {r.seed} | {len(r.crossings)} | {r.flow:.2f} | {r.crossings[-1]:.1f} | {r.worst_overlap:.3f} | {r.wall_s:.1f} |")
+    flows = np.array([r.flow for r in results])
+    print("\n".join(rows))
+    print(f"steady flow over {len(results)} seeds: {flows.mean():.2f} ± {flows.std():.2f} p/s "
+          f"(experiments 1.3–1.9 p/s for a 1 m door; JuPedSim CFSM defaults 1.04, time_gap 0.5 s: 1.77)")
+    with (out / "bottleneck_series.csv").open("w") as f:
+        f.write("seed,time_s,crossings,flow_last_5s_p_s\n")
+        for r in results:
+            for t, n, j in r.series():
+                f.write(f"{r.seed},{t:.1f},{n},{j:.3f}\n")
+    png = plot_bottleneck(results, out / "bottleneck_flow.png")
+    print(f"time series: {out / 'bottleneck_series.csv'}; plot: {png}")
+    lo, hi = (1.2, 2.0) if args.tolerance is None else (1.2 - args.tolerance, 2.0 + args.tolerance)
+    return 0 if all(lo <= j <= hi for j in flows) else 1
+
+
+def _validate_river(args) -> int:
+    from floodcrowd.studies import format_crossing, river_crossing, write_crossing_csv
+
+    spacing = args.spacing or 0.1
+    runs = [
+        river_crossing(0.25, 0.5, agents=args.agents, spacing=spacing, name="calm: 0.25 m at 0.5 m/s", threads=args.threads),
+        river_crossing(0.5, 5.0, agents=args.agents, spacing=spacing, name="fast: 0.5 m at 5 m/s", threads=args.threads),
+    ]
+    print(format_crossing(runs))
+    for r in runs:
+        print(f"{r.name}: {r.crossed}/{len(r.rows)} crossed, {r.unstable} lost their footing "
+              f"({r.particles} water particles at d = {spacing} m, {r.simulated_s:.0f} s simulated in {r.wall_s:.0f} s wall)")
+    csv_path = write_crossing_csv(runs, Path(args.output) / "river_crossing.csv")
+    print(f"table: {csv_path}")
+    calm, fast = runs
+    return 0 if calm.unstable == 0 and fast.unstable == len(fast.rows) else 1
 
 
 def cmd_scenarios(args) -> int:
@@ -142,17 +193,21 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--duration", type=float, default=None, help="override the simulated duration [s]")
     r.add_argument("--output-rate", type=float, default=None, help="override the frame rate [frames per simulated s]")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario value, e.g. --set agents[0].count=100 --set water.spacing=0.15 (repeatable)")
     r.set_defaults(func=cmd_run)
     c = sub.add_parser("check", help="validate a scenario file without running it")
     c.add_argument("scenario")
     c.add_argument("--print-resolved", action="store_true", help="print the scenario with defaults filled in")
     c.set_defaults(func=cmd_check)
-    v = sub.add_parser("validate", help="compare the water with published data")
-    v.add_argument("case", choices=["dam-break"])
+    v = sub.add_parser("validate", help="compare with published data: the dam break (water), the bottleneck (crowd), a river crossing (people in water)")
+    v.add_argument("case", choices=["dam-break", "bottleneck", "river-crossing"])
     v.add_argument("-o", "--output", default="runs/validation", help="where the plot and figures go")
     v.add_argument("--spacing", type=float, default=None, help="override the particle spacing [m]")
     v.add_argument("--threads", type=int, default=None)
-    v.add_argument("--tolerance", type=float, default=0.25, help="exit 1 if the RMS error in Z is above this")
+    v.add_argument("--tolerance", type=float, default=None, help="dam break: exit 1 if the RMS error in Z is above this (0.25); bottleneck: widen 1.2–2.0 p/s by this")
+    v.add_argument("--seeds", type=int, default=5, help="bottleneck: seeds to run")
+    v.add_argument("--agents", type=int, default=10, help="river crossing: agents per river")
     v.set_defaults(func=cmd_validate)
     pa = sub.add_parser("paths", help="path-planning studies")
     pa_sub = pa.add_subparsers(dest="paths_command", required=True)

@@ -8,7 +8,11 @@ Layout (issue 5 settles the final form; this is the water-only version):
       water/frame_00000.npz    one file per output frame: positions [(N,3) f32],
                                speed [(N,) f16] [m/s], ids [(N,) u32], time [s]
       water/index.json         frame number -> time [s], particle count
-      summary.json             water budget, steps, wall time
+      agents.parquet           one row per agent per frame: id, frame, time [s],
+                               x, y, z [m], vx, vy [m/s], state, depth [m],
+                               flow_speed [m/s], hazard (PedPy reads id/frame/x/y)
+      events.parquet           every change of agent state (time, agent, place, cause)
+      summary.json             water budget, agents by state, steps, wall time
 
 ``metadata.json`` has ``status``: ``running`` while the run goes on, then
 ``complete``, ``interrupted`` (Ctrl-C) or ``failed`` (with the error). Frames
@@ -51,8 +55,13 @@ class RunRecorder:
     def __init__(self, run_dir: Path, sim: Simulation):
         self.dir = Path(run_dir)
         self.sim = sim
-        (self.dir / "water").mkdir(parents=True, exist_ok=True)
+        water = sim.scenario.water
+        self.has_water = water is not None and bool(water.blocks or water.emitters)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        if self.has_water:
+            (self.dir / "water").mkdir(exist_ok=True)
         self.index: list[dict] = []
+        self.agent_rows: list[dict] = []
         self.t_start = time.time()
         self.meta = {
             "floodcrowd_version": floodcrowd.__version__,
@@ -61,8 +70,8 @@ class RunRecorder:
             "scenario_file": str(sim.scenario._source) if sim.scenario._source else None,
             "seed": sim.scenario.run.seed,
             "threads": sim.world.threads,
-            "solver": sim.scenario.water.solver,
-            "eos": sim.scenario.water.eos,
+            "solver": sim.scenario.water_or_default.solver,
+            "eos": sim.scenario.water_or_default.eos,
             "water_params": json.loads(sim.world.water_params_json()),
             "support_radius_m": sim.world.support_radius,
             "particle_mass_kg": sim.world.particle_mass,
@@ -77,6 +86,12 @@ class RunRecorder:
     def frame(self, sim: Simulation, k: int) -> None:
         """Write output frame ``k``."""
         w = sim.world
+        if self.has_water:
+            self._water_frame(w, k)
+        if w.num_agents:
+            self._agent_frame(sim, k)
+
+    def _water_frame(self, w, k: int) -> None:
         vel = w.velocities()
         np.savez(
             self.dir / "water" / f"frame_{k:05d}.npz",
@@ -87,6 +102,35 @@ class RunRecorder:
         )
         self.index.append({"frame": k, "time": w.time, "particles": w.num_particles})
         _write_json(self.dir / "water" / "index.json", self.index)
+
+    def _agent_frame(self, sim: Simulation, k: int) -> None:
+        a = sim.agents
+        p, v, st = a.positions, a.velocities, a.state_codes
+        alive = st != 5  # exited agents leave the trajectory
+        n = int(alive.sum())
+        self.agent_rows.append({
+            "id": np.arange(len(a), dtype=np.int64)[alive], "frame": np.full(n, k, dtype=np.int64),
+            "time": np.full(n, sim.time), "x": p[alive, 0], "y": p[alive, 1], "z": p[alive, 2],
+            "vx": v[alive, 0], "vy": v[alive, 1], "state": st[alive], "depth": a.depth[alive],
+            "flow_speed": a.flow_speed[alive], "hazard": a.hazard[alive],
+        })
+
+    def _write_agents(self) -> dict:
+        import pandas as pd
+
+        from floodcrowd.simulation import STATES
+
+        w = self.sim.world
+        if not w.num_agents:
+            return {}
+        if self.agent_rows:
+            df = pd.DataFrame({k: np.concatenate([r[k] for r in self.agent_rows]) for k in self.agent_rows[0]})
+            df["state"] = pd.Categorical.from_codes(df["state"].astype(int), categories=list(STATES))
+            df.to_parquet(self.dir / "agents.parquet", index=False)
+        self.sim.agents.events().to_parquet(self.dir / "events.parquet", index=False)
+        st = self.sim.agents.states
+        return {"agents": int(w.num_agents), "by_state": {s: int((st == s).sum()) for s in STATES},
+                "events": int(w.num_events), "max_hazard_met": float(np.max(self.sim.agents.max_hazard))}
 
     def finish(self, status: str, error: Optional[str] = None) -> dict:
         """Write the summary and the final status; returns the summary."""
@@ -99,8 +143,9 @@ class RunRecorder:
             "wall_time_s": wall,
             "steps_per_s": w.step_count / wall if wall > 0 else None,
             "particles": w.num_particles,
-            "frames": len(self.index),
+            "frames": len(self.index) if self.has_water else len(self.agent_rows),
             "water_budget": w.budget(),
+            "agents": self._write_agents(),
         }
         if error:
             summary["error"] = error

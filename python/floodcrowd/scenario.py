@@ -186,6 +186,126 @@ class WaterSpec(_Model):
         return v
 
 
+class Dist(_Model):
+    """A seeded distribution of a per-agent value: ``normal`` (mean, sd,
+    truncated to [min, max]) or ``uniform`` (min, max)."""
+
+    distribution: Literal["normal", "uniform"]
+    mean: Optional[float] = None
+    sd: Optional[float] = Field(default=None, ge=0)
+    min: Optional[float] = None
+    max: Optional[float] = None
+
+    @model_validator(mode="after")
+    def _needs(self):
+        if self.distribution == "normal" and (self.mean is None or self.sd is None):
+            raise ValueError("a normal distribution needs 'mean' and 'sd'")
+        if self.distribution == "uniform" and (self.min is None or self.max is None):
+            raise ValueError("a uniform distribution needs 'min' and 'max'")
+        if self.min is not None and self.max is not None and self.max < self.min:
+            raise ValueError(f"max {self.max} is below min {self.min}")
+        return self
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        lo = -np.inf if self.min is None else self.min
+        hi = np.inf if self.max is None else self.max
+        if self.distribution == "uniform":
+            return rng.uniform(lo, hi, n)
+        out = rng.normal(self.mean, self.sd, n)
+        # redraw values outside [min, max] (a truncated normal), a bounded number of times
+        for _ in range(100):
+            bad = (out < lo) | (out > hi)
+            if not bad.any():
+                break
+            out[bad] = rng.normal(self.mean, self.sd, int(bad.sum()))
+        return np.clip(out, lo, hi)
+
+
+Value = Union[float, Dist]
+
+
+class AgentGroup(_Model):
+    """``[[agents]]``: a group of people. Either ``count`` agents placed at
+    random in the ``spawn`` polygon (at least ``min_distance`` apart and
+    ``wall_distance`` from its edges), or explicit ``positions``. Body values
+    are numbers or seeded distributions (see :class:`Dist`)."""
+
+    name: str = ""
+    count: Optional[int] = Field(default=None, ge=1)
+    spawn: Optional[list[Vec2]] = Field(default=None, min_length=3, description="polygon (x, y) [m]")
+    positions: Optional[list[Vec2]] = None
+    goal: Optional[Vec2] = Field(default=None, description="(x, y) [m]")
+    goal_line: Optional[tuple[Vec2, Vec2]] = Field(default=None, description="each agent heads for the point of this segment nearest its start [m]")
+    arrival: Literal["safe", "exit"] = "safe"
+    radius: Value = Field(default=0.25, description="body radius [m]")
+    height: Value = Field(default=1.70, description="[m]")
+    mass: Value = Field(default=70.0, description="[kg]")
+    speed: Value = Field(default=1.34, description="free walking speed [m/s]")
+    age: Value = Field(default=35.0, description="[years]")
+    min_distance: float = Field(default=0.6, gt=0, description="between spawned agents [m]")
+    wall_distance: float = Field(default=0.3, ge=0, description="from the spawn polygon's edges [m]")
+
+    _fin = field_validator("spawn", "positions", "goal", "goal_line")(lambda cls, v: _finite(v) if v is not None else v)
+
+    @model_validator(mode="after")
+    def _where(self):
+        if (self.positions is None) == (self.spawn is None):
+            raise ValueError("give either 'spawn' (a polygon, with 'count') or 'positions'")
+        if self.spawn is not None and self.count is None:
+            raise ValueError("a 'spawn' polygon needs a 'count'")
+        if self.positions is not None and self.count is not None and self.count != len(self.positions):
+            raise ValueError(f"'count' = {self.count} but {len(self.positions)} positions are given")
+        if self.goal is not None and self.goal_line is not None:
+            raise ValueError("give either 'goal' or 'goal_line', not both")
+        return self
+
+    def goals(self, pos: np.ndarray) -> list:
+        """Each agent's goal (x, y) [m] or None."""
+        if self.goal is not None:
+            return [list(map(float, self.goal))] * len(pos)
+        if self.goal_line is not None:
+            a, b = np.asarray(self.goal_line[0], float), np.asarray(self.goal_line[1], float)
+            ab = b - a
+            t = np.clip(((pos - a) @ ab) / max(float(ab @ ab), 1e-300), 0.0, 1.0)
+            return [list(map(float, a + ab * tk)) for tk in t]
+        return [None] * len(pos)
+
+
+class AgentModelSpec(_Model):
+    """``[agent_model]``: the parameters shared by all agents (names, units and
+    defaults as in the core's ``AgentModel``; see docs/agents.md)."""
+
+    buoyancy: Literal["physical", "paper"] = "physical"
+    drag_coefficient: float = Field(default=1.1, gt=0)
+    paper_coefficient: float = Field(default=3.5e-5, ge=0, description="ν_b [m²/s]")
+    tau: float = Field(default=0.5, gt=0, description="[s]")
+    ground_friction: float = Field(default=0.5, ge=0)
+    repulsion_strength: float = Field(default=2000.0, ge=0, description="A [N]")
+    repulsion_range: float = Field(default=0.08, gt=0, description="B [m]")
+    body_stiffness: float = Field(default=1.2e5, ge=0, description="k [kg/s²]")
+    body_friction: float = Field(default=2.4e5, ge=0, description="κ [kg/(m s)]")
+    anisotropy: float = Field(default=1.0, ge=0, le=1)
+    max_overlap: float = Field(default=0.05, ge=0, le=1, description="fraction of R")
+    interaction_cutoff: float = Field(default=0.6, ge=0, description="[m]")
+    casual_force: float = Field(default=5.0, ge=0, description="η [N]")
+    decay: float = Field(default=0.2, gt=0, lt=1, description="λ per second")
+    wet_depth: float = Field(default=0.05, ge=0, description="[m]")
+    recovery_time: float = Field(default=3.0, ge=0, description="[s]")
+    waypoint_tolerance: float = Field(default=0.4, gt=0, description="[m]")
+    goal_tolerance: float = Field(default=0.5, gt=0, description="[m]")
+    replan_distance: float = Field(default=0.5, gt=0, description="[m]")
+    path_method: Literal["min_rotation", "funnel", "midpoint"] = "min_rotation"
+    dt: float = Field(default=0.01, gt=0, description="step of a world without water [s]")
+    land_use: Literal["urban", "woodland", "pasture"] = "urban"
+
+
+class NavigationSpec(_Model):
+    """``[navigation]``: the walkable area (default: the domain's footprint minus the buildings)."""
+
+    outer: list[Vec2] = Field(min_length=3)
+    holes: list[list[Vec2]] = []
+
+
 class Scenario(_Model):
     """A whole scenario file."""
 
@@ -194,12 +314,20 @@ class Scenario(_Model):
     domain: DomainSpec
     terrain: TerrainSpec = TerrainSpec()
     buildings: list[BuildingSpec] = []
-    water: WaterSpec
+    water: Optional[WaterSpec] = None
+    agents: list[AgentGroup] = []
+    agent_model: AgentModelSpec = AgentModelSpec()
+    navigation: Optional[NavigationSpec] = None
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
 
     # ------------------------------------------------------------------ resolve
+    @property
+    def water_or_default(self) -> "WaterSpec":
+        """The ``[water]`` table, or the solver defaults when the scenario has no water."""
+        return self.water if self.water is not None else WaterSpec(spacing=0.1)
+
     def heightfield(self) -> Optional[dict]:
         """The terrain as the core's heightfield dict, or None for flat ground."""
         t = self.terrain
@@ -233,7 +361,7 @@ class Scenario(_Model):
 
     def world_config(self, threads: Optional[int] = None) -> dict:
         """The resolved configuration for the core (``floodcrowd._floodcrowd.World``)."""
-        w = self.water
+        w = self.water_or_default
         ts = (
             {"mode": "adaptive", "cfl": w.cfl, "max_dt": w.max_dt}
             if w.time_step == "adaptive"
@@ -266,11 +394,106 @@ class Scenario(_Model):
             "emitters": [e.model_dump(mode="json") for e in w.emitters],
             "sinks": [s.model_dump(mode="json") for s in w.sinks],
             "threads": self.run.threads if threads is None else threads,
+            "agents": self.expand_agents(),
+            "agent_model": self.agent_model.model_dump(mode="json"),
+            "navigation": None if self.navigation is None else {
+                "outer": [list(p) for p in self.navigation.outer], "holes": [[list(p) for p in h] for h in self.navigation.holes]},
+            "seed": self.run.seed,
         }
+
+    def expand_agents(self) -> list[dict]:
+        """Every agent of every group, with its sampled body (seeded by
+        ``run.seed`` and the group's index, so adding a group leaves the others unchanged)."""
+        out = []
+        for gi, g in enumerate(self.agents):
+            rng = np.random.default_rng([self.run.seed, gi])
+            if g.positions is not None:
+                pos = np.asarray(g.positions, dtype=float).reshape(-1, 2)
+            else:
+                pos = _spawn(g.spawn, g.count, g.min_distance, g.wall_distance, rng, self._source, f"agents[{gi}]")
+            n = len(pos)
+
+            def values(v):
+                return v.sample(rng, n) if isinstance(v, Dist) else np.full(n, float(v))
+
+            body = {k: values(getattr(g, k)) for k in ("radius", "height", "mass", "speed", "age")}
+            for k, lo, hi in (("radius", 0, 2), ("height", 0, 3), ("mass", 0, 500), ("speed", 0, 10), ("age", 0, 130)):
+                bad = (body[k] <= lo) | (body[k] > hi)
+                if bad.any():
+                    raise _err(self._source, f"agents[{gi}].{k}", float(body[k][bad][0]), f"values in ({lo}, {hi}] (bound the distribution with min/max)")
+            goals = g.goals(pos)
+            for k in range(n):
+                out.append({
+                    "position": [float(pos[k, 0]), float(pos[k, 1])],
+                    "goal": goals[k],
+                    **{key: float(body[key][k]) for key in body},
+                    "group": gi,
+                    "arrival": g.arrival,
+                })
+        return out
 
     def resolved(self) -> dict:
         """The scenario with every default filled in (written to the run directory)."""
         return self.model_dump(mode="json")
+
+
+def _spawn(poly, count, min_d, wall_d, rng, source, field) -> np.ndarray:
+    """``count`` points uniform in ``poly``, ``min_d`` apart and ``wall_d`` from its
+    edges (random sequential addition, like JuPedSim's ``distribute_by_number``).
+    Candidates come in seeded batches; a hash grid of cell ``min_d`` checks spacing."""
+    from matplotlib.path import Path as MplPath
+
+    ring = np.asarray(poly, dtype=float)
+    path = MplPath(ring)
+    lo, hi = ring.min(0), ring.max(0)
+    a, b = ring, np.roll(ring, -1, axis=0)
+    ab = b - a
+    area = 0.5 * abs(float(np.dot(ring[:, 0], np.roll(ring[:, 1], -1)) - np.dot(ring[:, 1], np.roll(ring[:, 0], -1))))
+    perimeter = float(np.linalg.norm(ab, axis=1).sum())
+    usable = max(area - perimeter * wall_d, 0.0)
+    # random sequential addition jams at about 55% cover of disks of diameter min_d
+    fits = int(0.5 * usable / (np.pi * min_d * min_d / 4.0))
+    if count > max(fits, 1):
+        raise _err(source, f"{field}.count", count,
+                   f"at most about {fits} agents: the spawn polygon has {usable:.1f} m² usable for agents "
+                   f"{min_d} m apart and {wall_d} m from its edges (enlarge it or lower min_distance)")
+
+    def wall_dist(p):  # (M, 2) -> (M,)
+        t = np.clip(np.einsum("mkd,kd->mk", p[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
+        c = a[None] + ab[None] * t[..., None]
+        return np.linalg.norm(c - p[:, None, :], axis=2).min(1)
+
+    pts: list[tuple[float, float]] = []
+    cells: dict[tuple[int, int], list[int]] = {}
+    drawn = 0
+    while len(pts) < count:
+        if drawn > 400 * count + 20000:
+            raise _err(source, f"{field}.count", count,
+                       f"fewer agents: only {len(pts)} could be placed {min_d} m apart and {wall_d} m from the edges of the spawn polygon")
+        cand = rng.uniform(lo, hi, size=(1024, 2))
+        drawn += len(cand)
+        cand = cand[path.contains_points(cand)]
+        if wall_d > 0 and len(cand):
+            cand = cand[wall_dist(cand) >= wall_d]
+        for p in cand:
+            cx, cy = int(np.floor(p[0] / min_d)), int(np.floor(p[1] / min_d))
+            ok = True
+            for dx in (-1, 0, 1):
+                for dy in (-1, 0, 1):
+                    for j in cells.get((cx + dx, cy + dy), ()):
+                        if (pts[j][0] - p[0]) ** 2 + (pts[j][1] - p[1]) ** 2 < min_d * min_d:
+                            ok = False
+                            break
+                    if not ok:
+                        break
+                if not ok:
+                    break
+            if ok:
+                cells.setdefault((cx, cy), []).append(len(pts))
+                pts.append((float(p[0]), float(p[1])))
+                if len(pts) == count:
+                    break
+    return np.asarray(pts).reshape(-1, 2)
 
 
 # ---------------------------------------------------------------------- loading
@@ -360,8 +583,40 @@ def _from_validation_error(e: ValidationError, source, text) -> ScenarioError:
     return _err(source, field, value, first["msg"].removeprefix("Value error, "), line)
 
 
-def load_scenario(src: Union[str, Path, dict]) -> Scenario:
-    """Read and validate a scenario from a TOML path or a dict; raise
+def apply_override(data: dict, assignment: str, source=None) -> None:
+    """Apply ``key.path[0].name=value`` (value in TOML syntax, or a bare string) to ``data``."""
+    key, sep, raw = assignment.partition("=")
+    if not sep or not key.strip():
+        raise ScenarioError(f"--set {assignment!r}: expected key=value, e.g. agents[0].count=100", file=str(source) if source else None)
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    parts = [p for p in re.split(r"\.|(\[\d+\])", key.strip()) if p]
+    node = data
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        m = re.fullmatch(r"\[(\d+)\]", part)
+        if m:
+            k = int(m.group(1))
+            if not isinstance(node, list) or k >= len(node):
+                raise ScenarioError(f"--set {assignment!r}: '{key}' has no element [{k}]", file=str(source) if source else None, field=key)
+            if last:
+                node[k] = value
+            else:
+                node = node[k]
+        else:
+            if not isinstance(node, dict):
+                raise ScenarioError(f"--set {assignment!r}: '{part}' is not a table in '{key}'", file=str(source) if source else None, field=key)
+            if last:
+                node[part] = value
+            else:
+                node = node.setdefault(part, {})
+
+
+def load_scenario(src: Union[str, Path, dict], overrides: Optional[list[str]] = None) -> Scenario:
+    """Read and validate a scenario from a TOML path or a dict, after applying
+    ``overrides`` (``key=value`` strings, as ``floodcrowd run --set``); raise
     :class:`ScenarioError` naming the file, field, value and what is valid."""
     text = None
     source = None
@@ -377,6 +632,12 @@ def load_scenario(src: Union[str, Path, dict]) -> Scenario:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
             raise ScenarioError(f"{source}: not valid TOML: {e}.", file=str(source))
+    if overrides:
+        import copy
+
+        data = copy.deepcopy(data)
+        for o in overrides:
+            apply_override(data, o, source)
     try:
         sc = Scenario.model_validate(data)
     except ValidationError as e:
@@ -399,26 +660,27 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
             raise _err(src, f"buildings[{i}].polygon", [list(v) for v in b.polygon], f"a simple polygon ({p})", _line_of(text, ("buildings", "polygon")))
         if b.z_max <= b.z_min:
             raise _err(src, f"buildings[{i}].z_max", b.z_max, f"a height above z_min = {b.z_min}")
-    for i, bl in enumerate(sc.water.blocks):
+    water = sc.water_or_default
+    for i, bl in enumerate(water.blocks):
         a, c = np.array(bl.min), np.array(bl.max)
         if not (c > a).all():
             raise _err(src, f"water.blocks[{i}].max", list(bl.max), f"a corner above min {list(bl.min)} on every axis")
         if not ((np.minimum(c, hi) - np.maximum(a, lo)) > 0).all():
             raise _err(src, f"water.blocks[{i}]", f"min {list(bl.min)} max {list(bl.max)}", f"a box overlapping the domain {list(lo)}..{list(hi)}")
-    for i, e in enumerate(sc.water.emitters):
+    for i, e in enumerate(water.emitters):
         c = np.array(e.center)
         if not ((c >= lo) & (c <= hi)).all():
             raise _err(src, f"water.emitters[{i}].center", list(e.center), f"a point inside the domain {list(lo)}..{list(hi)}", _line_of(text, ("water", "emitters", "center")))
         if np.linalg.norm(e.direction) == 0:
             raise _err(src, f"water.emitters[{i}].direction", list(e.direction), "a non-zero vector")
-        if e.width < sc.water.spacing or e.height < sc.water.spacing:
-            raise _err(src, f"water.emitters[{i}].width", e.width, f"a patch at least one spacing ({sc.water.spacing} m) wide and high")
-    for i, s in enumerate(sc.water.sinks):
+        if e.width < water.spacing or e.height < water.spacing:
+            raise _err(src, f"water.emitters[{i}].width", e.width, f"a patch at least one spacing ({water.spacing} m) wide and high")
+    for i, s in enumerate(water.sinks):
         if not (np.array(s.max) > np.array(s.min)).all():
             raise _err(src, f"water.sinks[{i}].max", list(s.max), f"a corner above min {list(s.min)}")
     # memory estimate before anything is allocated: ~200 B per water particle
-    d = sc.water.spacing
-    n = sum(float(np.prod(np.maximum(np.floor((np.array(b.max) - np.array(b.min)) / d), 0))) for b in sc.water.blocks)
+    d = water.spacing
+    n = sum(float(np.prod(np.maximum(np.floor((np.array(b.max) - np.array(b.min)) / d), 0))) for b in water.blocks)
     need = n * 200.0
     avail = _available_memory()
     if avail and need > 0.8 * avail:
@@ -432,6 +694,17 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
         )
     if sc.terrain.kind == "heightfield":
         sc.heightfield()  # raises a ScenarioError on a missing or unreadable file
+    from floodcrowd._geometry import ring_problem
+
+    for i, g in enumerate(sc.agents):
+        if g.spawn is not None:
+            p = ring_problem(g.spawn)
+            if p:
+                raise _err(src, f"agents[{i}].spawn", [list(v) for v in g.spawn], f"a simple polygon ({p})", _line_of(text, ("agents", "spawn")))
+    if sc.navigation is not None:
+        p = ring_problem(sc.navigation.outer)
+        if p:
+            raise _err(src, "navigation.outer", [list(v) for v in sc.navigation.outer], f"a simple polygon ({p})", _line_of(text, ("navigation", "outer")))
 
 
 def _available_memory() -> Optional[float]:

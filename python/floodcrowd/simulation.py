@@ -1,5 +1,6 @@
 """The Python face of a running scene: build it from a scenario, step it, run it
-to a time with a progress bar, read the water as numpy arrays."""
+to a time with a progress bar, read the water and the agents as numpy arrays,
+and the agents' events as a table."""
 
 from __future__ import annotations
 
@@ -53,6 +54,102 @@ class WaterView:
         return self._w.num_particles
 
 
+STATES = ("walking", "wading", "unstable", "swept", "safe", "exited")
+"""Agent state names, indexed by the codes of :attr:`AgentView.state_codes`."""
+
+
+class AgentView:
+    """Bulk, read-only views of the agents (one native call per array), indexed
+    by agent id (row ``i`` is agent ``i`` for the whole run)."""
+
+    def __init__(self, world: World):
+        self._w = world
+        self._bodies = None
+
+    def __len__(self) -> int:
+        return self._w.num_agents
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Foot points [m], ``[(A, 3) f64]``."""
+        return self._w.agent_positions()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Velocities [m/s], ``[(A, 3) f64]``."""
+        return self._w.agent_velocities()
+
+    @property
+    def state_codes(self) -> np.ndarray:
+        """States as codes ``[(A,) u8]`` (names in :data:`STATES`)."""
+        return self._w.agent_states()
+
+    @property
+    def states(self) -> np.ndarray:
+        """State names ``[(A,) str]``: walking, wading, unstable, swept, safe, exited."""
+        return np.asarray(STATES, dtype=object)[self._w.agent_states()]
+
+    @property
+    def depth(self) -> np.ndarray:
+        """Water depth at each agent [m], ``[(A,) f64]``."""
+        return self._w.agent_depths()
+
+    @property
+    def flow(self) -> np.ndarray:
+        """Depth-mean water velocity around each body [m/s], ``[(A, 3) f64]``."""
+        return self._w.agent_flows()
+
+    @property
+    def flow_speed(self) -> np.ndarray:
+        """Horizontal flow speed at each agent [m/s], ``[(A,) f64]``."""
+        return np.linalg.norm(self._w.agent_flows()[:, :2], axis=1)
+
+    @property
+    def hazard(self) -> np.ndarray:
+        """Hazard rating HR = d (u + 0.5) + DF at each agent [-], ``[(A,) f64]``."""
+        return self._w.agent_hazards()
+
+    @property
+    def max_hazard(self) -> np.ndarray:
+        """Largest HR each agent has met [-], ``[(A,) f64]``."""
+        return self._w.agent_max_hazards()
+
+    @property
+    def water_force(self) -> np.ndarray:
+        """The water's force on each body at the last step [N], ``[(A, 3) f64]``."""
+        return self._w.agent_water_forces()
+
+    @property
+    def bodies(self) -> dict:
+        """Per-agent constants: radius [m], height [m], mass [kg], speed [m/s], age [years], group."""
+        if self._bodies is None:
+            self._bodies = self._w.agent_bodies()
+        return self._bodies
+
+    @property
+    def arrival_times(self) -> np.ndarray:
+        """When each agent became safe or exited [s], NaN if not yet, ``[(A,) f64]``."""
+        return self._w.agent_arrival_times()
+
+    @property
+    def paths(self) -> list:
+        """Each agent's current planned path ``[(K, 2) f64]`` [m]."""
+        return self._w.agent_paths()
+
+    def instabilities(self) -> list:
+        """Each agent's first loss of stability (dict of time [s], depth [m], speed
+        [m/s], Xia ``sliding``/``toppling`` thresholds [m/s]) or None."""
+        return self._w.agent_instabilities()
+
+    def events(self, start: int = 0):
+        """Every change of state from event ``start`` on, as a pandas DataFrame
+        (time [s], agent, x, y, z [m], from, to, cause, depth [m], flow_speed [m/s])."""
+        import pandas as pd
+
+        cols = ["time", "agent", "x", "y", "z", "from", "to", "cause", "depth", "flow_speed"]
+        return pd.DataFrame(self._w.events(start), columns=cols)
+
+
 @dataclass
 class Progress:
     """What a progress callback is told after each chunk of steps."""
@@ -77,6 +174,7 @@ class Simulation:
         self.config = scenario.world_config(threads)
         self.world = World(json.dumps(self.config))
         self.water = WaterView(self.world)
+        self.agents = AgentView(self.world)
 
     @classmethod
     def from_scenario(cls, src: Union[str, Path, dict, Scenario], threads: Optional[int] = None) -> "Simulation":
@@ -140,7 +238,7 @@ class Simulation:
                         bar.set_postfix_str(f"{sps:.0f} steps/s, {self.world.num_particles} particles")
                     if on_progress:
                         on_progress(Progress(self.time, until, self.step_count, sps, self.world.num_particles))
-                if abs(self.time - (k + 1) * period) < 1e-9:
+                if self.time >= (k + 1) * period - 1e-9:
                     k += 1
                     if on_frame:
                         on_frame(self, k)

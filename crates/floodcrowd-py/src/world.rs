@@ -6,10 +6,19 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// A scene (water today) built from a resolved configuration (JSON text).
+/// A scene (water and agents) built from a resolved configuration (JSON text).
 #[pyclass(name = "World", module = "floodcrowd._floodcrowd")]
 pub struct PyWorld {
     inner: CoreWorld,
+}
+
+fn dvec3_array<'py>(py: Python<'py>, v: &[glam::DVec3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = v.iter().flat_map(|p| p.to_array()).collect();
+    PyArray1::from_vec(py, flat).reshape([v.len(), 3])
+}
+
+fn f64_array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
 }
 
 fn vec3_array<'py>(py: Python<'py>, v: &[glam::Vec3]) -> PyResult<Bound<'py, PyArray2<f32>>> {
@@ -77,6 +86,150 @@ impl PyWorld {
     /// Boundary sample positions [m], `[(M, 3) f32]`.
     fn boundary_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         vec3_array(py, &self.inner.boundary.pos)
+    }
+
+    /// Number of agents (all of them, whatever their state).
+    #[getter]
+    fn num_agents(&self) -> usize {
+        self.inner.agents.len()
+    }
+
+    /// Agent foot points [m], `[(A, 3) f64]`, indexed by agent id.
+    fn agent_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        dvec3_array(py, &self.inner.agents.pos)
+    }
+
+    /// Agent velocities [m/s], `[(A, 3) f64]`.
+    fn agent_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        dvec3_array(py, &self.inner.agents.vel)
+    }
+
+    /// Agent states as codes `[(A,) u8]`: 0 walking, 1 wading, 2 unstable, 3 swept, 4 safe, 5 exited.
+    fn agent_states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
+        PyArray1::from_vec(py, self.inner.agents.state.iter().map(|&s| s as u8).collect())
+    }
+
+    /// Water depth at each agent [m], `[(A,) f64]`.
+    fn agent_depths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64_array(py, &self.inner.agents.depth)
+    }
+
+    /// Depth-mean water velocity around each agent [m/s], `[(A, 3) f64]`.
+    fn agent_flows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        dvec3_array(py, &self.inner.agents.flow)
+    }
+
+    /// Hazard rating HR at each agent [-], `[(A,) f64]`.
+    fn agent_hazards<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64_array(py, &self.inner.agents.hazard)
+    }
+
+    /// Largest HR each agent has met [-], `[(A,) f64]`.
+    fn agent_max_hazards<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        f64_array(py, &self.inner.agents.max_hazard)
+    }
+
+    /// Hydrodynamic force of the water on each body at the last step [N], `[(A, 3) f64]`.
+    fn agent_water_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        dvec3_array(py, &self.inner.agents.water_force)
+    }
+
+    /// Per-agent constants: dict of `radius` [m], `height` [m], `mass` [kg], `speed` [m/s], `age` [years], `group`.
+    fn agent_bodies<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let a = &self.inner.agents;
+        let d = PyDict::new(py);
+        d.set_item("radius", f64_array(py, &a.radius))?;
+        d.set_item("height", f64_array(py, &a.height))?;
+        d.set_item("mass", f64_array(py, &a.mass))?;
+        d.set_item("speed", f64_array(py, &a.speed))?;
+        d.set_item("age", f64_array(py, &a.age))?;
+        d.set_item("group", PyArray1::from_slice(py, &a.group))?;
+        Ok(d)
+    }
+
+    /// Each agent's current path `[(K, 2) f64]` [m] (a list, empty without a goal).
+    fn agent_paths<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyArray2<f64>>>> {
+        self.inner
+            .agents
+            .path
+            .iter()
+            .map(|p| {
+                let flat: Vec<f64> = p.iter().flat_map(|q| [q.x, q.y]).collect();
+                PyArray1::from_vec(py, flat).reshape([p.len(), 2])
+            })
+            .collect()
+    }
+
+    /// Events from index `start` on: a list of dicts (time [s], agent, x, y, z [m],
+    /// from, to, cause, depth [m], flow_speed [m/s]).
+    #[pyo3(signature = (start=0))]
+    fn events<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .events
+            .iter()
+            .skip(start)
+            .map(|e| {
+                let d = PyDict::new(py);
+                d.set_item("time", e.time)?;
+                d.set_item("agent", e.agent)?;
+                d.set_item("x", e.position[0])?;
+                d.set_item("y", e.position[1])?;
+                d.set_item("z", e.position[2])?;
+                d.set_item("from", e.from.name())?;
+                d.set_item("to", e.to.name())?;
+                d.set_item("cause", &e.cause)?;
+                d.set_item("depth", e.depth)?;
+                d.set_item("flow_speed", e.flow_speed)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Number of events so far.
+    #[getter]
+    fn num_events(&self) -> usize {
+        self.inner.events.len()
+    }
+
+    /// Each agent's first loss of stability, or None: dict of time [s], depth [m],
+    /// speed [m/s] and the Xia sliding and toppling thresholds of its body there [m/s].
+    fn agent_instabilities<'py>(&self, py: Python<'py>) -> PyResult<Vec<Option<Bound<'py, PyDict>>>> {
+        self.inner
+            .agents
+            .first_instability
+            .iter()
+            .map(|x| {
+                x.map(|f| {
+                    let d = PyDict::new(py);
+                    d.set_item("time", f.time)?;
+                    d.set_item("depth", f.depth)?;
+                    d.set_item("speed", f.speed)?;
+                    d.set_item("sliding", f.sliding)?;
+                    d.set_item("toppling", f.toppling)?;
+                    Ok(d)
+                })
+                .transpose()
+            })
+            .collect()
+    }
+
+    /// When each agent became safe or exited [s] (NaN while it has not) `[(A,) f64]`.
+    fn agent_arrival_times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.agents.arrival_time.iter().map(|t| t.unwrap_or(f64::NAN)).collect())
+    }
+
+    /// The agents' navigation mesh as (vertices `[(V, 2) f64]`, polygon vertex
+    /// indices flat `[(L,) i64]`, offsets `[(P + 1,) i64]`), or None without agents.
+    #[allow(clippy::type_complexity)]
+    fn navmesh<'py>(&self, py: Python<'py>) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)>> {
+        let Some(m) = &self.inner.navmesh else { return Ok(None) };
+        let flat: Vec<f64> = m.vertices.iter().flat_map(|p| [p.x, p.y]).collect();
+        let v = PyArray1::from_vec(py, flat).reshape([m.vertices.len(), 2])?;
+        Ok(Some((
+            v,
+            PyArray1::from_vec(py, m.poly_verts.iter().map(|&x| x as i64).collect()),
+            PyArray1::from_vec(py, m.poly_start.iter().map(|&x| x as i64).collect()),
+        )))
     }
 
     /// Simulated time [s].

@@ -652,7 +652,8 @@ pub fn update_states(agents: &mut Agents, model: &AgentModel, land: LandUse, tim
             agents.arrival_time[i] = Some(time);
             continue;
         }
-        let wet = d >= model.wet_depth;
+        // hysteresis: in water from wet_depth on, out of it only below half of it
+        let wet = if st == AgentState::Walking { d >= model.wet_depth } else { d >= 0.5 * model.wet_depth };
         let inc = xia.incipient(agents.height[i], agents.mass[i], d);
         let verdict = if wet { classify(inc, u) } else { Instability::Stable };
         let thresholds = format!("at depth {d:.2} m (Xia U_c,s = {:.2}, U_c,t = {:.2} m/s)", inc.sliding, inc.toppling);

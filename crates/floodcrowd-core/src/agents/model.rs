@@ -58,7 +58,7 @@ pub struct AgentModel {
     pub casual_force: f64,
     /// Velocity decay λ per second when no force acts (§P3.1) [-], `0 < λ < 1`.
     pub decay: f64,
-    /// An agent is in water (wading) above this depth [m].
+    /// An agent walks into water (wading) at this depth [m], and out of it below half of it.
     pub wet_depth: f64,
     /// A fallen or swept agent gets up after the flow has been below its Xia
     /// thresholds for this long [s].

@@ -276,7 +276,9 @@ impl World {
         } else {
             let mut dt = self.agent_model.dt as f32;
             if let Some(m) = max_dt {
-                dt = dt.min(m.max(1e-6));
+                if m > 0.0 {
+                    dt = dt.min(m);
+                }
             }
             let mut t = StageTimers::start();
             self.agent_step(dt as f64, None);

@@ -1,0 +1,209 @@
+"""Crowd studies with published expectations (issue 4):
+
+- :func:`bottleneck`: the flow of 100 people through a 1 m door (SPEC §S8;
+  experiments 1.3–1.9 p/s, the JuPedSim anchor 1.04 p/s with CFSM defaults),
+  with the time series of door crossings;
+- :func:`river_crossing`: people wading into a calm and a fast river, and the
+  depth and speed at which each one lost its footing, against the Xia et al.
+  (2014) thresholds of its own body.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from floodcrowd.scenario import load_scenario
+from floodcrowd.simulation import Simulation
+
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
+
+
+@dataclass
+class BottleneckResult:
+    """Door crossings of one bottleneck run."""
+
+    seed: int
+    crossings: np.ndarray  # times of the door crossings [s], sorted
+    n_agents: int
+    worst_overlap: float  # largest overlap seen in any recorded frame [fraction of R]
+    wall_s: float
+
+    @property
+    def flow(self) -> float:
+        """Steady flow J = 80 / (t₉₀ − t₁₀) [persons/s] (the anchor's definition)."""
+        t = self.crossings
+        return float(80.0 / (t[89] - t[9])) if len(t) >= 90 else float("nan")
+
+    def series(self, window: float = 5.0) -> list[tuple[float, int, float]]:
+        """(time [s], crossings so far, flow over the last ``window`` s [p/s]) every second."""
+        t = self.crossings
+        end = float(np.ceil(t[-1])) if len(t) else 0.0
+        out = []
+        for s in np.arange(1.0, end + 1.0):
+            n = int(np.searchsorted(t, s, side="right"))
+            m = int(np.searchsorted(t, s - window, side="right"))
+            out.append((float(s), n, (n - m) / window))
+        return out
+
+
+def bottleneck(seed: int = 0, scenario: Optional[Path] = None, rate: float = 50.0) -> BottleneckResult:
+    """Run the bottleneck scenario with ``seed``; door crossings are taken from
+    the positions every ``1/rate`` s (the first frame with x ≥ 10.125 m)."""
+    import time
+
+    sc = load_scenario(scenario or SCENARIO_DIR / "bottleneck.toml", overrides=[f"run.seed={seed}"])
+    sim = Simulation(sc)
+    n = sim.world.num_agents
+    crossed = np.full(n, np.nan)
+    worst = [0.0]
+    radius = sim.agents.bodies["radius"]
+
+    def frame(s: Simulation, k: int) -> None:
+        p = s.agents.positions
+        st = s.agents.state_codes
+        new = np.isnan(crossed) & ((p[:, 0] >= DOOR_LINE_X) | (st == 5))
+        crossed[new] = s.time
+        active = st < 4
+        if active.sum() > 1:
+            q = p[active, :2]
+            d = np.linalg.norm(q[:, None, :] - q[None, :, :], axis=2)
+            r = radius[active]
+            ov = (r[:, None] + r[None, :] - d) / np.minimum(r[:, None], r[None, :])
+            np.fill_diagonal(ov, -np.inf)
+            worst[0] = max(worst[0], float(ov.max()))
+
+    t0 = time.perf_counter()
+    until = sc.run.duration
+    sim.run(until=until, progress=False, on_frame=frame, output_rate=rate)
+    return BottleneckResult(seed, np.sort(crossed[~np.isnan(crossed)]), n, worst[0], time.perf_counter() - t0)
+
+
+def plot_bottleneck(results: list[BottleneckResult], path: Path) -> Path:
+    """Cumulative crossings and windowed flow against time, one line per seed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for r in results:
+        s = np.array(r.series())
+        a.step(s[:, 0], s[:, 1], where="post", label=f"seed {r.seed}: J = {r.flow:.2f} p/s")
+        b.plot(s[:, 0], s[:, 2], lw=1)
+    a.set_xlabel("t [s]")
+    a.set_ylabel("door crossings")
+    a.legend(fontsize=8)
+    b.axhspan(1.3, 1.9, color="tab:green", alpha=0.15, label="experiments, 1 m door (1.3–1.9 p/s)")
+    b.axhline(1.04, color="k", ls="--", lw=1, label="JuPedSim CFSM defaults (1.04 p/s)")
+    b.set_xlabel("t [s]")
+    b.set_ylabel("flow over the last 5 s [p/s]")
+    b.legend(fontsize=8)
+    fig.suptitle("Bottleneck: 100 agents, 1 m door")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+@dataclass
+class CrossingResult:
+    """One river-crossing run: the river, and what happened to each agent."""
+
+    name: str
+    depth: float  # water depth set in the channel [m]
+    speed: float  # river speed [m/s]
+    rows: list[dict] = field(default_factory=list)  # one per agent
+    particles: int = 0
+    wall_s: float = 0.0
+    simulated_s: float = 0.0
+
+    @property
+    def crossed(self) -> int:
+        return sum(r["final_state"] == "safe" for r in self.rows)
+
+    @property
+    def unstable(self) -> int:
+        return sum(r["lost_footing_t"] is not None for r in self.rows)
+
+
+def river_crossing(depth: float, speed: float, agents: int = 10, spacing: float = 0.1, duration: float = 12.0,
+                   length: float = 12.0, seed: int = 0, name: Optional[str] = None, threads: Optional[int] = None) -> CrossingResult:
+    """The river-crossing scenario with the channel's water ``depth`` [m] flowing
+    at ``speed`` [m/s] (block and inflow), ``agents`` people, water ``spacing`` [m],
+    a channel ``length`` [m] (the agents spawn along its middle)."""
+    import time
+
+    sc = load_scenario(
+        SCENARIO_DIR / "river_crossing.toml",
+        overrides=[
+            f"water.spacing={spacing}",
+            f"water.blocks[0].max=[{length}, 6.5, {depth}]",
+            f"water.blocks[0].velocity=[{speed}, 0.0, 0.0]",
+            f"water.emitters[0].speed={speed}",
+            f"water.emitters[0].height={max(depth, spacing)}",
+            f"water.emitters[0].center=[{0.3 * spacing / 0.1}, 5.0, {max(depth, spacing) / 2}]",
+            f"domain.max=[{length}, 10.0, 3.0]",
+            f"agents[0].count={agents}",
+            f"agents[0].spawn=[[1.5, 0.3], [{length - 1.5}, 0.3], [{length - 1.5}, 2.4], [1.5, 2.4]]",
+            f"agents[0].goal_line=[[0.5, 9.0], [{length - 0.5}, 9.0]]",
+            f"run.seed={seed}",
+            f"run.duration={duration}",
+        ],
+    )
+    sim = Simulation(sc, threads)
+    t0 = time.perf_counter()
+    sim.run(until=duration, progress=False)
+    wall = time.perf_counter() - t0
+    res = CrossingResult(name or f"{depth} m at {speed} m/s", depth, speed, particles=sim.world.num_particles, wall_s=wall, simulated_s=duration)
+    bodies = sim.agents.bodies
+    states = sim.agents.states
+    for i, inst in enumerate(sim.agents.instabilities()):
+        res.rows.append({
+            "agent": i,
+            "height_m": float(bodies["height"][i]),
+            "mass_kg": float(bodies["mass"][i]),
+            "final_state": str(states[i]),
+            "lost_footing_t": None if inst is None else inst["time"],
+            "depth_m": None if inst is None else inst["depth"],
+            "speed_m_s": None if inst is None else inst["speed"],
+            "xia_sliding_m_s": None if inst is None else inst["sliding"],
+            "xia_toppling_m_s": None if inst is None else inst["toppling"],
+            "max_hazard": float(sim.agents.max_hazard[i]),
+        })
+    return res
+
+
+def format_crossing(results: list[CrossingResult]) -> str:
+    """A Markdown table, one row per agent of every run."""
+    lines = ["| river | agent | H [m] | m [kg] | end state | lost footing at t [s] | depth [m] | flow [m/s] | Xia U_c,s [m/s] | Xia U_c,t [m/s] | max HR |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    f = lambda v, p=2: "" if v is None else f"{v:.{p}f}"  # noqa: E731
+    for r in results:
+        for row in r.rows:
+            lines.append(f"| {r.name} | {row['agent']} | {row['height_m']:.2f} | {row['mass_kg']:.0f} | {row['final_state']} | "
+                         f"{f(row['lost_footing_t'], 1)} | {f(row['depth_m'])} | {f(row['speed_m_s'])} | {f(row['xia_sliding_m_s'])} | "
+                         f"{f(row['xia_toppling_m_s'])} | {row['max_hazard']:.2f} |")
+    return "\n".join(lines)
+
+
+def write_crossing_csv(results: list[CrossingResult], path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        w = None
+        for r in results:
+            for row in r.rows:
+                row = {"river": r.name, "river_depth_m": r.depth, "river_speed_m_s": r.speed, **row}
+                if w is None:
+                    w = csv.DictWriter(fh, fieldnames=list(row))
+                    w.writeheader()
+                w.writerow(row)
+    return path
