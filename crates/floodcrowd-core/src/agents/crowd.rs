@@ -554,6 +554,7 @@ pub struct StepInputs<'a> {
 ///   friction `μ (m g − B)`, and the casual force (eq. 12);
 /// - fallen agents slide against Coulomb friction `μ (m g − B)`; swept ones have no footing;
 /// - with no resultant force at all, the velocity decays as `λ^dt` (§P3.1).
+///
 /// `buoyancy[i]` is the vertical (Archimedes) part of the water's load [N].
 pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &StepInputs) {
     let m = inp.model;

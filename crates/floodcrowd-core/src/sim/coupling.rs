@@ -238,8 +238,12 @@ pub struct WaterSide<'a> {
     pub g: f32,
 }
 
+/// One body's exchange: accelerations for its water particles, its load [N], its lift [N].
+type BodyExchange = (Vec<(u32, Vec3)>, DVec3, f64);
+
 /// Stage 3 and 6: sense depth and flow at every body, compute the water's
 /// loads on the bodies and add the opposite to the water's accelerations.
+#[allow(clippy::too_many_arguments)]
 pub fn exchange(
     agents: &mut Agents,
     cols: &[Option<Column>],
@@ -260,7 +264,7 @@ pub fn exchange(
         })
         .collect();
     // per body: contact accelerations on its particles and the load it feels
-    let per: Vec<(Vec<(u32, Vec3)>, DVec3, f64)> = (0..n)
+    let per: Vec<BodyExchange> = (0..n)
         .into_par_iter()
         .map(|i| {
             let Some(c) = cols[i] else { return (Vec::new(), DVec3::ZERO, 0.0) };

@@ -78,7 +78,7 @@ fn visibility_shortest(c: &Corridor, radius: f64) -> f64 {
         }
         let t = (a - p).perp_dot(s) / den;
         let u = (a - p).perp_dot(r) / den;
-        t >= -1e-9 && t <= 1.0 + 1e-9 && u >= -1e-9 && u <= 1.0 + 1e-9
+        (-1e-9..=1.0 + 1e-9).contains(&t) && (-1e-9..=1.0 + 1e-9).contains(&u)
     };
     let mut dist = vec![f64::INFINITY; nodes.len()];
     dist[0] = 0.0;

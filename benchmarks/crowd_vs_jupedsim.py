@@ -1,0 +1,183 @@
+#!/usr/bin/env python3
+"""floodcrowd's crowd against JuPedSim on the same work, in the same run.
+
+1. Throughput: a 200 m x 200 m empty room, N = 1,000 and 10,000 agents on a
+   jittered square grid at 1.5 persons/m² (spacing 0.816 m, jitter ±10%) from
+   x = 10 m, centred on y = 100 m, walking to an exit at x 190–198 m; dt 0.01 s,
+   10 warm-up steps, then 500 timed steps (nobody arrives meanwhile). This is
+   the anchor's own scene (../shared/anchors/crowd/bench_throughput.py).
+   JuPedSim runs single threaded (it has no threads); ours runs with
+   ``--threads`` (default 2). Printed: agent-steps/s of each and the ratio.
+2. Bottleneck: 100 agents, 10 m x 10 m room, 1 m door (scenarios/bottleneck.toml
+   and the anchor's bench_bottleneck.py geometry): steady flow
+   J = 80 / (t90 − t10) at x = 10.125 m and the wall time to empty the room.
+
+JuPedSim 1.4.2 is installed into ``benchmarks/.venv-jps`` on first use (PyPI).
+
+Usage: .venv/bin/python benchmarks/crowd_vs_jupedsim.py [--sizes 1000,10000] [--threads 2] [--skip-anchor]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+JPS_VENV = ROOT / "benchmarks" / ".venv-jps"
+JPS_PY = JPS_VENV / "bin" / "python"
+
+JPS_SCRIPT = textwrap.dedent(
+    r"""
+    import json, sys, time
+    import numpy as np
+    import shapely
+    import jupedsim as jps
+
+    cfg = json.loads(open(sys.argv[1]).read())
+    out = {}
+    for n in cfg["sizes"]:
+        pos = np.array(cfg["positions"][str(n)])
+        for name, model, params in (("SocialForceModel", jps.SocialForceModel, jps.SocialForceModelAgentParameters),
+                                    ("CollisionFreeSpeedModel", jps.CollisionFreeSpeedModel, jps.CollisionFreeSpeedModelAgentParameters)):
+            sim = jps.Simulation(model=model(), geometry=shapely.box(0, 0, 200, 200), dt=0.01)
+            ex = sim.add_exit_stage(shapely.box(190, 90, 198, 110))
+            j = sim.add_journey(jps.JourneyDescription([ex]))
+            for p in pos:
+                kw = dict(position=tuple(p), desired_speed=1.34, journey_id=j, stage_id=ex)
+                if name == "SocialForceModel":
+                    kw["orientation"] = (1.0, 0.0)
+                sim.add_agent(params(**kw))
+            for _ in range(10):
+                sim.iterate()
+            t0 = time.perf_counter()
+            sim.iterate(500)
+            wall = time.perf_counter() - t0
+            out[f"{name}/{n}"] = n * 500 / wall
+    # bottleneck (the anchor's geometry and placement), CFSM defaults
+    room = shapely.box(0, 0, 10, 10)
+    walk = shapely.union_all([room, shapely.box(10, 4.5, 10.25, 5.5), shapely.box(10.25, 0, 16.25, 10)]).normalize()
+    flows, walls = [], []
+    for seed in range(cfg["seeds"]):
+        sim = jps.Simulation(model=jps.CollisionFreeSpeedModel(), geometry=walk, dt=0.01)
+        ex = sim.add_exit_stage(shapely.box(15.25, 3, 16.25, 7))
+        j = sim.add_journey(jps.JourneyDescription([ex]))
+        for p in jps.distribute_by_number(polygon=room, number_of_agents=100, distance_to_agents=0.6, distance_to_polygon=0.3, seed=seed):
+            sim.add_agent(jps.CollisionFreeSpeedModelAgentParameters(position=p, desired_speed=1.34, journey_id=j, stage_id=ex))
+        crossed = {}
+        t0 = time.perf_counter()
+        while sim.agent_count() > 0 and sim.iteration_count() < 60000:
+            sim.iterate()
+            for a in sim.agents():
+                if a.id not in crossed and a.position[0] >= 10.125:
+                    crossed[a.id] = sim.elapsed_time()
+        walls.append(time.perf_counter() - t0)
+        t = sorted(crossed.values())
+        flows.append(80.0 / (t[89] - t[9]) if len(t) >= 90 else float("nan"))
+    out["bottleneck"] = {"flows": flows, "walls": walls}
+    print(json.dumps(out))
+    """
+)
+
+
+def grid_positions(n: int, seed: int = 0) -> np.ndarray:
+    """The anchor's start block: a jittered square grid at 1.5 persons/m²."""
+    rng = np.random.default_rng(seed)
+    s = 1.0 / np.sqrt(1.5)
+    side = int(np.ceil(np.sqrt(n)))
+    ij = np.array([(i, j) for i in range(side) for j in range(side)][:n], dtype=float)
+    pos = np.column_stack([10.0 + ij[:, 0] * s, 100.0 - side * s / 2 + ij[:, 1] * s])
+    return pos + rng.uniform(-0.1 * s, 0.1 * s, size=pos.shape)
+
+
+def ensure_jupedsim() -> None:
+    if JPS_PY.exists() and subprocess.run([str(JPS_PY), "-c", "import jupedsim"], capture_output=True).returncode == 0:
+        return
+    subprocess.run([sys.executable, "-m", "venv", str(JPS_VENV)], check=True)
+    subprocess.run([str(JPS_PY), "-m", "pip", "install", "--quiet", "jupedsim==1.4.2", "shapely", "numpy"], check=True)
+
+
+def ours_throughput(pos: np.ndarray, threads: int) -> float:
+    from floodcrowd.simulation import Simulation
+
+    n = len(pos)
+    sc = {
+        "run": {"duration": 100.0, "seed": 0, "threads": threads},
+        "domain": {"min": [-1.0, -1.0, 0.0], "max": [201.0, 201.0, 3.0], "closed": []},
+        "navigation": {"outer": [[0, 0], [200, 0], [200, 200], [0, 200]]},
+        "agents": [{"positions": pos.tolist(), "goal": [194.0, 100.0], "arrival": "exit", "speed": 1.34}],
+    }
+    sim = Simulation.from_scenario(sc)
+    sim.world.advance_to(0.1, 10)  # 10 warm-up steps
+    t0 = time.perf_counter()
+    steps = sim.world.advance_to(1e9, 500)
+    wall = time.perf_counter() - t0
+    assert steps == 500
+    return n * 500 / wall
+
+
+def ours_bottleneck(seeds: int) -> tuple[list[float], list[float]]:
+    from floodcrowd.studies import bottleneck
+
+    rs = [bottleneck(seed) for seed in range(seeds)]
+    return [r.flow for r in rs], [r.wall_s for r in rs]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", default="1000,10000")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seeds", type=int, default=3, help="bottleneck seeds")
+    ap.add_argument("--skip-anchor", action="store_true")
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+    sizes = [int(s) for s in args.sizes.split(",")]
+    positions = {str(n): grid_positions(n).tolist() for n in sizes}
+
+    anchor = None
+    if not args.skip_anchor:
+        ensure_jupedsim()
+        import tempfile
+
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump({"sizes": sizes, "positions": positions, "seeds": args.seeds}, f)
+        r = subprocess.run([str(JPS_PY), "-c", JPS_SCRIPT, f.name], capture_output=True, text=True)
+        os.unlink(f.name)
+        if r.returncode != 0:
+            print(r.stderr, file=sys.stderr)
+            return 1
+        anchor = json.loads(r.stdout.strip().splitlines()[-1])
+
+    ours = {n: ours_throughput(np.array(positions[str(n)]), args.threads) for n in sizes}
+    flows, walls = ours_bottleneck(args.seeds)
+
+    print(f"\nCrowd throughput, 200 m x 200 m room, 1.5 persons/m², dt 0.01 s, 500 steps "
+          f"({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)")
+    print(f"| agents | floodcrowd ({args.threads} threads) agent-steps/s | JuPedSim SFM (1 thread) | ratio | JuPedSim CFSM (1 thread) | ratio |")
+    print("|---|---|---|---|---|---|")
+    for n in sizes:
+        if anchor:
+            sfm, cfsm = anchor[f"SocialForceModel/{n}"], anchor[f"CollisionFreeSpeedModel/{n}"]
+            print(f"| {n:,} | {ours[n]:,.0f} | {sfm:,.0f} | {ours[n] / sfm:.2f} | {cfsm:,.0f} | {ours[n] / cfsm:.2f} |")
+        else:
+            print(f"| {n:,} | {ours[n]:,.0f} | | | | |")
+    print(f"\nBottleneck, 100 agents, 1 m door, {args.seeds} seeds: floodcrowd J = {np.mean(flows):.2f} ± {np.std(flows):.2f} p/s, "
+          f"{np.mean(walls):.2f} s wall per run (150 s simulated)")
+    if anchor:
+        b = anchor["bottleneck"]
+        print(f"JuPedSim CFSM defaults: J = {np.nanmean(b['flows']):.2f} ± {np.nanstd(b['flows']):.2f} p/s, "
+              f"{np.mean(b['walls']):.2f} s wall per run (until empty)")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"ours": ours, "anchor": anchor, "flows": flows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
