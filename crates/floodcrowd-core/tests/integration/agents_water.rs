@@ -135,3 +135,27 @@ fn no_water_is_inside_a_body_after_any_step_of_a_crossing() {
     eprintln!("{steps} steps, {projected} particle corrections, depths {:?}", w.agents.depth);
     assert!(w.agents.depth.iter().all(|&d| d > 0.15), "the bodies stand in the flow: {:?}", w.agents.depth);
 }
+
+#[test]
+fn a_coupled_run_is_the_same_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let cfg = json!({
+            "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [3.0, 2.0, 1.0]}, "closed": ["x-", "x+", "y-", "y+", "z-", "z+"]},
+            "water": {"spacing": 0.06},
+            "blocks": [{"min": [0.0, 0.0, 0.0], "max": [1.2, 2.0, 0.5], "velocity": [0.5, 0.0, 0.0]}],
+            "agents": [{"position": [1.8, 0.6], "goal": [2.6, 1.6]}, {"position": [2.2, 1.2], "goal": [0.5, 1.0]}],
+            "seed": 9,
+            "threads": threads,
+        });
+        let mut w = super::common::world(cfg);
+        for _ in 0..150 {
+            w.step(None).unwrap();
+        }
+        (super::common::positions_by_id(&w), w.agents.pos.clone(), w.agents.vel.clone(), w.events.len())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.0, b.0, "water differs");
+    assert_eq!(a.1, b.1, "agent positions differ");
+    assert_eq!(a.2, b.2, "agent velocities differ");
+    assert_eq!(a.3, b.3);
+}
