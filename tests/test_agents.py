@@ -96,3 +96,22 @@ def test_run_directory_has_pedpy_style_trajectories(tmp_path):
     last = traj.groupby("id")["time"].max()
     for _, e in exited.iterrows():
         assert last[e["agent"]] <= e["time"] + 1e-9
+
+
+def test_load_run_reads_back_and_pedpy_computes_a_density(tmp_path):
+    import pedpy
+    import shapely
+
+    import floodcrowd
+
+    sc = load_scenario(ROOM, overrides=["run.duration=4", "run.output_rate=10"])
+    run_to_dir(Simulation(sc), tmp_path / "room", progress=False)
+    run = floodcrowd.load_run(tmp_path / "room")
+    assert run.complete and run.frame_rate == 10.0
+    traj = run.to_pedpy()
+    area = pedpy.MeasurementArea(shapely.box(0.5, 0.5, 6.0, 9.5))
+    dens = pedpy.compute_classic_density(traj_data=traj, measurement_area=area)
+    # at t = 0 every one of the 30 agents stands in the spawn box (5.5 m × 9 m)
+    assert dens["density"].iloc[0] == pytest.approx(30 / (5.5 * 9.0))
+    # then they walk out of it toward the exit: the density falls
+    assert dens["density"].iloc[-1] < dens["density"].iloc[0]

@@ -178,3 +178,64 @@ def load_water_frames(run_dir: Path):
     for e in index:
         with np.load(run_dir / "water" / f"frame_{e['frame']:05d}.npz") as z:
             yield float(z["time"]), z["positions"], z["speed"], z["ids"]
+
+
+class Run:
+    """A run directory read back (:func:`load_run`)."""
+
+    def __init__(self, run_dir: Path):
+        self.dir = Path(run_dir)
+        if not (self.dir / "metadata.json").exists():
+            raise FileNotFoundError(f"{self.dir}: not a floodcrowd run directory (no metadata.json)")
+        self.metadata: dict = json.loads((self.dir / "metadata.json").read_text())
+        self.scenario: dict = json.loads((self.dir / "scenario.resolved.json").read_text())
+        s = self.dir / "summary.json"
+        self.summary: Optional[dict] = json.loads(s.read_text()) if s.exists() else None
+
+    @property
+    def status(self) -> str:
+        """``running`` (or killed without a word), ``complete``, ``interrupted`` or ``failed``."""
+        return self.metadata.get("status", "unknown")
+
+    @property
+    def complete(self) -> bool:
+        return self.status == "complete"
+
+    @property
+    def frame_rate(self) -> float:
+        """Output frames per simulated second [1/s]."""
+        return float(self.scenario["run"]["output_rate"])
+
+    def agents(self):
+        """Agent trajectories, one row per agent per frame (pandas DataFrame), or None without agents."""
+        import pandas as pd
+
+        p = self.dir / "agents.parquet"
+        return pd.read_parquet(p) if p.exists() else None
+
+    def events(self):
+        """Every change of agent state (pandas DataFrame), or None without agents."""
+        import pandas as pd
+
+        p = self.dir / "events.parquet"
+        return pd.read_parquet(p) if p.exists() else None
+
+    def water_frames(self):
+        """Iterate ``(time [s], positions [(N,3) f32], speed [(N,) f16], ids)``."""
+        if not (self.dir / "water" / "index.json").exists():
+            return iter(())
+        return load_water_frames(self.dir)
+
+    def to_pedpy(self):
+        """The trajectories as a ``pedpy.TrajectoryData`` (columns id, frame, x, y)."""
+        import pedpy
+
+        df = self.agents()
+        if df is None:
+            raise ValueError(f"{self.dir}: the run has no agents")
+        return pedpy.TrajectoryData(data=df[["id", "frame", "x", "y"]].copy(), frame_rate=self.frame_rate)
+
+
+def load_run(run_dir) -> Run:
+    """Read a run directory written by ``floodcrowd run`` (also an interrupted one)."""
+    return Run(Path(run_dir))
