@@ -115,3 +115,15 @@ def test_load_run_reads_back_and_pedpy_computes_a_density(tmp_path):
     assert dens["density"].iloc[0] == pytest.approx(30 / (5.5 * 9.0))
     # then they walk out of it toward the exit: the density falls
     assert dens["density"].iloc[-1] < dens["density"].iloc[0]
+
+
+def test_safe_zone_takes_people_up_to_its_capacity():
+    zone = {"name": "hill", "polygon": [[8.0, 3.0], [10.0, 3.0], [10.0, 7.0], [8.0, 7.0]], "capacity": 5}
+    g = {**ROOM["agents"][0], "goal": [9.5, 5.0], "arrival": "safe", "count": 12}
+    sim = Simulation.from_scenario({**ROOM, "agents": [g], "safe_zones": [zone], "run": {**ROOM["run"], "duration": 25.0}})
+    sim.run(progress=False)
+    ev = sim.agents.events()
+    into = ev[ev["cause"].str.contains("safe zone 0")]
+    assert len(into) == 5 and (into["to"] == "safe").all()
+    # the others went on to the goal, which lies in the full zone
+    assert (sim.agents.states == "safe").sum() >= 5

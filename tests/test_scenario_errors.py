@@ -44,6 +44,12 @@ CASES = [
     ("bad time step", "spacing = 0.05", "spacing = 0.05\ntime_step = -0.001", "water.time_step"),
     ("unknown eos", "spacing = 0.05", 'spacing = 0.05\neos = "vdw"', "water.eos"),
     ("not TOML", "[meta]", "[meta", "TOML"),
+    ("safe zone outside the domain", None, "[[safe_zones]]\npolygon = [[0.5, 0.5], [3.0, 0.5], [3.0, 0.9]]\ncapacity = 10\n", "safe_zones[0].polygon"),
+    ("agent inside a building", None, "[[buildings]]\npolygon = [[0.4, 0.4], [0.8, 0.4], [0.8, 0.8], [0.4, 0.8]]\nz_max = 1.0\n[[agents]]\npositions = [[0.1, 0.1], [0.6, 0.6]]\n", "agents[0].positions[1]"),
+    ("agent group without a place", None, "[[agents]]\ncount = 3\n", "agents[0]"),
+    ("bad distribution", None, "[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = \"normal\", mean = 70.0 }\n", "agents[0].mass"),
+    ("unknown buoyancy model", None, "[agent_model]\nbuoyancy = \"magic\"\n", "agent_model.buoyancy"),
+    ("zero capacity", None, "[[safe_zones]]\npolygon = [[0.5, 0.5], [0.9, 0.5], [0.9, 0.9]]\ncapacity = 0\n", "safe_zones[0].capacity"),
 ]
 
 

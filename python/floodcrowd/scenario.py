@@ -299,6 +299,16 @@ class AgentModelSpec(_Model):
     land_use: Literal["urban", "woodland", "pasture"] = "urban"
 
 
+class SafeZoneSpec(_Model):
+    """``[[safe_zones]]``: a place people are safe in, holding ``capacity`` of them."""
+
+    name: str = ""
+    polygon: list[Vec2] = Field(min_length=3, description="(x, y) [m]")
+    capacity: int = Field(default=1_000_000, ge=1, description="people it holds")
+
+    _fin = field_validator("polygon")(lambda cls, v: _finite(v))
+
+
 class NavigationSpec(_Model):
     """``[navigation]``: the walkable area (default: the domain's footprint minus the buildings)."""
 
@@ -318,6 +328,7 @@ class Scenario(_Model):
     agents: list[AgentGroup] = []
     agent_model: AgentModelSpec = AgentModelSpec()
     navigation: Optional[NavigationSpec] = None
+    safe_zones: list[SafeZoneSpec] = []
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
@@ -399,6 +410,7 @@ class Scenario(_Model):
             "navigation": None if self.navigation is None else {
                 "outer": [list(p) for p in self.navigation.outer], "holes": [[list(p) for p in h] for h in self.navigation.holes]},
             "seed": self.run.seed,
+            "safe_zones": [{"polygon": [list(p) for p in z.polygon], "capacity": z.capacity, "name": z.name} for z in self.safe_zones],
         }
 
     def expand_agents(self) -> list[dict]:
@@ -701,6 +713,26 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
             p = ring_problem(g.spawn)
             if p:
                 raise _err(src, f"agents[{i}].spawn", [list(v) for v in g.spawn], f"a simple polygon ({p})", _line_of(text, ("agents", "spawn")))
+    for i, z in enumerate(sc.safe_zones):
+        p = ring_problem(z.polygon)
+        if p:
+            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon], f"a simple polygon ({p})", _line_of(text, ("safe_zones", "polygon")))
+        zz = np.asarray(z.polygon, dtype=float)
+        if (zz < lo[:2]).any() or (zz > hi[:2]).any():
+            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon],
+                       f"a polygon inside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]", _line_of(text, ("safe_zones", "polygon")))
+    if sc.agents and sc.buildings:
+        from matplotlib.path import Path as MplPath
+
+        feet = [(b, MplPath(np.asarray(b.polygon, dtype=float))) for b in sc.buildings]
+        for gi, g in enumerate(sc.agents):
+            pts = g.positions if g.positions is not None else g.spawn
+            for k, q in enumerate(pts):
+                for bi, (b, path) in enumerate(feet):
+                    if path.contains_point(q):
+                        what = f"agents[{gi}].positions[{k}]" if g.positions is not None else f"agents[{gi}].spawn[{k}]"
+                        raise _err(src, what, list(q), f"a point outside every building (it lies inside buildings[{bi}])",
+                                   _line_of(text, ("agents", "positions" if g.positions is not None else "spawn")))
     if sc.navigation is not None:
         p = ring_problem(sc.navigation.outer)
         if p:

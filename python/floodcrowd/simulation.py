@@ -235,7 +235,11 @@ class Simulation:
                     sps = (self.step_count - s0) / wall if wall > 0 else 0.0
                     if bar is not None:
                         bar.update(self.time - before)
-                        bar.set_postfix_str(f"{sps:.0f} steps/s, {self.world.num_particles} particles")
+                        post = f"{sps:.0f} steps/s, {self.world.num_particles} particles"
+                        if self.world.num_agents:
+                            c = np.bincount(self.world.agent_states(), minlength=6)
+                            post += f"; agents safe {c[4]}, unstable {c[2]}, swept {c[3]}, exited {c[5]}"
+                        bar.set_postfix_str(post)
                     if on_progress:
                         on_progress(Progress(self.time, until, self.step_count, sps, self.world.num_particles))
                 if self.time >= (k + 1) * period - 1e-9:

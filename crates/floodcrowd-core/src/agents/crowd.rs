@@ -282,6 +282,39 @@ impl Agents {
     }
 }
 
+/// A safe zone (SPEC §S5.4): a polygon that holds up to `capacity` people.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SafeZone {
+    /// Footprint (x, y) [m], either orientation.
+    pub polygon: Vec<[f64; 2]>,
+    /// How many people it holds ("bearing capacity").
+    pub capacity: u32,
+    /// Name, for events and outputs.
+    #[serde(default)]
+    pub name: String,
+    /// People in it now.
+    #[serde(skip)]
+    pub occupants: u32,
+}
+
+impl SafeZone {
+    /// Is `p` inside the footprint (even–odd rule)?
+    pub fn contains(&self, p: DVec2) -> bool {
+        let v = &self.polygon;
+        let mut inside = false;
+        let mut j = v.len() - 1;
+        for i in 0..v.len() {
+            let (a, b) = (v[i], v[j]);
+            if (a[1] > p.y) != (b[1] > p.y) && p.x < (b[0] - a[0]) * (p.y - a[1]) / (b[1] - a[1]) + a[0] {
+                inside = !inside;
+            }
+            j = i;
+        }
+        inside
+    }
+}
+
 /// Wall segments bucketed on a 2D grid, for agent–wall forces.
 #[derive(Debug, Clone, Default)]
 pub struct Walls {
@@ -627,7 +660,17 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
 /// Update hazard, stability and state of every active agent after a step
 /// (SPEC §S6), appending an event for every change. Returns the indices of
 /// agents that got up again (their paths are replanned by the caller).
-pub fn update_states(agents: &mut Agents, model: &AgentModel, land: LandUse, time: f64, dt: f64, inside: &dyn Fn(DVec3) -> bool, events: &mut Vec<Event>) -> Vec<usize> {
+#[allow(clippy::too_many_arguments)]
+pub fn update_states(
+    agents: &mut Agents,
+    model: &AgentModel,
+    land: LandUse,
+    time: f64,
+    dt: f64,
+    inside: &dyn Fn(DVec3) -> bool,
+    zones: &mut [SafeZone],
+    events: &mut Vec<Event>,
+) -> Vec<usize> {
     let xia = XiaCoefficients::default();
     let mut recovered = Vec::new();
     for i in 0..agents.len() {
@@ -691,7 +734,16 @@ pub fn update_states(agents: &mut Agents, model: &AgentModel, land: LandUse, tim
             }
             continue;
         }
-        // upright: goal, then wet/dry
+        // upright: a safe zone with room, the goal, then wet/dry
+        let here = agents.pos[i].truncate();
+        if let Some(z) = zones.iter_mut().position(|z| z.occupants < z.capacity && z.contains(here)) {
+            zones[z].occupants += 1;
+            let what = if zones[z].name.is_empty() { format!("reached safe zone {z}") } else { format!("reached safe zone {z} ({})", zones[z].name) };
+            change(agents, AgentState::Safe, what);
+            agents.arrival_time[i] = Some(time);
+            agents.vel[i] = DVec3::ZERO;
+            continue;
+        }
         if let Some(g) = agents.goal[i] {
             if (agents.pos[i].truncate() - g).length() <= model.goal_tolerance {
                 let (to, what) = match agents.arrival[i] {

@@ -17,5 +17,5 @@ pub mod model;
 pub mod stability;
 pub mod walking_speed;
 
-pub use crowd::{AgentSpec, AgentState, Agents, Arrival, Event, Walls};
+pub use crowd::{AgentSpec, AgentState, Agents, Arrival, Event, SafeZone, Walls};
 pub use model::{AgentModel, BuoyancyModel};

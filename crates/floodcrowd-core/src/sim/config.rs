@@ -1,7 +1,7 @@
 //! The world's configuration: what the Python scenario loader resolves a
 //! scenario file into and hands to the core as JSON.
 
-use crate::agents::{AgentModel, AgentSpec};
+use crate::agents::{AgentModel, AgentSpec, SafeZone};
 use crate::error::{FloodcrowdError, Result};
 use crate::geom::{Domain, Heightfield};
 use crate::sph::sources::{BlockConfig, EmitterConfig, SinkConfig};
@@ -60,6 +60,9 @@ pub struct WorldConfig {
     /// Parameters shared by all agents.
     #[serde(default)]
     pub agent_model: AgentModel,
+    /// Safe zones: an upright agent stepping into one with room left is safe.
+    #[serde(default)]
+    pub safe_zones: Vec<SafeZone>,
     /// The walkable area for the agents' navigation mesh; by default the
     /// domain's footprint minus the building footprints.
     #[serde(default)]
@@ -112,6 +115,11 @@ impl WorldConfig {
             }
         }
         self.agent_model.validate()?;
+        for (i, z) in self.safe_zones.iter().enumerate() {
+            if z.polygon.len() < 3 || z.polygon.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
+                return Err(FloodcrowdError::invalid(format!("safe_zones[{i}].polygon"), format!("{:?}", z.polygon), "at least 3 finite (x, y) points [m]"));
+            }
+        }
         for (i, a) in self.agents.iter().enumerate() {
             let check = |name: &str, v: f64, lo: f64, hi: f64, unit: &str| -> Result<()> {
                 if v.is_finite() && v > lo && v <= hi {

@@ -17,7 +17,7 @@ pub use timers::StageTimers;
 
 use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, StepInputs};
 use crate::agents::stability::fd2320::LandUse;
-use crate::agents::{AgentModel, Agents, Event, Walls};
+use crate::agents::{AgentModel, Agents, Event, SafeZone, Walls};
 use crate::error::{BlowUpKind, FloodcrowdError, Result};
 use crate::nav::smoothing::Method;
 use crate::nav::{NavMesh, QueryFilter};
@@ -88,6 +88,8 @@ pub struct World {
     pub navmesh: Option<NavMesh>,
     /// Every change of agent state so far.
     pub events: Vec<Event>,
+    /// Safe zones and their occupants.
+    pub safe_zones: Vec<SafeZone>,
     /// Water particles put back out of bodies at the last step.
     pub last_projected: usize,
     /// Largest body overlap before the position correction of the last step [fraction of R].
@@ -192,6 +194,7 @@ impl World {
             agent_model: model,
             navmesh,
             events: Vec::new(),
+            safe_zones: config.safe_zones.clone(),
             last_projected: 0,
             last_overlap: 0.0,
             walls,
@@ -330,7 +333,7 @@ impl World {
         self.last_overlap = separate_bodies(&mut self.agents, &mut self.agent_grid, model.max_overlap, 4);
         let b = solids.domain.bounds;
         let inside = |p: DVec3| p.x >= b.min.x as f64 && p.x <= b.max.x as f64 && p.y >= b.min.y as f64 && p.y <= b.max.y as f64;
-        let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.events);
+        let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.safe_zones, &mut self.events);
         if let Some(mesh) = &self.navmesh {
             let f = QueryFilter::uniform(mesh.len());
             for i in recovered {
