@@ -141,6 +141,33 @@ def _validate_river(args) -> int:
     return 0 if calm.unstable == 0 and fast.unstable == len(fast.rows) else 1
 
 
+def cmd_report(args) -> int:
+    from floodcrowd.report import make_report
+
+    try:
+        page = make_report(args.run, args.output)
+    except FileNotFoundError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"report: {page} (PNGs beside it)")
+    return 0
+
+
+def cmd_export(args) -> int:
+    from floodcrowd.export import export_vtk
+
+    if not args.vtk:
+        print("error: choose a format: --vtk (ParaView)", file=sys.stderr)
+        return 2
+    try:
+        out = export_vtk(args.run, args.output)
+    except FileNotFoundError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(f"ParaView files: {out} (open water.pvd, agents.pvd and terrain.vtu)")
+    return 0
+
+
 def cmd_scenarios(args) -> int:
     for p in sorted(SCENARIO_DIR.glob("*.toml")):
         try:
@@ -218,6 +245,15 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("--seed", type=int, default=0)
     pc.add_argument("--triangles", action="store_true", help="plan on the bare triangles instead of merged convex polygons")
     pc.set_defaults(func=cmd_paths_compare)
+    rp = sub.add_parser("report", help="PNG figures and one self-contained HTML page of a run")
+    rp.add_argument("run", help="run directory")
+    rp.add_argument("-o", "--output", default=None, help="where to write (default RUN/report)")
+    rp.set_defaults(func=cmd_report)
+    ex = sub.add_parser("export", help="export a run for other tools (ParaView)")
+    ex.add_argument("run", help="run directory")
+    ex.add_argument("--vtk", action="store_true", help="VTK XML .vtu per frame plus .pvd collections (ParaView)")
+    ex.add_argument("-o", "--output", default=None, help="where to write (default RUN/vtk)")
+    ex.set_defaults(func=cmd_export)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
     d = sub.add_parser("demo", help="run the flagship scenario on built-in defaults and print a summary")

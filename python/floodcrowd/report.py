@@ -1,0 +1,222 @@
+"""``floodcrowd report RUN``: figures of a run as PNGs and one self-contained
+HTML page (the PNGs embedded), SPEC §S9:
+
+- evacuated fraction against time (safe or exited);
+- time-to-safety histogram;
+- state timeline (how many agents are in each state at each frame);
+- trajectories over the terrain map, coloured by state;
+- a map of the highest hazard rating met (agents' HR, binned on a grid);
+- water-depth snapshots (the water's SPH volume per map cell, from the frames).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from floodcrowd.runs import Run, load_run
+from floodcrowd.simulation import STATES
+
+STATE_COLORS = {"walking": "#2b8cbe", "wading": "#41ab5d", "unstable": "#fd8d3c", "swept": "#e31a1c", "safe": "#6a51a3", "exited": "#969696"}
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _terrain(run: Run):
+    """(extent, heights) of the run's terrain, or None for flat ground."""
+    from floodcrowd.scenario import load_scenario
+
+    sc = run.scenario
+    if sc.get("terrain", {}).get("kind", "flat") == "flat":
+        return None
+    scn = load_scenario(sc if run.metadata.get("scenario_file") is None else run.metadata["scenario_file"])
+    hf = scn.heightfield()
+    if hf is None:
+        return None
+    h = np.asarray(hf["heights"], dtype=float).reshape(hf["ny"], hf["nx"])
+    x0, y0 = hf["origin"]
+    c = hf["cell"]
+    return (x0, x0 + c * (hf["nx"] - 1), y0, y0 + c * (hf["ny"] - 1)), h
+
+
+def _base_map(ax, run: Run, colorbar: bool = True):
+    dom = run.scenario["domain"]
+    t = _terrain(run)
+    if t is not None:
+        ext, h = t
+        im = ax.imshow(h, origin="lower", extent=ext, cmap="Greys", alpha=0.6)
+        if colorbar:
+            ax.figure.colorbar(im, ax=ax, shrink=0.7, label="ground [m]")
+    for b in run.scenario.get("buildings", []):
+        p = np.asarray(b["polygon"])
+        ax.fill(p[:, 0], p[:, 1], color="#555555")
+    for z in run.scenario.get("safe_zones", []):
+        p = np.asarray(z["polygon"])
+        ax.fill(p[:, 0], p[:, 1], facecolor="none", edgecolor="#6a51a3", hatch="//", lw=1.2)
+    nav = run.scenario.get("navigation")
+    if nav:
+        p = np.asarray(nav["outer"] + [nav["outer"][0]])
+        ax.plot(p[:, 0], p[:, 1], color="k", lw=1)
+    ax.set_xlim(dom["min"][0], dom["max"][0])
+    ax.set_ylim(dom["min"][1], dom["max"][1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+
+
+def make_report(run_dir, out: Optional[Path] = None) -> Path:
+    """Write the PNGs and ``report.html`` into ``out`` (default ``RUN/report``); returns the HTML path."""
+    run = load_run(run_dir)
+    out = Path(out) if out else run.dir / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    plt = _plt()
+    figs: list[tuple[str, Path]] = []
+    traj = run.agents()
+    events = run.events()
+    duration = float(run.summary["simulated_time_s"]) if run.summary else float(run.scenario["run"]["duration"])
+
+    if traj is not None and len(traj):
+        n = int(traj["id"].nunique())
+        arrive = events[events["to"].isin(["safe", "exited"]) & ~events["cause"].str.contains("left the domain")] if events is not None else None
+        # evacuated fraction
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        t_arr = np.sort(arrive["time"].to_numpy()) if arrive is not None else np.array([])
+        ts = np.linspace(0, duration, 400)
+        ax.plot(ts, np.searchsorted(t_arr, ts, side="right") / n, color="#6a51a3")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("evacuated fraction (safe or out)")
+        ax.set_ylim(0, 1.02)
+        ax.grid(alpha=0.3)
+        figs.append(("Evacuated fraction", _save(fig, out / "evacuated.png")))
+        # time to safety
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        if len(t_arr):
+            ax.hist(t_arr, bins=min(30, max(5, len(t_arr) // 3)), color="#6a51a3")
+        ax.set_xlabel("time to safety [s]")
+        ax.set_ylabel("agents")
+        ax.set_title(f"{len(t_arr)} of {n} reached safety")
+        figs.append(("Time to safety", _save(fig, out / "time_to_safety.png")))
+        # state timeline
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        counts = traj.groupby(["time", "state"], observed=False).size().unstack(fill_value=0)
+        times = counts.index.to_numpy()
+        stack = []
+        for s in STATES:
+            col = counts[s].to_numpy() if s in counts else np.zeros(len(times))
+            if s == "exited":
+                col = n - counts.sum(axis=1).to_numpy()  # exited agents leave the trajectory
+            stack.append(col)
+        ax.stackplot(times, *stack, labels=STATES, colors=[STATE_COLORS[s] for s in STATES])
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("agents")
+        ax.legend(loc="upper right", fontsize=7)
+        figs.append(("State timeline", _save(fig, out / "states.png")))
+        # trajectories
+        fig, ax = plt.subplots(figsize=(7, 6))
+        _base_map(ax, run)
+        for s in STATES:
+            d = traj[traj["state"] == s]
+            if len(d):
+                ax.scatter(d["x"], d["y"], s=1.5, color=STATE_COLORS[s], label=s)
+        ax.legend(markerscale=6, fontsize=7, loc="upper right")
+        ax.set_title("Trajectories, coloured by state")
+        figs.append(("Trajectories", _save(fig, out / "trajectories.png")))
+        # highest HR met
+        fig, ax = plt.subplots(figsize=(7, 6))
+        _base_map(ax, run)
+        cell = 1.0
+        gx = np.floor(traj["x"].to_numpy() / cell).astype(int)
+        gy = np.floor(traj["y"].to_numpy() / cell).astype(int)
+        hz = traj["hazard"].to_numpy()
+        if len(hz) and hz.max() > 0:
+            keys = {}
+            for a, b, h in zip(gx, gy, hz):
+                if h > keys.get((a, b), -1):
+                    keys[(a, b)] = h
+            xs = np.array([k[0] for k in keys]) * cell + cell / 2
+            ys = np.array([k[1] for k in keys]) * cell + cell / 2
+            sc = ax.scatter(xs, ys, c=list(keys.values()), s=25, marker="s", cmap="inferno_r", vmin=0, vmax=max(2.5, hz.max()))
+            fig.colorbar(sc, ax=ax, shrink=0.7, label="highest HR met (FD2320: >0.75 moderate, >1.25 significant, >2 extreme)")
+        ax.set_title("Highest hazard rating met by agents, 1 m cells")
+        figs.append(("Highest hazard rating met", _save(fig, out / "hazard_map.png")))
+
+    # water depth snapshots
+    frames = list(_depth_snapshots(run, 3))
+    if frames:
+        fig, axs = plt.subplots(1, len(frames), figsize=(5 * len(frames), 4.2), squeeze=False, layout="constrained")
+        for ax, (t, ext, depth) in zip(axs[0], frames):
+            _base_map(ax, run, colorbar=False)
+            im = ax.imshow(np.ma.masked_less_equal(depth, 0.0), origin="lower", extent=ext, cmap="Blues", vmin=0, vmax=max(0.1, float(depth.max())))
+            ax.set_title(f"water depth, t = {t:.1f} s")
+        fig.colorbar(im, ax=axs[0].tolist(), shrink=0.7, label="depth [m]")
+        figs.append(("Water depth", _save(fig, out / "water_depth.png")))
+
+    return _html(run, figs, out)
+
+
+def _depth_snapshots(run: Run, k: int):
+    """Up to ``k`` frames spread over the run: (time [s], extent, depth grid [m])."""
+    idx_path = run.dir / "water" / "index.json"
+    if not idx_path.exists():
+        return
+    index = json.loads(idx_path.read_text())
+    if not index:
+        return
+    wp = run.metadata.get("water_params", {})
+    d = float(wp.get("spacing", 0.1))
+    dom = run.scenario["domain"]
+    cell = max(2 * d, 0.1)
+    nx = int(np.ceil((dom["max"][0] - dom["min"][0]) / cell))
+    ny = int(np.ceil((dom["max"][1] - dom["min"][1]) / cell))
+    picks = sorted({index[int(i)]["frame"] for i in np.linspace(0, len(index) - 1, k)})
+    for f in picks:
+        with np.load(run.dir / "water" / f"frame_{f:05d}.npz") as z:
+            p, t = z["positions"], float(z["time"])
+        ix = np.clip(((p[:, 0] - dom["min"][0]) / cell).astype(int), 0, nx - 1)
+        iy = np.clip(((p[:, 1] - dom["min"][1]) / cell).astype(int), 0, ny - 1)
+        vol = np.zeros((ny, nx))
+        np.add.at(vol, (iy, ix), d ** 3)  # each particle stands for d³ of water at rest
+        yield t, (dom["min"][0], dom["min"][0] + nx * cell, dom["min"][1], dom["min"][1] + ny * cell), vol / (cell * cell)
+
+
+def _save(fig, path: Path) -> Path:
+    if fig.get_layout_engine() is None:
+        fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def _html(run: Run, figs: list[tuple[str, Path]], out: Path) -> Path:
+    s = run.summary or {}
+    a = s.get("agents") or {}
+    rows = [("scenario", run.metadata.get("scenario")), ("status", run.status), ("simulated", f"{s.get('simulated_time_s', 0):.2f} s"),
+            ("wall time", f"{s.get('wall_time_s', 0):.1f} s"), ("steps", s.get("steps")), ("water particles (end)", s.get("particles"))]
+    if a:
+        rows += [("agents", a["agents"])] + [(f"  {k}", v) for k, v in a["by_state"].items() if v] + [("events", a["events"]), ("highest HR met", f"{a['max_hazard_met']:.2f}")]
+    table = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
+    body = "".join(
+        f"<h2>{html.escape(title)}</h2><img alt='{html.escape(title)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>"
+        for title, p in figs
+    )
+    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>floodcrowd report: {html.escape(str(run.metadata.get('scenario')))}</title>
+<style>body{{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}} img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
+<body><h1>floodcrowd report: {html.escape(str(run.metadata.get('scenario')))}</h1><p>Run directory: {html.escape(str(run.dir))}</p>
+<table>{table}</table>{body}</body></html>"""
+    path = out / "report.html"
+    path.write_text(page)
+    return path

@@ -1,0 +1,68 @@
+"""The product around a run (issue 5): report, ParaView export, CLI."""
+
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import meshio
+import numpy as np
+import pandas as pd
+import pytest
+
+import floodcrowd
+from floodcrowd.export import export_vtk
+from floodcrowd.report import make_report
+from floodcrowd.runs import run_to_dir
+
+SMALL = {
+    "meta": {"name": "small"},
+    "run": {"duration": 0.6, "output_rate": 10.0, "seed": 1},
+    "domain": {"min": [0.0, 0.0, 0.0], "max": [3.0, 2.0, 1.0], "closed": ["x-", "x+", "y-", "y+", "z-"]},
+    "water": {"spacing": 0.08, "blocks": [{"min": [0.0, 0.0, 0.0], "max": [1.0, 2.0, 0.4], "velocity": [0.5, 0.0, 0.0]}]},
+    "agents": [{"positions": [[1.8, 0.5], [2.2, 1.0], [1.6, 1.5]], "goal": [2.8, 1.0]}],
+    "safe_zones": [{"name": "dry corner", "polygon": [[2.6, 0.6], [3.0, 0.6], [3.0, 1.4], [2.6, 1.4]], "capacity": 2}],
+}
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("runs") / "small"
+    run_to_dir(floodcrowd.Simulation.from_scenario(SMALL), d, progress=False)
+    return d
+
+
+def test_report_is_one_self_contained_page(run_dir):
+    page = make_report(run_dir)
+    text = page.read_text()
+    assert text.count("data:image/png;base64,") >= 6
+    for name in ("evacuated.png", "time_to_safety.png", "states.png", "trajectories.png", "hazard_map.png", "water_depth.png"):
+        assert (page.parent / name).stat().st_size > 1000
+    assert "src='http" not in text and 'src="http' not in text
+
+
+def test_vtk_export_reads_back_with_meshio(run_dir):
+    out = export_vtk(run_dir)
+    run = floodcrowd.load_run(run_dir)
+    frames = list(run.water_frames())
+    water = sorted(out.glob("water_*.vtu"))
+    assert len(water) == len(frames)
+    for (t, p, speed, ids), f in zip(frames, water):
+        m = meshio.read(f)
+        assert np.allclose(m.points, p) and np.allclose(m.point_data["speed"].ravel(), speed.astype(np.float32))
+    traj = run.agents()
+    last = traj["frame"].max()
+    a = meshio.read(out / f"agents_{last:05d}.vtu")
+    d = traj[traj["frame"] == last]
+    assert np.allclose(a.points[:, :2], d[["x", "y"]].to_numpy(), atol=1e-5)
+    assert np.array_equal(a.point_data["state"].ravel(), d["state"].cat.codes.to_numpy())
+    terrain = meshio.read(out / "terrain.vtu")
+    assert terrain.cells[0].type == "quad"
+    for pvd in ("water.pvd", "agents.pvd"):
+        files = [e.get("file") for e in ET.parse(out / pvd).getroot().iter("DataSet")]
+        assert files and all((out / f).exists() for f in files)
+
+
+def test_cli_lists_every_command():
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "--help"], capture_output=True, text=True)
+    for cmd in ("run", "check", "report", "export", "validate", "scenarios", "paths", "demo"):
+        assert cmd in res.stdout
