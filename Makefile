@@ -9,7 +9,9 @@ PY     := $(VENV)/bin/python
 PIP    := $(VENV)/bin/pip
 RUST_SRC := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml $(wildcard Cargo.lock) pyproject.toml
 
-.PHONY: all demo test test-rust test-python build venv clean bench
+VIEWER_SRC := $(wildcard viewer/src/*.ts) viewer/index.html viewer/vite.config.ts viewer/tsconfig.json
+
+.PHONY: all demo test test-rust test-python build venv clean bench viewer
 
 all: build
 
@@ -26,7 +28,17 @@ $(VENV)/.ext: $(VENV)/.deps $(RUST_SRC)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin develop --release --quiet
 	touch $@
 
-build: $(VENV)/.ext
+# the web viewer (TypeScript + three.js, built by vite into viewer/dist)
+viewer/node_modules/.stamp: viewer/package.json viewer/package-lock.json
+	cd viewer && npm ci --no-audit --no-fund --silent
+	touch $@
+
+viewer/dist/index.html: viewer/node_modules/.stamp $(VIEWER_SRC)
+	cd viewer && npm run --silent build
+
+viewer: viewer/dist/index.html
+
+build: $(VENV)/.ext viewer
 
 demo: build
 	$(VENV)/bin/floodcrowd demo
@@ -43,4 +55,4 @@ bench: build
 	$(PY) benchmarks/sph_vs_splishsplash.py
 
 clean:
-	rm -rf target $(VENV) runs
+	rm -rf target $(VENV) runs viewer/node_modules viewer/dist

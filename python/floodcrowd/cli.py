@@ -168,6 +168,17 @@ def cmd_export(args) -> int:
     return 0
 
 
+def cmd_view(args) -> int:
+    from floodcrowd.viewer import serve
+
+    try:
+        serve(args.run, port=args.port, open_browser=not args.no_browser)
+    except FileNotFoundError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def cmd_scenarios(args) -> int:
     for p in sorted(SCENARIO_DIR.glob("*.toml")):
         try:
@@ -178,22 +189,31 @@ def cmd_scenarios(args) -> int:
     return 0
 
 
+DEMO_OVERRIDES = ["water.spacing=0.15", "run.duration=8.0"]
+"""The flagship scenario at demo resolution (d = 0.15 m, 8 s: about a minute on 2 cores)."""
+
+
 def cmd_demo(args) -> int:
+    from floodcrowd.report import make_report
     from floodcrowd.runs import run_to_dir
     from floodcrowd.scenario import load_scenario
     from floodcrowd.simulation import Simulation
     from floodcrowd.validate import dam_break
 
     out = Path(args.output)
-    sc = load_scenario(SCENARIO_DIR / "dam_break.toml")
+    sc = load_scenario(SCENARIO_DIR / "river_crossing.toml", overrides=DEMO_OVERRIDES)
     sim = Simulation(sc)
-    print(f"demo: dam break, {sim.world.num_particles} water particles -> {out / 'dam_break'}")
-    summary = run_to_dir(sim, out / "dam_break", progress=not args.quiet)
+    run_dir = out / "river_crossing"
+    print(f"demo: {sc.meta.description} (demo resolution: {', '.join(DEMO_OVERRIDES)}); "
+          f"{sim.world.num_particles} water particles, {sim.world.num_agents} agents -> {run_dir}")
+    summary = run_to_dir(sim, run_dir, progress=not args.quiet)
     _print_summary(summary)
+    page = make_report(run_dir)
     r = dam_break()
     png = r.plot(out / "dam_break_front.png")
-    print(f"validation: surge front vs Martin & Moyce 1952, RMS error in Z = {r.rms:.3f} (plot: {png})")
-    print(f"frames: {out / 'dam_break' / 'water'} (load with floodcrowd.runs.load_water_frames)")
+    print(f"water validation: dam-break surge front vs Martin & Moyce 1952, RMS error in Z = {r.rms:.3f} (plot: {png})")
+    print(f"report: {page}")
+    print(f"view it: floodcrowd view {run_dir}    ParaView: floodcrowd export {run_dir} --vtk")
     return 0
 
 
@@ -254,6 +274,11 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--vtk", action="store_true", help="VTK XML .vtu per frame plus .pvd collections (ParaView)")
     ex.add_argument("-o", "--output", default=None, help="where to write (default RUN/vtk)")
     ex.set_defaults(func=cmd_export)
+    vw = sub.add_parser("view", help="the web viewer of a run, served on 127.0.0.1")
+    vw.add_argument("run", help="run directory")
+    vw.add_argument("--port", type=int, default=8765, help="port (0: any free one)")
+    vw.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    vw.set_defaults(func=cmd_view)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
     d = sub.add_parser("demo", help="run the flagship scenario on built-in defaults and print a summary")

@@ -12,6 +12,8 @@ Layout (issue 5 settles the final form; this is the water-only version):
                                x, y, z [m], vx, vy [m/s], state, depth [m],
                                flow_speed [m/s], hazard (PedPy reads id/frame/x/y)
       events.parquet           every change of agent state (time, agent, place, cause)
+      navmesh.json             the agents' navigation mesh (vertices, polygons) and
+                               their planned paths at the start [m]
       summary.json             water budget, agents by state, steps, wall time
 
 ``metadata.json`` has ``status``: ``running`` while the run goes on, then
@@ -82,6 +84,11 @@ class RunRecorder:
         }
         _write_json(self.dir / "scenario.resolved.json", sim.scenario.resolved())
         _write_json(self.dir / "metadata.json", self.meta)
+        nav = sim.world.navmesh()
+        if nav is not None:
+            v, flat, off = nav
+            _write_json(self.dir / "navmesh.json", {"vertices": v.tolist(), "polygons": [flat[off[i]:off[i + 1]].tolist() for i in range(len(off) - 1)],
+                                                    "paths": [p.tolist() for p in sim.agents.paths]})
 
     def frame(self, sim: Simulation, k: int) -> None:
         """Write output frame ``k``."""
