@@ -66,3 +66,12 @@ def test_cli_lists_every_command():
     res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "--help"], capture_output=True, text=True)
     for cmd in ("run", "check", "report", "export", "validate", "scenarios", "paths", "demo"):
         assert cmd in res.stdout
+
+
+def test_hazard_fields_bound_what_the_agents_met(run_dir):
+    run = floodcrowd.load_run(run_dir)
+    hz = run.hazard()
+    assert hz["max_depth"].shape == hz["max_hr"].shape and hz["cell"] > 0
+    # the block stood 0.4 m deep at t = 0: the deepest cell is about that deep
+    assert 0.3 < hz["max_depth"].max() < 0.6
+    assert (hz["max_hr"] >= 0).all() and hz["max_hr"].max() >= hz["max_depth"].max() * 0.5

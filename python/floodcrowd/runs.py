@@ -12,6 +12,9 @@ Layout (issue 5 settles the final form; this is the water-only version):
                                x, y, z [m], vx, vy [m/s], state, depth [m],
                                flow_speed [m/s], hazard (PedPy reads id/frame/x/y)
       events.parquet           every change of agent state (time, agent, place, cause)
+      hazard.npz               per-cell maxima over the frames: depth [m], speed
+                               [m/s], hazard rating HR (FD2320, urban DF), on a grid
+                               of cell 2 d from the domain's corner (origin, cell)
       navmesh.json             the agents' navigation mesh (vertices, polygons) and
                                their planned paths at the start [m]
       summary.json             water budget, agents by state, steps, wall time
@@ -64,6 +67,7 @@ class RunRecorder:
             (self.dir / "water").mkdir(exist_ok=True)
         self.index: list[dict] = []
         self.agent_rows: list[dict] = []
+        self.hazard: Optional[dict] = None
         self.t_start = time.time()
         self.meta = {
             "floodcrowd_version": floodcrowd.__version__,
@@ -109,6 +113,38 @@ class RunRecorder:
         )
         self.index.append({"frame": k, "time": w.time, "particles": w.num_particles})
         _write_json(self.dir / "water" / "index.json", self.index)
+        self._hazard(w.positions(), np.linalg.norm(vel[:, :2], axis=1))
+
+    def _hazard(self, pos: np.ndarray, speed: np.ndarray) -> None:
+        """Fold one frame into the per-cell maxima of depth, speed and HR."""
+        dom = self.sim.scenario.domain
+        d = float(self.sim.scenario.water_or_default.spacing)
+        if self.hazard is None:
+            cell = 2.0 * d
+            nx = max(1, int(np.ceil((dom.max[0] - dom.min[0]) / cell)))
+            ny = max(1, int(np.ceil((dom.max[1] - dom.min[1]) / cell)))
+            z = np.zeros((ny, nx))
+            self.hazard = {"origin": np.array(dom.min[:2]), "cell": cell, "max_depth": z.copy(), "max_speed": z.copy(), "max_hr": z.copy()}
+        hz = self.hazard
+        cell = hz["cell"]
+        ny, nx = hz["max_depth"].shape
+        if len(pos):
+            ix = np.clip(((pos[:, 0] - dom.min[0]) / cell).astype(int), 0, nx - 1)
+            iy = np.clip(((pos[:, 1] - dom.min[1]) / cell).astype(int), 0, ny - 1)
+            vol = np.zeros((ny, nx))
+            np.add.at(vol, (iy, ix), d ** 3)  # each particle stands for d³ of water at rest
+            ssum = np.zeros((ny, nx))
+            np.add.at(ssum, (iy, ix), speed)
+            cnt = np.zeros((ny, nx))
+            np.add.at(cnt, (iy, ix), 1)
+            depth = vol / (cell * cell)
+            u = np.divide(ssum, cnt, out=np.zeros_like(ssum), where=cnt > 0)
+            # FD2320 HR = d (u + 0.5) + DF with the urban debris factor of FD2321 (1.0 above 0.25 m or 2 m/s)
+            df = np.where((depth > 0.25) | (u > 2.0), 1.0, 0.0) * (depth > 0)
+            hr = depth * (u + 0.5) + df
+            np.maximum(hz["max_depth"], depth, out=hz["max_depth"])
+            np.maximum(hz["max_speed"], u, out=hz["max_speed"])
+            np.maximum(hz["max_hr"], hr, out=hz["max_hr"])
 
     def _agent_frame(self, sim: Simulation, k: int) -> None:
         a = sim.agents
@@ -142,6 +178,8 @@ class RunRecorder:
     def finish(self, status: str, error: Optional[str] = None) -> dict:
         """Write the summary and the final status; returns the summary."""
         w = self.sim.world
+        if self.hazard is not None:
+            np.savez(self.dir / "hazard.npz", **self.hazard)
         wall = time.time() - self.t_start
         summary = {
             "status": status,
@@ -226,6 +264,15 @@ class Run:
 
         p = self.dir / "events.parquet"
         return pd.read_parquet(p) if p.exists() else None
+
+    def hazard(self) -> Optional[dict]:
+        """Per-cell maxima over the run (origin [m], cell [m], max_depth [m],
+        max_speed [m/s], max_hr), or None without water."""
+        p = self.dir / "hazard.npz"
+        if not p.exists():
+            return None
+        with np.load(p) as z:
+            return {k: z[k] for k in z.files}
 
     def water_frames(self):
         """Iterate ``(time [s], positions [(N,3) f32], speed [(N,) f16], ids)``."""
