@@ -75,3 +75,19 @@ def test_hazard_fields_bound_what_the_agents_met(run_dir):
     # the block stood 0.4 m deep at t = 0: the deepest cell is about that deep
     assert 0.3 < hz["max_depth"].max() < 0.6
     assert (hz["max_hr"] >= 0).all() and hz["max_hr"].max() >= hz["max_depth"].max() * 0.5
+
+
+def test_geotiff_heightfield_with_its_georeference(tmp_path):
+    import tifffile
+
+    # 4 x 3 nodes, 2 m apart, north-up: the first raster row is the northern edge
+    h = np.array([[3.0, 3.0, 3.0, 3.0], [2.0, 2.0, 2.0, 2.0], [1.0, 1.0, 1.0, 1.0]], dtype=np.float32)
+    tags = [(33550, "d", 3, (2.0, 2.0, 0.0), False), (33922, "d", 6, (0.0, 0.0, 0.0, 99.0, 206.0, 0.0), False)]
+    tifffile.imwrite(tmp_path / "dem.tif", h, extratags=tags)
+    sc = floodcrowd.load_scenario({
+        "run": {"duration": 1.0}, "domain": {"min": [100.0, 200.0, 0.0], "max": [106.0, 204.0, 5.0]},
+        "terrain": {"kind": "heightfield", "file": str(tmp_path / "dem.tif")}, "water": {"spacing": 0.2}})
+    hf = sc.heightfield()
+    assert hf["cell"] == 2.0 and hf["origin"] == [100.0, 201.0]
+    grid = np.array(hf["heights"]).reshape(hf["ny"], hf["nx"])
+    assert grid[0, 0] == 1.0 and grid[-1, 0] == 3.0  # heights run with y: south first

@@ -94,7 +94,8 @@ class TerrainSpec(_Model):
 
     @model_validator(mode="after")
     def _needs(self):
-        need = {"heightfield": ["file", "cell"], "channel": ["bed_width", "bank_height", "bank_slope_width", "cell"]}
+        need = {"heightfield": ["file"] + ([] if str(self.file or "").lower().endswith((".tif", ".tiff")) else ["cell"]),
+                "channel": ["bed_width", "bank_height", "bank_slope_width", "cell"]}
         for f in need.get(self.kind, []):
             if getattr(self, f) is None:
                 raise ValueError(f"terrain kind '{self.kind}' needs '{f}'")
@@ -366,7 +367,14 @@ class Scenario(_Model):
                 raise _err(self._source, "terrain.file", t.file, f"a readable heightfield file (not found: {path})")
             except Exception as e:  # unreadable or malformed: name the file and the reason
                 raise _err(self._source, "terrain.file", t.file, f"a readable .npy/.csv/.png height grid ({e})")
-            origin = t.origin
+            origin, cell = t.origin, t.cell
+            if path.suffix.lower() in (".tif", ".tiff") and t.cell is None:
+                geo = _terrain.geotiff_transform(path)
+                if geo is None:
+                    raise _err(self._source, "terrain.cell", None, "a node spacing [m]: the GeoTIFF has no pixel-scale/tie-point tags")
+                origin, cell = geo
+            ny, nx = h.shape
+            return {"origin": list(origin), "cell": cell, "nx": nx, "ny": ny, "heights": h.astype(float).ravel().tolist()}
         ny, nx = h.shape
         return {"origin": list(origin), "cell": t.cell, "nx": nx, "ny": ny, "heights": h.astype(float).ravel().tolist()}
 

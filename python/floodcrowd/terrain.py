@@ -32,10 +32,34 @@ def channel(
     return np.repeat(z[:, None], nx, axis=1).astype(np.float32)
 
 
+def geotiff_transform(path: Path):
+    """(origin (x, y) of the south-west node [m], cell [m]) from a GeoTIFF's
+    ModelPixelScale and ModelTiepoint tags, or None when it has none (or the
+    pixels are not square)."""
+    import tifffile
+
+    with tifffile.TiffFile(path) as tf:
+        page = tf.pages[0]
+        scale = page.tags.get(33550)
+        tie = page.tags.get(33922)
+        if scale is None or tie is None:
+            return None
+        sx, sy = float(scale.value[0]), float(scale.value[1])
+        i, j, _, x, y, _ = (float(v) for v in tie.value[:6])
+        ny = page.shape[0]
+        if abs(sx - sy) > 1e-9 * max(sx, sy):
+            return None
+        # tie point (i, j) -> (x, y) is the top-left corner of pixel (i, j); nodes at pixel centres
+        x0 = x - i * sx + 0.5 * sx
+        y_top = y + j * sy - 0.5 * sy
+        return (x0, y_top - (ny - 1) * sy), sx
+
+
 def load_heights(path: Path) -> np.ndarray:
     """Read a height grid ``[(ny, nx)]`` [m] from ``.npy``, ``.csv`` / ``.txt``
-    (comma- or whitespace-separated rows, first row = lowest y) or a PNG
-    (grey level 0..1, scaled later). Raises ``ValueError`` with the reason."""
+    (comma- or whitespace-separated rows, first row = lowest y), a PNG
+    (grey level 0..1, scaled later) or a GeoTIFF (first band, north up).
+    Raises ``ValueError`` with the reason."""
     suffix = path.suffix.lower()
     if suffix == ".npy":
         a = np.load(path)
@@ -43,6 +67,13 @@ def load_heights(path: Path) -> np.ndarray:
         text = path.read_text()
         delim = "," if "," in text.splitlines()[0] else None
         a = np.loadtxt(path, delimiter=delim, ndmin=2)
+    elif suffix in (".tif", ".tiff"):
+        import tifffile
+
+        a = np.asarray(tifffile.imread(path))
+        if a.ndim == 3:
+            a = a[..., 0]
+        a = a[::-1]  # raster rows run north to south; heights run with y
     elif suffix == ".png":
         import matplotlib.image as mpimg
 
@@ -50,7 +81,7 @@ def load_heights(path: Path) -> np.ndarray:
         a = img if img.ndim == 2 else img[..., :3].mean(axis=2)
         a = a[::-1]  # image rows run top-down; heights run with y
     else:
-        raise ValueError(f"unsupported heightfield format '{suffix}' (use .npy, .csv, .txt or .png)")
+        raise ValueError(f"unsupported heightfield format '{suffix}' (use .npy, .csv, .txt, .png or .tif/.tiff GeoTIFF)")
     a = np.asarray(a, dtype=np.float32)
     if a.ndim != 2 or a.shape[0] < 2 or a.shape[1] < 2:
         raise ValueError(f"a heightfield must be a 2D grid of at least 2 x 2 values, got shape {a.shape}")
