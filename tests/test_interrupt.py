@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+import floodcrowd
 from floodcrowd.runs import load_water_frames
 
 
@@ -18,6 +19,7 @@ def test_sigint_leaves_a_loadable_run_marked_interrupted(tmp_path):
         "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [0.6, 0.1, 0.4]\n"
         "[water]\nspacing = 0.02\nstiffness = 2500.0\n"
         "[[water.blocks]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.1, 0.3]\n"
+        "[[agents]]\npositions = [[0.45, 0.05]]\nradius = 0.04\nheight = 0.3\nmass = 2.0\n"
     )
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"],
@@ -44,3 +46,8 @@ def test_sigint_leaves_a_loadable_run_marked_interrupted(tmp_path):
     times = [f[0] for f in frames]
     assert np.all(np.diff(times) > 0)
     assert all(np.isfinite(f[1]).all() for f in frames)
+    # the whole directory loads, with the agents written up to the interruption
+    run = floodcrowd.load_run(out)
+    assert run.status == "interrupted" and not run.complete
+    traj = run.agents()
+    assert traj["frame"].nunique() >= 3 and traj["time"].max() <= summary["simulated_time_s"] + 1e-9
