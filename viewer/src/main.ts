@@ -17,6 +17,16 @@ function speedColor(s: number, out: THREE.Color): THREE.Color {
   return out.setHSL(0.58 - 0.25 * t, 0.85, 0.65 - 0.3 * t);
 }
 
+// the same scale as a 256-entry lookup table (r, g, b), for 100k particles a frame
+const LUT = new Float32Array(256 * 3);
+{
+  const c = new THREE.Color();
+  for (let i = 0; i < 256; i++) {
+    speedColor((i / 255) * SPEED_MAX, c);
+    LUT[3 * i] = c.r; LUT[3 * i + 1] = c.g; LUT[3 * i + 2] = c.b;
+  }
+}
+
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 
 async function main() {
@@ -44,6 +54,11 @@ async function main() {
   const controls = new OrbitControls(camera, renderer.domElement);
   controls.target.set(cx, cy, floor);
   controls.update();
+  // render on demand: after a camera move, a new frame or a toggle (a GPU-less
+  // machine would otherwise spend all its time redrawing the same picture)
+  let dirty = true;
+  const requestRender = () => { dirty = true; };
+  controls.addEventListener("change", requestRender);
 
   // terrain
   const t = info.terrain;
@@ -155,8 +170,8 @@ async function main() {
     }
     for (let k = 0; k < np; k++) {
       wpos[3 * k] = w[4 * k]; wpos[3 * k + 1] = w[4 * k + 1]; wpos[3 * k + 2] = w[4 * k + 2];
-      speedColor(w[4 * k + 3], col);
-      wcol[3 * k] = col.r; wcol[3 * k + 1] = col.g; wcol[3 * k + 2] = col.b;
+      const li = 3 * Math.min(255, Math.max(0, (w[4 * k + 3] * (255 / SPEED_MAX)) | 0));
+      wcol[3 * k] = LUT[li]; wcol[3 * k + 1] = LUT[li + 1]; wcol[3 * k + 2] = LUT[li + 2];
     }
     wgeo.setDrawRange(0, np);
     wgeo.attributes.position.needsUpdate = true;
@@ -182,14 +197,15 @@ async function main() {
     $("count-water").textContent = String(np);
     $("frame-label").textContent = `frame ${i} · t = ${f.time.toFixed(2)} s`;
     document.body.dataset.frame = String(i);
+    requestRender();
     document.body.dataset.present = String(present);
     shown = i;
     loading = false;
   }
 
-  $<HTMLInputElement>("toggle-water").onchange = (e) => (water.visible = (e.target as HTMLInputElement).checked);
-  $<HTMLInputElement>("toggle-navmesh").onchange = (e) => (navGroup.visible = (e.target as HTMLInputElement).checked);
-  $<HTMLInputElement>("toggle-paths").onchange = (e) => (pathGroup.visible = (e.target as HTMLInputElement).checked);
+  $<HTMLInputElement>("toggle-water").onchange = (e) => { water.visible = (e.target as HTMLInputElement).checked; requestRender(); };
+  $<HTMLInputElement>("toggle-navmesh").onchange = (e) => { navGroup.visible = (e.target as HTMLInputElement).checked; requestRender(); };
+  $<HTMLInputElement>("toggle-paths").onchange = (e) => { pathGroup.visible = (e.target as HTMLInputElement).checked; requestRender(); };
   scrub.oninput = () => void show(Number(scrub.value));
   let playing = false, clock = 0;
   $("play").onclick = () => {
@@ -200,6 +216,7 @@ async function main() {
     camera.aspect = window.innerWidth / window.innerHeight;
     camera.updateProjectionMatrix();
     renderer.setSize(window.innerWidth, window.innerHeight);
+    requestRender();
   });
 
   await show(0);
@@ -223,7 +240,11 @@ async function main() {
       }
     }
     controls.update();
-    renderer.render(scene, camera);
+    if (dirty) {
+      dirty = false;
+      renderer.render(scene, camera);
+      document.body.dataset.rendered = String(shown);
+    }
   });
 }
 

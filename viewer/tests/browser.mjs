@@ -22,7 +22,7 @@ try {
   const errors = [];
   page.on("pageerror", (e) => errors.push(String(e)));
   await page.goto(url);
-  await page.waitForSelector("body[data-ready='1']", { timeout: 60000 });
+  await page.waitForSelector("body[data-ready='1'][data-rendered='0']", { timeout: 60000 });
   await page.waitForTimeout(500);
   // how many distinct colours the canvas shows (a blank canvas has one)
   const colours = () => page.evaluate(() => {
@@ -42,7 +42,7 @@ try {
   result.agents_shown = await page.textContent("#count-agents");
   result.label0 = await page.textContent("#frame-label");
   const last = await page.evaluate(() => { const s = document.querySelector("#scrub"); s.value = s.max; s.dispatchEvent(new Event("input")); return Number(s.max); });
-  await page.waitForSelector(`body[data-frame='${last}']`, { timeout: 30000 });
+  await page.waitForSelector(`body[data-rendered='${last}']`, { timeout: 30000 });
   await page.waitForTimeout(500);
   const second = await colours();
   await page.screenshot({ path: join(out, "viewer_last.png") });
