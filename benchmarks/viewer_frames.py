@@ -71,7 +71,8 @@ def main() -> int:
             srv.shutdown()
     res = json.loads(r.stdout.strip().splitlines()[-1])
     print(f"{res['particles']:,} water particles + 100 agents per frame, headless Chromium with SwiftShader (no GPU): "
-          f"{res['ms_per_frame_switch']:.0f} ms per frame switch (fetch, upload, one render), {res['fps_switch']:.1f} frames/s when stepping through frames")
+          f"{res['ms_per_frame_switch']:.0f} ms per frame switch (fetch, upload, one render), {res['fps_switch']:.1f} frames/s when stepping through frames; "
+          f"of that, fetch + buffer upload {res['load_ms']:.0f} ms, one render (WebGL call, software) {res['render_ms']:.0f} ms")
     return 0
 
 

@@ -156,6 +156,7 @@ async function main() {
   async function show(i: number) {
     if (loading || !info.frames.length) return;
     loading = true;
+    const tShow = performance.now();
     const f = info.frames[i];
     const [w, a] = await Promise.all([
       info.has_water ? fetchFrame("water", f.k) : Promise.resolve(new Float32Array(0)),
@@ -197,6 +198,7 @@ async function main() {
     $("count-water").textContent = String(np);
     $("frame-label").textContent = `frame ${i} · t = ${f.time.toFixed(2)} s`;
     document.body.dataset.frame = String(i);
+    document.body.dataset.loadMs = (performance.now() - tShow).toFixed(1);
     requestRender();
     document.body.dataset.present = String(present);
     shown = i;
@@ -242,7 +244,9 @@ async function main() {
     controls.update();
     if (dirty) {
       dirty = false;
+      const tr = performance.now();
       renderer.render(scene, camera);
+      document.body.dataset.renderMs = (performance.now() - tr).toFixed(1);
       document.body.dataset.rendered = String(shown);
     }
   });

@@ -20,12 +20,14 @@ try {
     const s = document.querySelector("#scrub");
     const n = Number(s.max);
     const t0 = performance.now();
+    let load = 0, render = 0;
     for (let i = 1; i <= n; i++) {
       s.value = String(i); s.dispatchEvent(new Event("input"));
       while (document.body.dataset.rendered !== String(i)) await new Promise((r) => setTimeout(r, 1));
+      load += Number(document.body.dataset.loadMs); render += Number(document.body.dataset.renderMs);
     }
     const switchMs = (performance.now() - t0) / n;
-    return { ms_per_frame_switch: switchMs, fps_switch: 1000 / switchMs, particles: Number(document.querySelector("#count-water").textContent) };
+    return { ms_per_frame_switch: switchMs, fps_switch: 1000 / switchMs, load_ms: load / n, render_ms: render / n, particles: Number(document.querySelector("#count-water").textContent) };
   });
   console.log(JSON.stringify(res));
 } finally {
