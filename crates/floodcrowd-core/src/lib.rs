@@ -16,6 +16,7 @@ pub mod agents;
 pub mod error;
 pub mod geom;
 pub mod grid;
+pub mod hazard;
 pub mod nav;
 pub mod sim;
 pub mod sph;
