@@ -179,6 +179,20 @@ def cmd_view(args) -> int:
     return 0
 
 
+def cmd_study(args) -> int:
+    from floodcrowd.studies import format_study, study
+
+    try:
+        runs = study(args.scenario, seed=args.seed, duration=args.duration, threads=args.threads)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(format_study(Path(args.scenario).stem, runs))
+    if args.json:
+        Path(args.json).write_text(json.dumps(runs, indent=2))
+    return 0
+
+
 def cmd_scenarios(args) -> int:
     for p in sorted(SCENARIO_DIR.glob("*.toml")):
         try:
@@ -279,6 +293,13 @@ def build_parser() -> argparse.ArgumentParser:
     vw.add_argument("--port", type=int, default=8765, help="port (0: any free one)")
     vw.add_argument("--no-browser", action="store_true", help="do not open a browser")
     vw.set_defaults(func=cmd_view)
+    st = sub.add_parser("study", help="run a scenario and its [control] (one behaviour off, same seed) and compare")
+    st.add_argument("scenario", help="scenario TOML file or built-in name")
+    st.add_argument("--seed", type=int, default=None)
+    st.add_argument("--duration", type=float, default=None)
+    st.add_argument("--threads", type=int, default=None)
+    st.add_argument("--json", default=None, help="write the figures as JSON")
+    st.set_defaults(func=cmd_study)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
     d = sub.add_parser("demo", help="run the flagship scenario on built-in defaults and print a summary")

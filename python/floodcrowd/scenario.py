@@ -238,6 +238,8 @@ class AgentGroup(_Model):
     goal: Optional[Vec2] = Field(default=None, description="(x, y) [m]")
     goal_line: Optional[tuple[Vec2, Vec2]] = Field(default=None, description="each agent heads for the point of this segment nearest its start [m]")
     arrival: Literal["safe", "exit"] = "safe"
+    seek_safety: bool = Field(default=False, description="choose a safe zone by sight (SPEC §S5.4) instead of a fixed goal")
+    known_zones: list[int] = Field(default=[], description="safe zones (indices) known from the start")
     radius: Value = Field(default=0.25, description="body radius [m]")
     height: Value = Field(default=1.70, description="[m]")
     mass: Value = Field(default=70.0, description="[kg]")
@@ -298,6 +300,39 @@ class AgentModelSpec(_Model):
     path_method: Literal["min_rotation", "funnel", "midpoint"] = "min_rotation"
     dt: float = Field(default=0.01, gt=0, description="step of a world without water [s]")
     land_use: Literal["urban", "woodland", "pasture"] = "urban"
+    sight_range: float = Field(default=20.0, gt=0, description="[m]")
+    field_of_view: float = Field(default=180.0, gt=0, le=360, description="[degrees]")
+    rays: int = Field(default=31, ge=1)
+    eye_height: float = Field(default=0.94, gt=0, le=1, description="fraction of body height")
+    communication_radius: float = Field(default=0.0, ge=0, description="[m]; 0 = agents share nothing")
+    target_interval: float = Field(default=1.0, gt=0, description="[s]")
+    density_slow: float = Field(default=4.0, gt=0, description="[persons/m²]")
+    density_stop: float = Field(default=6.0, gt=0, description="ρ_stop [persons/m²]")
+    density_radius: float = Field(default=1.0, gt=0, description="[m]")
+    scan_angle: float = Field(default=60.0, ge=0, le=180, description="local scan half-angle [degrees]; 0 = off")
+    scan_distance: float = Field(default=1.2, gt=0, description="[m]")
+    whirlpool_strategy: bool = True
+    drop_strategy: bool = True
+    reaction_distance: float = Field(default=6.0, ge=0, description="[m]")
+
+
+class HazardSpec(_Model):
+    """``[hazard]``: map cell and detector thresholds (SPEC §S7 names)."""
+
+    cell: float = Field(default=1.0, gt=0, description="[m]")
+    divergence_low: float = Field(default=-4.0, description="DivergenceL [1/s]")
+    divergence_high: float = Field(default=-0.3, description="DivergenceH [1/s]")
+    detection_radius: float = Field(default=2.0, gt=0, description="DetectionR [m]")
+    fall_limit: float = Field(default=0.5, ge=0, description="FallLimit [m/s]")
+    drop_limit: float = Field(default=0.3, ge=0, description="DropLimit [m]")
+    interval: float = Field(default=1.0, gt=0, description="refresh period [s]")
+
+
+class ControlSpec(_Model):
+    """``[control]``: the same scenario with a behaviour switched off, for ``floodcrowd study``."""
+
+    description: str = ""
+    set: list[str] = Field(min_length=1, description="overrides, as --set KEY=VALUE")
 
 
 class SafeZoneSpec(_Model):
@@ -330,6 +365,8 @@ class Scenario(_Model):
     agent_model: AgentModelSpec = AgentModelSpec()
     navigation: Optional[NavigationSpec] = None
     safe_zones: list[SafeZoneSpec] = []
+    hazard: "HazardSpec" = Field(default_factory=lambda: HazardSpec())
+    control: Optional["ControlSpec"] = None
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
@@ -419,6 +456,7 @@ class Scenario(_Model):
                 "outer": [list(p) for p in self.navigation.outer], "holes": [[list(p) for p in h] for h in self.navigation.holes]},
             "seed": self.run.seed,
             "safe_zones": [{"polygon": [list(p) for p in z.polygon], "capacity": z.capacity, "name": z.name} for z in self.safe_zones],
+            "hazard": self.hazard.model_dump(mode="json"),
         }
 
     def expand_agents(self) -> list[dict]:
@@ -430,7 +468,8 @@ class Scenario(_Model):
             if g.positions is not None:
                 pos = np.asarray(g.positions, dtype=float).reshape(-1, 2)
             else:
-                pos = _spawn(g.spawn, g.count, g.min_distance, g.wall_distance, rng, self._source, f"agents[{gi}]")
+                holes = [b.polygon for b in self.buildings] + (list(self.navigation.holes) if self.navigation else [])
+                pos = _spawn(g.spawn, g.count, g.min_distance, g.wall_distance, rng, self._source, f"agents[{gi}]", holes)
             n = len(pos)
 
             def values(v):
@@ -449,6 +488,8 @@ class Scenario(_Model):
                     **{key: float(body[key][k]) for key in body},
                     "group": gi,
                     "arrival": g.arrival,
+                    "seek_safety": g.seek_safety,
+                    "known_zones": list(g.known_zones),
                 })
         return out
 
@@ -457,7 +498,7 @@ class Scenario(_Model):
         return self.model_dump(mode="json")
 
 
-def _spawn(poly, count, min_d, wall_d, rng, source, field) -> np.ndarray:
+def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarray:
     """``count`` points uniform in ``poly``, ``min_d`` apart and ``wall_d`` from its
     edges (random sequential addition, like JuPedSim's ``distribute_by_number``).
     Candidates come in seeded batches; a hash grid of cell ``min_d`` checks spacing."""
@@ -465,6 +506,7 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field) -> np.ndarray:
 
     ring = np.asarray(poly, dtype=float)
     path = MplPath(ring)
+    hole_paths = [MplPath(np.asarray(h, dtype=float)) for h in holes]  # buildings: no one spawns in them
     lo, hi = ring.min(0), ring.max(0)
     a, b = ring, np.roll(ring, -1, axis=0)
     ab = b - a
@@ -493,6 +535,9 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field) -> np.ndarray:
         cand = rng.uniform(lo, hi, size=(1024, 2))
         drawn += len(cand)
         cand = cand[path.contains_points(cand)]
+        for hp in hole_paths:
+            if len(cand):
+                cand = cand[~hp.contains_points(cand, radius=-2 * wall_d) & ~hp.contains_points(cand, radius=2 * wall_d)]
         if wall_d > 0 and len(cand):
             cand = cand[wall_dist(cand) >= wall_d]
         for p in cand:

@@ -136,6 +136,13 @@ class AgentView:
         """Each agent's current planned path ``[(K, 2) f64]`` [m]."""
         return self._w.agent_paths()
 
+    @property
+    def behaviour(self) -> dict:
+        """Per agent: replans, target (safe-zone index, −1 none), known (bit mask of
+        safe zones), reacting (0 none, 1 whirlpool, 2 level drop), density
+        [persons/m²], jammed (stopped by the crowd density)."""
+        return self._w.agent_behaviour()
+
     def instabilities(self) -> list:
         """Each agent's first loss of stability (dict of time [s], depth [m], speed
         [m/s], Xia ``sliding``/``toppling`` thresholds [m/s]) or None."""
@@ -249,6 +256,16 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
+
+    def hazard_fields(self) -> Optional[dict]:
+        """The latest hazard fields (SPEC §S7): arrays ``[(ny, nx)]`` of count,
+        surface [m], divergence [1/s], whirlpool and drop flags, velocity
+        ``[(ny, nx, 3)]`` [m/s], with origin [m] and cell [m]; None before the first refresh."""
+        return self.world.hazard_fields()
+
+    def safe_zone_occupants(self) -> np.ndarray:
+        """People in each safe zone now ``[(Z,) u32]``."""
+        return self.world.safe_zone_occupants()
 
     def budget(self) -> dict:
         """Water budget: initial, emitted, removed_by_sink, removed_open, present."""

@@ -207,3 +207,85 @@ def write_crossing_csv(results: list[CrossingResult], path: Path) -> Path:
                     w.writeheader()
                 w.writerow(row)
     return path
+
+
+def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None, rate: float = 5.0, threads: Optional[int] = None) -> list[dict]:
+    """Run a scenario and its ``[control]`` (the same seed, one behaviour switched
+    off) and return one dict of figures per run: fraction safe (and its series),
+    mean time to safety, replans, agents that reacted to a hazard, the largest
+    overlap of two bodies [fraction of R], steps inside a building, and whether
+    any safe zone ended over capacity."""
+    import time
+
+    from matplotlib.path import Path as MplPath
+
+    path = Path(scenario)
+    if not path.exists():
+        path = SCENARIO_DIR / f"{scenario}.toml"
+    base = [] if seed is None else [f"run.seed={seed}"]
+    if duration is not None:
+        base.append(f"run.duration={duration}")
+    sc0 = load_scenario(path, overrides=base)
+    if sc0.control is None:
+        raise ValueError(f"{path}: no [control] table: nothing to compare with")
+    out = []
+    for label, extra in (("behaviour on", []), (f"control: {sc0.control.description}", sc0.control.set)):
+        sc = load_scenario(path, overrides=base + list(extra))
+        sim = Simulation(sc, threads)
+        n = sim.world.num_agents
+        feet = [MplPath(np.asarray(b.polygon, dtype=float)) for b in sc.buildings]
+        r = sim.agents.bodies["radius"]
+        series, worst, inside, reacted = [], [0.0], [0], np.zeros(n, dtype=bool)
+
+        def frame(s, k):
+            st = s.agents.state_codes
+            series.append((s.time, float(np.mean(st == 4))))
+            p = s.agents.positions[:, :2]
+            act = st < 4
+            if act.sum() > 1:
+                q, rr = p[act], r[act]
+                d = np.linalg.norm(q[:, None] - q[None], axis=2)
+                ov = (rr[:, None] + rr[None] - d) / np.minimum(rr[:, None], rr[None])
+                np.fill_diagonal(ov, -np.inf)
+                worst[0] = max(worst[0], float(ov.max()))
+            for f in feet:
+                inside[0] += int(f.contains_points(p[st != 5]).sum())
+            reacted[:] |= s.agents.behaviour["reacting"] > 0
+
+        t0 = time.perf_counter()
+        sim.run(progress=False, on_frame=frame, output_rate=rate)
+        arr = sim.agents.arrival_times
+        occ = sim.safe_zone_occupants()
+        caps = np.array([z.capacity for z in sc.safe_zones])
+        out.append({
+            "run": label, "agents": n, "safe": int(np.sum(sim.agents.state_codes == 4)), "fraction_safe": float(np.mean(sim.agents.state_codes == 4)),
+            "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else None,
+            "replans": int(sim.agents.behaviour["replans"].sum()), "reacted_to_hazard": int(reacted.sum()),
+            "unstable_or_swept": int(sum(1 for x in sim.agents.instabilities() if x is not None)),
+            "worst_overlap_R": worst[0], "positions_inside_buildings": inside[0],
+            "over_capacity": bool((occ > caps).any()) if len(caps) else False,
+            "series": series, "wall_s": time.perf_counter() - t0,
+        })
+    return out
+
+
+def format_study(name: str, runs: list[dict]) -> str:
+    keys = [("fraction safe", lambda r: f"{r['fraction_safe']:.2f} ({r['safe']}/{r['agents']})"),
+            ("mean time to safety [s]", lambda r: "" if r["mean_time_to_safety_s"] is None else f"{r['mean_time_to_safety_s']:.1f}"),
+            ("replans", lambda r: str(r["replans"])), ("reacted to a hazard", lambda r: str(r["reacted_to_hazard"])),
+            ("lost footing", lambda r: str(r["unstable_or_swept"])), ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
+            ("positions inside buildings", lambda r: str(r["positions_inside_buildings"])), ("a zone over capacity", lambda r: str(r["over_capacity"])),
+            ("wall [s]", lambda r: f"{r['wall_s']:.1f}")]
+    lines = [f"| {name} | " + " | ".join(r["run"] for r in runs) + " |", "|---|" + "---|" * len(runs)]
+    for k, f in keys:
+        lines.append(f"| {k} | " + " | ".join(f(r) for r in runs) + " |")
+    # fraction safe at quarters of the run
+    t_end = runs[0]["series"][-1][0] if runs[0]["series"] else 0
+    for q in (0.25, 0.5, 0.75):
+        t = q * t_end
+        vals = []
+        for r in runs:
+            s = [f for (tt, f) in r["series"] if tt <= t + 1e-9]
+            vals.append(f"{s[-1]:.2f}" if s else "")
+        lines.append(f"| fraction safe at t = {t:.0f} s | " + " | ".join(vals) + " |")
+    return "\n".join(lines)

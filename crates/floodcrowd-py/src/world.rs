@@ -185,6 +185,46 @@ impl PyWorld {
             .collect()
     }
 
+    /// The latest hazard fields (SPEC §S7) as a dict of `[(ny, nx)]` arrays —
+    /// count, surface [m] (NaN dry), divergence [1/s], whirlpool, drop, and
+    /// velocity `[(ny, nx, 3)]` [m/s] — with origin (x, y) [m], cell [m] and time
+    /// [s]; None before the first refresh or without water.
+    fn hazard_fields<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(f) = &self.inner.hazard else { return Ok(None) };
+        let d = PyDict::new(py);
+        let (nx, ny) = (f.nx, f.ny);
+        d.set_item("origin", (f.origin.x, f.origin.y))?;
+        d.set_item("cell", f.cell)?;
+        d.set_item("count", PyArray1::from_slice(py, &f.count).reshape([ny, nx])?)?;
+        d.set_item("surface", PyArray1::from_slice(py, &f.surface).reshape([ny, nx])?)?;
+        d.set_item("divergence", PyArray1::from_slice(py, &f.divergence).reshape([ny, nx])?)?;
+        d.set_item("whirlpool", PyArray1::from_vec(py, f.whirlpool.clone()).reshape([ny, nx])?)?;
+        d.set_item("drop", PyArray1::from_vec(py, f.drop.clone()).reshape([ny, nx])?)?;
+        let flat: &[f32] = bytemuck::cast_slice(&f.velocity);
+        d.set_item("velocity", PyArray1::from_slice(py, flat).reshape([ny, nx, 3])?)?;
+        Ok(Some(d))
+    }
+
+    /// Behaviour state per agent: replans, target (safe-zone index, −1 none),
+    /// known (bit mask of safe zones), reacting (0 none, 1 whirlpool, 2 level
+    /// drop), density [persons/m²], jammed.
+    fn agent_behaviour<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let a = &self.inner.agents;
+        let d = PyDict::new(py);
+        d.set_item("replans", PyArray1::from_slice(py, &a.replans))?;
+        d.set_item("target", PyArray1::from_vec(py, a.target.iter().map(|t| t.map_or(-1, |k| k as i64)).collect()))?;
+        d.set_item("known", PyArray1::from_slice(py, &a.known))?;
+        d.set_item("reacting", PyArray1::from_slice(py, &a.reacting))?;
+        d.set_item("density", f64_array(py, &a.density))?;
+        d.set_item("jammed", PyArray1::from_vec(py, a.jammed.clone()))?;
+        Ok(d)
+    }
+
+    /// People in each safe zone now `[(Z,) u32]`.
+    fn safe_zone_occupants<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_vec(py, self.inner.safe_zones.iter().map(|z| z.occupants).collect())
+    }
+
     /// Number of events so far.
     #[getter]
     fn num_events(&self) -> usize {

@@ -56,6 +56,12 @@ pub struct AgentSpec {
     /// What the goal is.
     #[serde(default)]
     pub arrival: Arrival,
+    /// Look for a safe zone by sight (SPEC §S5.4) instead of (or after) a fixed goal.
+    #[serde(default)]
+    pub seek_safety: bool,
+    /// Safe zones this agent knows from the start (indices).
+    #[serde(default)]
+    pub known_zones: Vec<usize>,
 }
 
 fn default_radius() -> f64 {
@@ -200,6 +206,22 @@ pub struct Agents {
     pub first_instability: Vec<Option<Instab>>,
     /// When the agent became safe or exited [s].
     pub arrival_time: Vec<Option<f64>>,
+    /// Looks for safe zones by sight (SPEC §S5.4).
+    pub seek_safety: Vec<bool>,
+    /// Safe zones seen or heard of (bit k: zone k).
+    pub known: Vec<u64>,
+    /// The safe zone the agent is heading for.
+    pub target: Vec<Option<usize>>,
+    /// Current heading (unit, x–y), for the field of view.
+    pub heading: Vec<DVec2>,
+    /// Local crowd density [persons/m²] at the last step.
+    pub density: Vec<f64>,
+    /// Stopped by the crowd density (the active force is off).
+    pub jammed: Vec<bool>,
+    /// Replans so far.
+    pub replans: Vec<u32>,
+    /// The hazard it reacts to at the last step (0 none, 1 whirlpool, 2 level drop).
+    pub reacting: Vec<u8>,
 }
 
 impl Agents {
@@ -237,11 +259,23 @@ impl Agents {
         self.stable_for.push(0.0);
         self.first_instability.push(None);
         self.arrival_time.push(None);
+        self.seek_safety.push(spec.seek_safety);
+        self.known.push(spec.known_zones.iter().filter(|&&k| k < 64).fold(0u64, |m, &k| m | (1 << k)));
+        self.target.push(None);
+        let h = spec.goal.map(|g| DVec2::new(g[0] - spec.position[0], g[1] - spec.position[1]).try_normalize().unwrap_or(DVec2::X)).unwrap_or(DVec2::X);
+        self.heading.push(h);
+        self.density.push(0.0);
+        self.jammed.push(false);
+        self.replans.push(0);
+        self.reacting.push(0);
     }
 
     /// (Re)plan agent `i`'s path to its goal on `mesh`; an agent without a goal,
     /// or whose start is off the mesh, keeps an empty path (and walks straight at its goal).
     pub fn plan(&mut self, i: usize, mesh: &NavMesh, filter: &QueryFilter, method: Method) {
+        if !self.path[i].is_empty() {
+            self.replans[i] += 1;
+        }
         self.path[i].clear();
         self.next[i] = 0;
         let Some(g) = self.goal[i] else { return };
@@ -362,6 +396,11 @@ impl Walls {
         }
         start.push(items.len() as u32);
         Walls { segs, origin: lo, cell, nx, ny, start, items }
+    }
+
+    /// Cell edge [m].
+    pub fn cell_size(&self) -> f64 {
+        self.cell
     }
 
     /// Visit the walls near `p` (in its cell and the 8 around it; a wall may come twice).
@@ -607,11 +646,14 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
             let mut f = agents.water_force[i] + agents.crowd_force[i];
             f.z = 0.0;
             let vh = DVec3::new(v.x, v.y, 0.0);
-            if st.is_upright() {
+            if st.is_upright() && agents.jammed[i] {
+                // stopped by the crowd density (SPEC §S5.5): no active force, carried by the crowd traction only
+            } else if st.is_upright() {
                 let e = dirs[i];
                 if e != DVec2::ZERO {
                     let flow = agents.flow[i];
                     let s = walking_speed(agents.speed[i], agents.age[i], agents.depth[i], flow.truncate().length());
+                    // |e| < 1 when the crowd density slows the agent (SPEC §S5.5)
                     let vdes = DVec3::new(e.x, e.y, 0.0) * s;
                     let mut fa = (vdes - vh) * (mass / m.tau);
                     let cap = m.ground_friction * normal;
@@ -770,7 +812,7 @@ mod tests {
     use super::*;
 
     fn spec(x: f64, y: f64) -> AgentSpec {
-        AgentSpec { position: [x, y], goal: None, radius: 0.25, height: 1.7, mass: 70.0, speed: 1.34, age: 35.0, group: 0, arrival: Arrival::Safe }
+        AgentSpec { position: [x, y], goal: None, radius: 0.25, height: 1.7, mass: 70.0, speed: 1.34, age: 35.0, group: 0, arrival: Arrival::Safe, seek_safety: false, known_zones: vec![] }
     }
 
     #[test]

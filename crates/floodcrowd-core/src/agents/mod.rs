@@ -11,6 +11,7 @@
 //! This module never sees a water particle: `sim` senses the water at each
 //! body and hands over one load per agent.
 
+pub mod behaviour;
 pub mod body;
 pub mod crowd;
 pub mod model;

@@ -75,6 +75,34 @@ pub struct AgentModel {
     pub dt: f64,
     /// Land use for the debris factor of the hazard rating (`urban`, `woodland`, `pasture`).
     pub land_use: String,
+    /// Sight range for safe zones and hazards [m] (SPEC §S5.4).
+    pub sight_range: f64,
+    /// Field of view, centred on the heading [degrees].
+    pub field_of_view: f64,
+    /// Rays cast over the field of view.
+    pub rays: usize,
+    /// Eye height as a fraction of body height [-] (rays stopped by terrain above the eye line).
+    pub eye_height: f64,
+    /// Agents this close share the safe zones they know [m] (scenario 5); 0 = no sharing.
+    pub communication_radius: f64,
+    /// How often agents look around and choose a target [s] (strategic layer).
+    pub target_interval: f64,
+    /// Crowd density at which the active force starts to drop [persons/m²].
+    pub density_slow: f64,
+    /// ρ_stop: crowd density at which the active force stops [persons/m²] (SPEC §S5.5).
+    pub density_stop: f64,
+    /// Radius of the crowd-density kernel [m].
+    pub density_radius: f64,
+    /// Local scan (Fig. 6): half-angle of the scanned directions [degrees]; 0 = off.
+    pub scan_angle: f64,
+    /// Local scan: look-ahead distance along each direction [m].
+    pub scan_distance: f64,
+    /// React to a perceived whirlpool (SPEC §S7 strategy).
+    pub whirlpool_strategy: bool,
+    /// React to a perceived sudden water-level change (SPEC §S7 strategies).
+    pub drop_strategy: bool,
+    /// Hazards closer than this trigger the strategies [m].
+    pub reaction_distance: f64,
 }
 
 impl Default for AgentModel {
@@ -102,6 +130,20 @@ impl Default for AgentModel {
             path_method: "min_rotation".into(),
             dt: 0.01,
             land_use: "urban".into(),
+            sight_range: 20.0,
+            field_of_view: 180.0,
+            rays: 31,
+            eye_height: 0.94,
+            communication_radius: 0.0,
+            target_interval: 1.0,
+            density_slow: 4.0,
+            density_stop: 6.0,
+            density_radius: 1.0,
+            scan_angle: 60.0,
+            scan_distance: 1.2,
+            whirlpool_strategy: true,
+            drop_strategy: true,
+            reaction_distance: 6.0,
         }
     }
 }
@@ -142,6 +184,21 @@ impl AgentModel {
         pos("goal_tolerance", self.goal_tolerance)?;
         pos("replan_distance", self.replan_distance)?;
         pos("dt", self.dt)?;
+        pos("sight_range", self.sight_range)?;
+        pos("field_of_view", self.field_of_view)?;
+        pos("eye_height", self.eye_height)?;
+        nonneg("communication_radius", self.communication_radius)?;
+        pos("target_interval", self.target_interval)?;
+        pos("density_radius", self.density_radius)?;
+        nonneg("scan_angle", self.scan_angle)?;
+        pos("scan_distance", self.scan_distance)?;
+        nonneg("reaction_distance", self.reaction_distance)?;
+        if self.rays < 1 {
+            return Err(FloodcrowdError::invalid("agent_model.rays", self.rays, "at least 1"));
+        }
+        if !(self.density_slow > 0.0 && self.density_stop > self.density_slow) {
+            return Err(FloodcrowdError::invalid("agent_model.density_stop", self.density_stop, format!("a density above density_slow = {}", self.density_slow)));
+        }
         if !(0.0..=1.0).contains(&self.anisotropy) {
             return Err(FloodcrowdError::invalid("agent_model.anisotropy", self.anisotropy, "a number in [0, 1]"));
         }

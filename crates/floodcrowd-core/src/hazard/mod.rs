@@ -15,6 +15,9 @@
 //!   (eq. 16, `v·(0, 0, −1) > FallLimit`), (b) the water surface varies by more
 //!   than `drop_limit` over the cell's 3 × 3 neighbourhood (wet cells).
 //!
+//! Only wet cells take part (at least half a layer of particles: a few
+//! splashed particles are not a water column).
+//!
 //! `hazard` depends on `grid` only; `sim` runs it on its own schedule.
 
 use crate::grid::CellGrid;
@@ -116,9 +119,13 @@ impl HazardField {
         f.divergence = (0..nc).map(|c| if count[c] > 0 { dsum[c] / count[c] as f32 } else { 0.0 }).collect();
         f.surface = (0..nc).map(|c| if count[c] > 0 { top[c] + 0.5 * spacing } else { f32::NAN }).collect();
         f.count = count;
+        // a cell takes part in the detectors only when its water covers it: at least
+        // half a layer of particles (a few splashed particles are not a water column)
+        let wet_min = (0.5 * (cell / spacing).powi(2)).max(1.0) as u32;
+        let wet = |c: usize| f.count[c] >= wet_min;
         // disappearance points: the given sinks, and the strongest convergence when it is beyond the band
         let mut points: Vec<Vec2> = sinks.to_vec();
-        if let Some(c) = (0..nc).filter(|&c| f.count[c] > 0).min_by(|&a, &b| f.divergence[a].total_cmp(&f.divergence[b])) {
+        if let Some(c) = (0..nc).filter(|&c| wet(c)).min_by(|&a, &b| f.divergence[a].total_cmp(&f.divergence[b])) {
             if f.divergence[c] < p.divergence_low {
                 points.push(f.center(c));
             }
@@ -126,7 +133,7 @@ impl HazardField {
         let r2 = p.detection_radius * p.detection_radius;
         f.whirlpool = (0..nc)
             .map(|c| {
-                f.count[c] > 0
+                wet(c)
                     && f.velocity[c].z < 0.0
                     && (p.divergence_low..=p.divergence_high).contains(&f.divergence[c])
                     && points.iter().any(|s| (*s - f.center(c)).length_squared() <= r2)
@@ -134,7 +141,7 @@ impl HazardField {
             .collect();
         f.drop = (0..nc)
             .map(|c| {
-                if f.count[c] == 0 || -f.velocity[c].z <= p.fall_limit {
+                if !wet(c) || -f.velocity[c].z <= p.fall_limit {
                     return false;
                 }
                 let (i, j) = ((c % nx) as i64, (c / nx) as i64);
@@ -145,8 +152,9 @@ impl HazardField {
                         if a < 0 || b < 0 || a >= nx as i64 || b >= ny as i64 {
                             continue;
                         }
-                        let s = f.surface[b as usize * nx + a as usize];
-                        if s.is_finite() {
+                        let k = b as usize * nx + a as usize;
+                        let s = f.surface[k];
+                        if wet(k) && s.is_finite() {
                             lo_s = lo_s.min(s);
                             hi_s = hi_s.max(s);
                         }

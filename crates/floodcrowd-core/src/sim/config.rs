@@ -60,6 +60,9 @@ pub struct WorldConfig {
     /// Parameters shared by all agents.
     #[serde(default)]
     pub agent_model: AgentModel,
+    /// Hazard detection thresholds and schedule (SPEC §S7).
+    #[serde(default)]
+    pub hazard: crate::hazard::HazardParams,
     /// Safe zones: an upright agent stepping into one with room left is safe.
     #[serde(default)]
     pub safe_zones: Vec<SafeZone>,

@@ -90,6 +90,11 @@ pub struct World {
     pub events: Vec<Event>,
     /// Safe zones and their occupants.
     pub safe_zones: Vec<SafeZone>,
+    /// The latest hazard fields (SPEC §S7), refreshed every `hazard_params.interval`.
+    pub hazard: Option<crate::hazard::HazardField>,
+    /// Hazard thresholds and schedule.
+    pub hazard_params: crate::hazard::HazardParams,
+    next_hazard: f64,
     /// Water particles put back out of bodies at the last step.
     pub last_projected: usize,
     /// Largest body overlap before the position correction of the last step [fraction of R].
@@ -195,6 +200,9 @@ impl World {
             navmesh,
             events: Vec::new(),
             safe_zones: config.safe_zones.clone(),
+            hazard: None,
+            hazard_params: config.hazard.clone(),
+            next_hazard: 0.0,
             last_projected: 0,
             last_overlap: 0.0,
             walls,
@@ -301,11 +309,11 @@ impl World {
         if self.agents.is_empty() {
             return;
         }
-        let model = &self.agent_model;
         let n = self.agents.len();
         // tactical layer (SPEC §S11.5): replan agents pushed off their legs
         if let Some(mesh) = &self.navmesh {
-            let off: Vec<usize> = (0..n).filter(|&i| self.agents.off_path(i, model.replan_distance)).collect();
+            let tol = self.agent_model.replan_distance;
+            let off: Vec<usize> = (0..n).filter(|&i| self.agents.off_path(i, tol)).collect();
             if !off.is_empty() {
                 let f = QueryFilter::uniform(mesh.len());
                 for i in off {
@@ -313,7 +321,9 @@ impl World {
                 }
             }
         }
-        let dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, model)).collect();
+        self.strategic(dt);
+        let dirs = self.operational(dt);
+        let model = &self.agent_model;
         crowd_forces(&self.agents, &self.walls, model, &mut self.agent_grid, &dirs, dt, &mut self.crowd_buf);
         self.agents.crowd_force.clone_from(&self.crowd_buf);
         let lift = match loads {
@@ -340,6 +350,153 @@ impl World {
                 self.agents.plan(i, mesh, &f, self.method);
             }
         }
+    }
+
+    /// Strategic layer (SPEC §S5.4), every `target_interval`: agents that seek
+    /// safety look around, share what they know, and (re)choose a target by the
+    /// paper's three rules; the tactical layer plans the path to it.
+    fn strategic(&mut self, dt: f64) {
+        use crate::agents::behaviour::{choose_target, look_around, share_knowledge, zone_point};
+        let Some(mesh) = &self.navmesh else { return };
+        if self.safe_zones.is_empty() || !self.agents.seek_safety.iter().any(|&s| s) {
+            return;
+        }
+        let period = self.agent_model.target_interval;
+        let due = (self.time / period).floor() != ((self.time + dt) / period).floor() || self.step_count == 0;
+        if !due {
+            return;
+        }
+        let m = &self.agent_model;
+        let solids = &self.solids;
+        let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
+        let n = self.agents.len();
+        let look: Vec<usize> = (0..n).filter(|&i| self.agents.seek_safety[i] && self.agents.state[i].is_upright()).collect();
+        let seen: Vec<u64> = look.par_iter().map(|&i| look_around(&self.agents, i, &self.safe_zones, &self.walls, &ground, m)).collect();
+        for (k, &i) in look.iter().enumerate() {
+            self.agents.known[i] |= seen[k];
+        }
+        share_knowledge(&mut self.agents, m.communication_radius);
+        let points: Vec<DVec2> = self.safe_zones.iter().map(zone_point).collect();
+        let filter = self.route_filter(mesh);
+        for &i in &look {
+            let mut heading_to = vec![0u32; self.safe_zones.len()];
+            for j in 0..n {
+                if let Some(t) = self.agents.target[j] {
+                    if self.agents.state[j].is_active() {
+                        heading_to[t] += 1;
+                    }
+                }
+            }
+            let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, mesh, &filter);
+            if t != self.agents.target[i] {
+                self.agents.target[i] = t;
+                self.agents.goal[i] = t.map(|k| points[k]);
+                self.agents.plan(i, mesh, &filter, self.method);
+            }
+        }
+    }
+
+    /// The query filter for routing (SPEC §S5.2): eq. 14 costs are not refreshed
+    /// here yet (uniform), impassable polygons are those whose hazard cell has
+    /// depth × speed above 1 m²/s.
+    fn route_filter(&self, mesh: &NavMesh) -> QueryFilter {
+        let mut f = QueryFilter::uniform(mesh.len());
+        if let Some(hz) = &self.hazard {
+            for p in 0..mesh.len() {
+                let c = mesh.centroids[p];
+                if let Some(cell) = hz.cell_of(glam::Vec2::new(c.x as f32, c.y as f32)) {
+                    let ground = self.solids.ground_height(c.x as f32, c.y as f32);
+                    let depth = (hz.surface[cell] - ground).max(0.0);
+                    if depth.is_finite() && depth * hz.velocity[cell].truncate().length() > 1.0 {
+                        f.passable[p] = false;
+                    }
+                }
+            }
+        }
+        f
+    }
+
+    /// Operational layer (SPEC §S5.5, §S7): desired directions after the density
+    /// slowdown, the local scan and the hazard strategies.
+    fn operational(&mut self, _dt: f64) -> Vec<DVec2> {
+        use crate::agents::behaviour::{crowd_density, density_factor, drop_escape, local_scan, whirlpool_escape};
+        let n = self.agents.len();
+        let m = self.agent_model.clone();
+        let dens = crowd_density(&self.agents, m.density_radius);
+        let mut replan = Vec::new();
+        for i in 0..n {
+            let was = self.agents.jammed[i];
+            self.agents.density[i] = dens[i];
+            self.agents.jammed[i] = self.agents.state[i].is_upright() && dens[i] >= m.density_stop;
+            if was && !self.agents.jammed[i] {
+                replan.push(i); // the density fell below the threshold again: re-plan and resume
+            }
+        }
+        if let Some(mesh) = &self.navmesh {
+            let f = self.route_filter(mesh);
+            for i in replan {
+                self.agents.plan(i, mesh, &f, self.method);
+            }
+        }
+        let mut dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, &m)).collect();
+        // agents that seek safety but know no zone keep walking along their heading
+        for i in 0..n {
+            if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright() {
+                dirs[i] = self.agents.heading[i];
+            }
+        }
+        // hazard strategies (perceived within the reaction distance)
+        if let Some(hz) = &self.hazard {
+            let r2 = (m.reaction_distance * m.reaction_distance) as f32;
+            for i in 0..n {
+                self.agents.reacting[i] = 0;
+                if !self.agents.state[i].is_upright() {
+                    continue;
+                }
+                let x = self.agents.pos[i].truncate();
+                let xf = glam::Vec2::new(x.x as f32, x.y as f32);
+                let nearest = |flags: &[bool]| {
+                    (0..flags.len()).filter(|&c| flags[c]).map(|c| (hz.center(c), (hz.center(c) - xf).length_squared())).filter(|(_, d)| *d <= r2).min_by(|a, b| a.1.total_cmp(&b.1))
+                };
+                if m.whirlpool_strategy {
+                    if let Some((c, _)) = nearest(&hz.whirlpool) {
+                        // the spiral centre: the mean of the flagged cells around the nearest one
+                        let near: Vec<glam::Vec2> = (0..hz.whirlpool.len()).filter(|&k| hz.whirlpool[k] && (hz.center(k) - c).length() < 3.0 * hz.cell).map(|k| hz.center(k)).collect();
+                        let centre = near.iter().copied().sum::<glam::Vec2>() / near.len() as f32;
+                        dirs[i] = whirlpool_escape(x, centre.as_dvec2(), self.agents.flow[i]);
+                        self.agents.reacting[i] = 1;
+                        continue;
+                    }
+                }
+                if m.drop_strategy {
+                    if let Some((c, _)) = nearest(&hz.drop) {
+                        let u = self.agents.flow[i].truncate().try_normalize().unwrap_or(DVec2::X);
+                        let side = u.perp();
+                        let speed_at = |p: DVec2| hz.cell_of(glam::Vec2::new(p.x as f32, p.y as f32)).map_or(0.0, |k| hz.velocity[k].truncate().length());
+                        let slow = if speed_at(x + side * 2.0) <= speed_at(x - side * 2.0) { side } else { -side };
+                        dirs[i] = drop_escape(x, c.as_dvec2(), self.agents.flow[i], slow);
+                        self.agents.reacting[i] = 2;
+                        continue;
+                    }
+                }
+            }
+        }
+        // local scan and the density slowdown
+        if m.scan_angle > 0.0 {
+            let neigh = neighbours_within(&self.agents, m.scan_distance + 1.0);
+            let scanned: Vec<DVec2> = (0..n).into_par_iter().map(|i| if self.agents.state[i].is_upright() { local_scan(&self.agents, i, dirs[i], &neigh[i], &self.walls, &m) } else { dirs[i] }).collect();
+            dirs = scanned;
+        }
+        for i in 0..n {
+            dirs[i] *= density_factor(self.agents.density[i], &m);
+            let v = self.agents.vel[i].truncate();
+            if v.length() > 0.1 {
+                self.agents.heading[i] = v.normalize();
+            } else if dirs[i] != DVec2::ZERO {
+                self.agents.heading[i] = dirs[i].normalize();
+            }
+        }
+        dirs
     }
 
     /// One step of water (and of the agents in it); returns dt [s].
@@ -392,6 +549,33 @@ impl World {
         } else {
             None
         };
+
+        // 4. per-cell flow statistics and hazard fields, on their own schedule
+        if self.time >= self.next_hazard - 1e-9 && !w.pos.is_empty() {
+            let b = self.solids.domain.bounds;
+            let sinks: Vec<glam::Vec2> = self.sinks.iter().map(|s| (0.5 * (s.min + s.max)).truncate()).collect();
+            let mut hz = crate::hazard::HazardField::compute(
+                &w.pos, &w.vel, &w.rho, mass, h, d, b.min.truncate(), b.max.truncate(), &sinks, &self.hazard_params,
+            );
+            // water leaving through an open side face falls off the domain: not a hazard
+            // of the scene, so the cells along open side faces raise no flag
+            use crate::geom::Face;
+            let dom = &self.solids.domain;
+            for c in 0..hz.nx * hz.ny {
+                let (i, j) = (c % hz.nx, c / hz.nx);
+                let edge = (i == 0 && !dom.is_closed(Face::XMin))
+                    || (i + 1 == hz.nx && !dom.is_closed(Face::XMax))
+                    || (j == 0 && !dom.is_closed(Face::YMin))
+                    || (j + 1 == hz.ny && !dom.is_closed(Face::YMax));
+                if edge {
+                    hz.drop[c] = false;
+                    hz.whirlpool[c] = false;
+                }
+            }
+            self.hazard = Some(hz);
+            self.next_hazard = self.time + self.hazard_params.interval as f64;
+            t.lap(&mut self.timers, "hazard");
+        }
 
         // 9 (chosen before integrating, from the current v and a): the time step
         let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
@@ -485,6 +669,35 @@ impl World {
         self.last_max_speed = vmax;
         Ok(dt)
     }
+}
+
+/// For each agent, the other active agents within `r` [m] (sorted by index).
+fn neighbours_within(agents: &Agents, r: f64) -> Vec<Vec<usize>> {
+    let n = agents.len();
+    let act: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
+    let mut grid = CellGrid::new(r as f32);
+    let flat: Vec<Vec3> = act.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
+    let perm = grid.build(&flat).to_vec();
+    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
+    let mut out = vec![Vec::new(); n];
+    let lists: Vec<Vec<usize>> = (0..act.len())
+        .into_par_iter()
+        .map(|k| {
+            let mut v = Vec::new();
+            grid.for_each_within(&sorted, flat[k], r as f32, |s, _| {
+                let j = act[perm[s] as usize];
+                if j != act[k] {
+                    v.push(j);
+                }
+            });
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    for (k, l) in lists.into_iter().enumerate() {
+        out[act[k]] = l;
+    }
+    out
 }
 
 /// The agents, their navigation mesh and walls, every agent planned to its goal.

@@ -1,0 +1,308 @@
+//! The paper's behaviour model in three layers (SPEC §S5.4, §S5.5, §S7):
+//!
+//! - strategic: [`look_around`] casts rays over the field of view (stopped by
+//!   walls and by terrain above the eye line) and remembers the safe zones it
+//!   sees; [`share_knowledge`] merges what agents within the communication radius
+//!   know (scenario 5); [`choose_target`] applies the paper's three rules:
+//!   close, capacity left (inside plus heading there), reachable (a complete
+//!   navmesh path exists);
+//! - tactical: replanning is driven by `sim` (schedule, density, events);
+//! - operational: [`crowd_density`] (SPH estimate over neighbours),
+//!   [`density_factor`] (the active force fades from `density_slow` and stops at
+//!   `density_stop`), [`local_scan`] (Fig. 6: the occlusion-free direction with
+//!   the smallest angle to the target), [`whirlpool_escape`], [`drop_escape`].
+
+use super::crowd::{Agents, SafeZone, Walls};
+use super::model::AgentModel;
+use crate::grid::CellGrid;
+use crate::nav::{find_corridor, NavMesh, QueryFilter};
+use glam::{DVec2, DVec3, Vec3};
+use rayon::prelude::*;
+
+/// Do segments `a–b` and `c–d` cross (proper or touching)?
+fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let o = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
+    let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
+    (d1 * d2 <= 0.0) && (d3 * d4 <= 0.0) && !(d1 == 0.0 && d2 == 0.0)
+}
+
+/// Is the segment `a–b` free of walls?
+pub fn clear_of_walls(walls: &Walls, a: DVec2, b: DVec2) -> bool {
+    let mut free = true;
+    // walls are bucketed by cell; visit those near the segment's points every cell length
+    let n = ((b - a).length() / walls_cell(walls)).ceil().max(1.0) as usize;
+    for k in 0..=n {
+        let p = a.lerp(b, k as f64 / n as f64);
+        walls.near(p, |c, d| {
+            if free && segments_cross(a, b, c, d) {
+                free = false;
+            }
+        });
+        if !free {
+            break;
+        }
+    }
+    free
+}
+
+fn walls_cell(w: &Walls) -> f64 {
+    w.cell_size().max(0.5)
+}
+
+/// Strategic layer (SPEC §S5.4): the safe zones agent `i` sees now, as a bit
+/// mask. Rays fan over `field_of_view` around its heading, each marched up to
+/// `sight_range` in steps of 0.5 m and stopped by a wall or by ground higher
+/// than the eye line (`eye_height · H` above the agent's feet).
+pub fn look_around(agents: &Agents, i: usize, zones: &[SafeZone], walls: &Walls, ground: &(dyn Fn(f64, f64) -> f64 + Sync), m: &AgentModel) -> u64 {
+    let x = agents.pos[i];
+    let eye = x.z + m.eye_height * agents.height[i];
+    let h = agents.heading[i];
+    let fov = m.field_of_view.to_radians();
+    let mut seen = 0u64;
+    for r in 0..m.rays {
+        let a = if m.rays == 1 { 0.0 } else { -0.5 * fov + fov * r as f64 / (m.rays - 1) as f64 };
+        let dir = DVec2::from_angle(a).rotate(h);
+        let step = 0.5;
+        let mut prev = x.truncate();
+        let mut s = step;
+        while s <= m.sight_range + 1e-9 {
+            let p = x.truncate() + dir * s;
+            if ground(p.x, p.y) > eye || !clear_of_walls(walls, prev, p) {
+                break;
+            }
+            for (k, z) in zones.iter().enumerate().take(64) {
+                if z.contains(p) {
+                    seen |= 1 << k;
+                }
+            }
+            prev = p;
+            s += step;
+        }
+    }
+    seen
+}
+
+/// Scenario 5: every active agent learns what the agents within
+/// `communication_radius` knew at the start of this exchange (one hop per call).
+pub fn share_knowledge(agents: &mut Agents, radius: f64) {
+    if radius <= 0.0 {
+        return;
+    }
+    let n = agents.len();
+    let act: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
+    let mut grid = CellGrid::new(radius as f32);
+    let flat: Vec<Vec3> = act.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
+    let perm = grid.build(&flat).to_vec();
+    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
+    let old = agents.known.clone();
+    let new: Vec<u64> = act
+        .par_iter()
+        .map(|&i| {
+            let mut m = old[i];
+            grid.for_each_within(&sorted, flat[act.iter().position(|&a| a == i).unwrap()], radius as f32, |k, _| {
+                m |= old[act[perm[k] as usize]];
+            });
+            m
+        })
+        .collect();
+    for (k, &i) in act.iter().enumerate() {
+        agents.known[i] = new[k];
+    }
+}
+
+/// A point inside each zone (the vertex mean if inside, else the first
+/// triangle's centroid of a fan), for paths and distances.
+pub fn zone_point(z: &SafeZone) -> DVec2 {
+    let v: Vec<DVec2> = z.polygon.iter().map(|p| DVec2::new(p[0], p[1])).collect();
+    let c = v.iter().copied().sum::<DVec2>() / v.len() as f64;
+    if z.contains(c) {
+        return c;
+    }
+    for k in 1..v.len() - 1 {
+        let t = (v[0] + v[k] + v[k + 1]) / 3.0;
+        if z.contains(t) {
+            return t;
+        }
+    }
+    v[0]
+}
+
+/// The paper's three rules (SPEC §S5.4): among the zones agent `i` knows, those
+/// with capacity left (occupants plus the other agents heading there) and
+/// reachable (A* reaches them under `filter`), the closest to the agent. `None`
+/// when no known zone qualifies.
+pub fn choose_target(agents: &Agents, i: usize, zones: &[SafeZone], points: &[DVec2], heading_to: &[u32], mesh: &NavMesh, filter: &QueryFilter) -> Option<usize> {
+    let x = agents.pos[i].truncate();
+    let mut cand: Vec<(f64, usize)> = (0..zones.len().min(64))
+        .filter(|&k| agents.known[i] & (1 << k) != 0)
+        .filter(|&k| {
+            let others = heading_to[k] - u32::from(agents.target[i] == Some(k));
+            zones[k].occupants + others < zones[k].capacity
+        })
+        .map(|k| ((points[k] - x).length(), k))
+        .collect();
+    cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    cand.into_iter().map(|(_, k)| k).find(|&k| matches!(find_corridor(mesh, x, points[k], filter), Ok(c) if !c.partial))
+}
+
+/// SPH estimate of the crowd density at each agent [persons/m²]: `Σ_j W(r_ij)`
+/// with the 2D poly6 kernel of radius `radius` (self included).
+pub fn crowd_density(agents: &Agents, radius: f64) -> Vec<f64> {
+    let n = agents.len();
+    let act: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
+    let mut out = vec![0.0; n];
+    if act.is_empty() {
+        return out;
+    }
+    let mut grid = CellGrid::new(radius as f32);
+    let flat: Vec<Vec3> = act.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
+    let perm = grid.build(&flat).to_vec();
+    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
+    let c = 4.0 / (std::f64::consts::PI * radius.powi(8));
+    let dens: Vec<f64> = (0..act.len())
+        .into_par_iter()
+        .map(|k| {
+            let mut s = 0.0;
+            grid.for_each_within(&sorted, flat[k], radius as f32, |_, d2| {
+                s += c * (radius * radius - d2 as f64).powi(3);
+            });
+            s
+        })
+        .collect();
+    for (k, &i) in act.iter().enumerate() {
+        out[i] = dens[k];
+    }
+    out
+}
+
+/// The share of the active force left at crowd density `rho` [persons/m²]:
+/// 1 up to `density_slow`, falling linearly to 0 at `density_stop` (SPEC §S5.5).
+pub fn density_factor(rho: f64, m: &AgentModel) -> f64 {
+    ((m.density_stop - rho) / (m.density_stop - m.density_slow)).clamp(0.0, 1.0)
+}
+
+/// Local scan (Fig. 6): from the desired direction `e`, try directions
+/// alternately right and left in 10° steps up to `scan_angle`; return the first
+/// (smallest angle) whose look-ahead segment of `scan_distance` meets no other
+/// body and no wall, or `e` itself when all are blocked.
+pub fn local_scan(agents: &Agents, i: usize, e: DVec2, near: &[usize], walls: &Walls, m: &AgentModel) -> DVec2 {
+    if m.scan_angle <= 0.0 || e == DVec2::ZERO {
+        return e;
+    }
+    let x = agents.pos[i].truncate();
+    let ri = agents.radius[i];
+    let free = |d: DVec2| {
+        let end = x + d * m.scan_distance;
+        let bodies = near.iter().all(|&j| {
+            let c = agents.pos[j].truncate();
+            let ab = end - x;
+            let t = ((c - x).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+            // only bodies ahead count (those we already overlap sideways are the crowd's business)
+            t <= 0.0 || (x + ab * t - c).length() >= ri + agents.radius[j]
+        });
+        bodies && clear_of_walls(walls, x, x + d * (m.scan_distance + ri))
+    };
+    let steps = (m.scan_angle / 10.0).floor() as i32;
+    for k in 0..=steps {
+        for sgn in [-1.0, 1.0] {
+            if k == 0 && sgn > 0.0 {
+                continue;
+            }
+            let d = DVec2::from_angle(sgn * (k as f64 * 10.0).to_radians()).rotate(e);
+            if free(d) {
+                return d;
+            }
+        }
+    }
+    e
+}
+
+/// Whirlpool strategy (SPEC §S7): follow the current and move away from the
+/// spiral centre, `e = normalise(û + r̂)` with û the flow direction at the agent
+/// and r̂ pointing away from the centre.
+pub fn whirlpool_escape(x: DVec2, centre: DVec2, flow: DVec3) -> DVec2 {
+    let out = (x - centre).try_normalize().unwrap_or(DVec2::X);
+    let u = flow.truncate().try_normalize().unwrap_or(DVec2::ZERO);
+    (u + out).try_normalize().unwrap_or(out)
+}
+
+/// Level-drop strategies (SPEC §S7): upstream of the drop (the current carries
+/// the agent toward it) leave the current sideways, toward the side with the
+/// slower flow (`slow_side`, a unit vector across the flow); downstream, move
+/// along the flow and toward the slower side.
+pub fn drop_escape(x: DVec2, drop_at: DVec2, flow: DVec3, slow_side: DVec2) -> DVec2 {
+    let u = flow.truncate().try_normalize().unwrap_or(DVec2::X);
+    let upstream = (drop_at - x).dot(u) > 0.0;
+    if upstream { slow_side } else { (u + 0.5 * slow_side).try_normalize().unwrap_or(u) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::crowd::AgentSpec;
+    use crate::agents::Arrival;
+
+    fn one_agent(x: f64, y: f64, heading: DVec2) -> Agents {
+        let mut a = Agents::default();
+        a.push(&AgentSpec { position: [x, y], goal: None, radius: 0.25, height: 1.7, mass: 70.0, speed: 1.34, age: 35.0, group: 0, arrival: Arrival::Safe, seek_safety: true, known_zones: vec![] }, 0.0);
+        a.heading[0] = heading;
+        a
+    }
+
+    fn square(x0: f64, y0: f64, s: f64, cap: u32) -> SafeZone {
+        SafeZone { polygon: vec![[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s]], capacity: cap, name: String::new(), occupants: 0 }
+    }
+
+    #[test]
+    fn rays_see_zones_in_front_within_range_and_not_through_walls() {
+        let zones = vec![square(8.0, -1.0, 2.0, 10), square(-10.0, -1.0, 2.0, 10), square(40.0, -1.0, 2.0, 10), square(4.0, 5.0, 2.0, 10)];
+        // a wall between the agent and zone 3
+        let walls = Walls::new(vec![(DVec2::new(2.0, 3.0), DVec2::new(8.0, 3.0))], 2.0);
+        let flat = |_: f64, _: f64| 0.0;
+        let a = one_agent(0.0, 0.0, DVec2::X);
+        let m = AgentModel::default();
+        let seen = look_around(&a, 0, &zones, &walls, &flat, &m);
+        assert_eq!(seen, 0b0001, "in front and in range only; zone 1 is behind, 2 too far, 3 behind a wall");
+        // a hill higher than the eye line hides zone 0
+        let hill = |x: f64, _: f64| if (3.0..5.0).contains(&x) { 2.0 } else { 0.0 };
+        assert_eq!(look_around(&a, 0, &zones, &Walls::default(), &hill, &m) & 1, 0);
+    }
+
+    #[test]
+    fn the_target_is_the_closest_known_zone_with_room_that_can_be_reached() {
+        let outer = [glam::Vec2::new(-20.0, -20.0), glam::Vec2::new(20.0, -20.0), glam::Vec2::new(20.0, 20.0), glam::Vec2::new(-20.0, 20.0)];
+        // zone 0 sits inside a closed courtyard: unreachable
+        let yard = vec![glam::Vec2::new(2.0, -2.0), glam::Vec2::new(6.0, -2.0), glam::Vec2::new(6.0, 2.0), glam::Vec2::new(2.0, 2.0)];
+        let mesh = NavMesh::from_polygons(&outer, &[yard]).unwrap();
+        let zones = vec![square(3.0, -1.0, 2.0, 10), square(8.0, -1.0, 2.0, 2), square(-12.0, -1.0, 2.0, 10)];
+        let points: Vec<DVec2> = zones.iter().map(zone_point).collect();
+        let f = QueryFilter::uniform(mesh.len());
+        let mut a = one_agent(0.0, 0.0, DVec2::X);
+        a.known[0] = 0b111;
+        // zone 0 is inside a hole (not on the mesh): unreachable; zone 1 has room
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], &mesh, &f), Some(1));
+        // zone 1 full with those already heading there: the far zone 2
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 2, 0], &mesh, &f), Some(2));
+        // it knows nothing: no target
+        a.known[0] = 0;
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], &mesh, &f), None);
+    }
+
+    #[test]
+    fn density_factor_fades_and_stops() {
+        let m = AgentModel::default();
+        assert_eq!(density_factor(1.0, &m), 1.0);
+        assert!((density_factor(5.0, &m) - 0.5).abs() < 1e-12);
+        assert_eq!(density_factor(7.0, &m), 0.0);
+    }
+
+    #[test]
+    fn escapes_point_away_from_the_hazard() {
+        let e = whirlpool_escape(DVec2::new(3.0, 0.0), DVec2::ZERO, DVec3::new(0.0, 1.0, 0.0));
+        assert!(e.x > 0.0 && e.y > 0.0, "outward and along the current: {e}");
+        let side = DVec2::Y;
+        assert_eq!(drop_escape(DVec2::ZERO, DVec2::new(5.0, 0.0), DVec3::X, side), side);
+        let down = drop_escape(DVec2::new(6.0, 0.0), DVec2::new(5.0, 0.0), DVec3::X, side);
+        assert!(down.x > 0.5 && down.y > 0.0);
+    }
+}
