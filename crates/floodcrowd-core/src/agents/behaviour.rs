@@ -190,9 +190,12 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, near: &[usize], walls: &W
         return e;
     }
     let x = agents.pos[i].truncate();
+    // the planned path already keeps off the walls up to the next waypoint: look no further than it
+    let to_wp = agents.path[i].get(agents.next[i]).map_or(f64::INFINITY, |w| (*w - x).length());
+    let look = m.scan_distance.min(to_wp.max(0.3));
     let ri = agents.radius[i];
     let free = |d: DVec2| {
-        let end = x + d * m.scan_distance;
+        let end = x + d * look;
         let bodies = near.iter().all(|&j| {
             let c = agents.pos[j].truncate();
             let ab = end - x;
@@ -200,7 +203,7 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, near: &[usize], walls: &W
             // only bodies ahead count (those we already overlap sideways are the crowd's business)
             t <= 0.0 || (x + ab * t - c).length() >= ri + agents.radius[j]
         });
-        bodies && clear_of_walls(walls, x, x + d * (m.scan_distance + ri))
+        bodies && clear_of_walls(walls, x, x + d * (look + ri))
     };
     let steps = (m.scan_angle / 10.0).floor() as i32;
     for k in 0..=steps {
@@ -215,6 +218,20 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, near: &[usize], walls: &W
         }
     }
     e
+}
+
+/// Exploring without a known target: keep the heading, turn away from a wall
+/// ahead (to the left first: walls are followed, so gaps get found), and let the
+/// heading drift by up to ±`drift` [rad] (`u` in [0, 1) from the run's stream).
+pub fn explore(x: DVec2, heading: DVec2, walls: &Walls, u: f64, drift: f64) -> DVec2 {
+    let h = DVec2::from_angle((2.0 * u - 1.0) * drift).rotate(heading);
+    for k in 0..8 {
+        let d = DVec2::from_angle(k as f64 * std::f64::consts::FRAC_PI_4).rotate(h);
+        if clear_of_walls(walls, x, x + d * 2.0) {
+            return d;
+        }
+    }
+    h
 }
 
 /// Whirlpool strategy (SPEC §S7): follow the current and move away from the

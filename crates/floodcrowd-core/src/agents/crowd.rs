@@ -220,6 +220,8 @@ pub struct Agents {
     pub jammed: Vec<bool>,
     /// Replans so far.
     pub replans: Vec<u32>,
+    /// When the agent last replanned because it was off its path [s].
+    pub last_offpath_plan: Vec<f64>,
     /// The hazard it reacts to at the last step (0 none, 1 whirlpool, 2 level drop).
     pub reacting: Vec<u8>,
 }
@@ -267,6 +269,7 @@ impl Agents {
         self.density.push(0.0);
         self.jammed.push(false);
         self.replans.push(0);
+        self.last_offpath_plan.push(f64::NEG_INFINITY);
         self.reacting.push(0);
     }
 
@@ -442,7 +445,7 @@ fn closest_on_segment(a: DVec2, b: DVec2, p: DVec2) -> DVec2 {
 
 /// A counter-based uniform number in [0, 1) from (seed, agent, step, k): the
 /// casual force does not depend on the order or the thread agents are stepped on.
-fn hash_uniform(seed: u64, agent: u32, step: u64, k: u64) -> f64 {
+pub fn hash_uniform(seed: u64, agent: u32, step: u64, k: u64) -> f64 {
     let mut z = seed ^ (agent as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ step.wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ k.wrapping_mul(0x94D0_49BB_1331_11EB);
     // splitmix64 finaliser
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -464,13 +467,14 @@ pub fn crowd_forces(agents: &Agents, walls: &Walls, model: &AgentModel, grid: &m
     let n = agents.len();
     out.clear();
     out.resize(n, DVec3::ZERO);
-    // only active agents are bodies in the crowd; safe agents stand (still bodies), exited ones are gone
+    // only active agents are bodies in the crowd: people who reached safety step
+    // aside (they would otherwise pile up at a safe zone's edge and block it), exited ones are gone
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
     let reach = (2.0 * r_max + model.interaction_cutoff).max(1e-3);
     if (grid.cell_size() as f64 - reach).abs() > 1e-9 {
         *grid = CellGrid::new(reach as f32);
     }
-    let present: Vec<usize> = (0..n).filter(|&i| agents.state[i] != AgentState::Exited).collect();
+    let present: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
     let flat: Vec<Vec3> = present.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
     let perm: Vec<u32> = grid.build(&flat).to_vec();
     let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();

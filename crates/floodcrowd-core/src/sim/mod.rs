@@ -312,12 +312,15 @@ impl World {
         let n = self.agents.len();
         // tactical layer (SPEC §S11.5): replan agents pushed off their legs
         if let Some(mesh) = &self.navmesh {
-            let tol = self.agent_model.replan_distance;
-            let off: Vec<usize> = (0..n).filter(|&i| self.agents.off_path(i, tol)).collect();
+            // at most once per target interval each, so that sidestepping in a crowd does not replan every step
+            let (tol, every) = (self.agent_model.replan_distance, self.agent_model.target_interval);
+            let now = self.time;
+            let off: Vec<usize> = (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
             if !off.is_empty() {
                 let f = QueryFilter::uniform(mesh.len());
                 for i in off {
                     self.agents.plan(i, mesh, &f, self.method);
+                    self.agents.last_offpath_plan[i] = now;
                 }
             }
         }
@@ -387,6 +390,16 @@ impl World {
                     }
                 }
             }
+            // keep a target while it still qualifies (room left counting those heading
+            // there, still reachable): re-choosing every interval makes crowds flip-flop
+            if let Some(k) = self.agents.target[i] {
+                let others = heading_to[k] - 1;
+                let room = self.safe_zones[k].occupants + others < self.safe_zones[k].capacity;
+                let reachable = room && matches!(crate::nav::find_corridor(mesh, self.agents.pos[i].truncate(), points[k], &filter), Ok(c) if !c.partial);
+                if room && reachable {
+                    continue;
+                }
+            }
             let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, mesh, &filter);
             if t != self.agents.target[i] {
                 self.agents.target[i] = t;
@@ -439,10 +452,16 @@ impl World {
             }
         }
         let mut dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, &m)).collect();
-        // agents that seek safety but know no zone keep walking along their heading
+        // agents that seek safety but know no zone explore: along their heading,
+        // turning away from walls, drifting a little once per target interval
+        let period = m.target_interval;
+        let new_interval = (self.time / period).floor() != ((self.time + _dt) / period).floor();
         for i in 0..n {
             if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright() {
-                dirs[i] = self.agents.heading[i];
+                let u = if new_interval { crate::agents::crowd::hash_uniform(self.seed, self.agents.id[i], self.step_count, 7) } else { 0.5 };
+                let e = crate::agents::behaviour::explore(self.agents.pos[i].truncate(), self.agents.heading[i], &self.walls, u, 0.5);
+                self.agents.heading[i] = e;
+                dirs[i] = e;
             }
         }
         // hazard strategies (perceived within the reaction distance)
@@ -489,10 +508,11 @@ impl World {
         }
         for i in 0..n {
             dirs[i] *= density_factor(self.agents.density[i], &m);
+            let exploring = self.agents.seek_safety[i] && self.agents.target[i].is_none();
             let v = self.agents.vel[i].truncate();
-            if v.length() > 0.1 {
+            if !exploring && v.length() > 0.1 {
                 self.agents.heading[i] = v.normalize();
-            } else if dirs[i] != DVec2::ZERO {
+            } else if !exploring && dirs[i] != DVec2::ZERO {
                 self.agents.heading[i] = dirs[i].normalize();
             }
         }
