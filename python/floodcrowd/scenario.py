@@ -91,6 +91,8 @@ class TerrainSpec(_Model):
     bank_height: Optional[float] = Field(default=None, gt=0)
     bank_slope_width: Optional[float] = Field(default=None, ge=0)
     bed_z: float = 0.0
+    step_x: Optional[float] = Field(default=None, description="channel: the bed drops from this x on [m]")
+    step_height: float = Field(default=0.0, ge=0, description="channel: by this much [m]")
 
     @model_validator(mode="after")
     def _needs(self):
@@ -333,6 +335,7 @@ class ControlSpec(_Model):
 
     description: str = ""
     set: list[str] = Field(min_length=1, description="overrides, as --set KEY=VALUE")
+    count_beyond_x: Optional[float] = Field(default=None, description="also count the agents that got beyond this x [m] (e.g. over a drop)")
 
 
 class SafeZoneSpec(_Model):
@@ -393,6 +396,8 @@ class Scenario(_Model):
                 cell=t.cell,
                 origin=(d.min[0], d.min[1]),
                 bed_z=t.bed_z,
+                step_x=t.step_x,
+                step_height=t.step_height,
             )
             origin = (d.min[0], d.min[1])
         else:

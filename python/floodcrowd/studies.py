@@ -236,6 +236,8 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
         feet = [MplPath(np.asarray(b.polygon, dtype=float)) for b in sc.buildings]
         r = sim.agents.bodies["radius"]
         series, worst, inside, reacted = [], [0.0], [0], np.zeros(n, dtype=bool)
+        beyond = np.zeros(n, dtype=bool)
+        line = sc0.control.count_beyond_x
 
         def frame(s, k):
             st = s.agents.state_codes
@@ -251,6 +253,8 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
             for f in feet:
                 inside[0] += int(f.contains_points(p[st != 5]).sum())
             reacted[:] |= s.agents.behaviour["reacting"] > 0
+            if line is not None:
+                beyond[:] |= (p[:, 0] > line) & np.isin(st, (1, 2, 3))  # in the water beyond the line
 
         t0 = time.perf_counter()
         sim.run(progress=False, on_frame=frame, output_rate=rate)
@@ -264,6 +268,7 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
             "unstable_or_swept": int(sum(1 for x in sim.agents.instabilities() if x is not None)),
             "worst_overlap_R": worst[0], "positions_inside_buildings": inside[0],
             "over_capacity": bool((occ > caps).any()) if len(caps) else False,
+            "beyond_x": None if line is None else int(beyond.sum()), "line_x": line,
             "series": series, "wall_s": time.perf_counter() - t0,
         })
     return out
@@ -273,7 +278,8 @@ def format_study(name: str, runs: list[dict]) -> str:
     keys = [("fraction safe", lambda r: f"{r['fraction_safe']:.2f} ({r['safe']}/{r['agents']})"),
             ("mean time to safety [s]", lambda r: "" if r["mean_time_to_safety_s"] is None else f"{r['mean_time_to_safety_s']:.1f}"),
             ("replans", lambda r: str(r["replans"])), ("reacted to a hazard", lambda r: str(r["reacted_to_hazard"])),
-            ("lost footing", lambda r: str(r["unstable_or_swept"])), ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
+            ("lost footing", lambda r: str(r["unstable_or_swept"])),
+            ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"), ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
             ("positions inside buildings", lambda r: str(r["positions_inside_buildings"])), ("a zone over capacity", lambda r: str(r["over_capacity"])),
             ("wall [s]", lambda r: f"{r['wall_s']:.1f}")]
     lines = [f"| {name} | " + " | ".join(r["run"] for r in runs) + " |", "|---|" + "---|" * len(runs)]

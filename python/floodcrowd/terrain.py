@@ -4,6 +4,7 @@ shapes, all turned into one regular height grid (the core's ``Heightfield``)."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -17,11 +18,15 @@ def channel(
     cell: float,
     origin=(0.0, 0.0),
     bed_z: float = 0.0,
+    step_x: Optional[float] = None,
+    step_height: float = 0.0,
 ) -> np.ndarray:
     """A straight channel along x: a flat bed of ``bed_width`` [m] at ``bed_z``
     [m], centred in y, whose banks rise linearly to ``bed_z + bank_height`` over
     ``bank_slope_width`` [m] and stay flat beyond. Returns heights
-    ``[(ny, nx) f32]`` on nodes spaced ``cell`` [m] from ``origin``."""
+    ``[(ny, nx) f32]`` on nodes spaced ``cell`` [m] from ``origin``. With
+    ``step_x`` [m], the whole section drops by ``step_height`` [m] from there
+    on (a sudden fall of the riverbed, scenario 4)."""
     nx = int(round(length / cell)) + 1
     ny = int(round(width / cell)) + 1
     y = origin[1] + np.arange(ny) * cell
@@ -29,7 +34,11 @@ def channel(
     off = np.abs(y - yc) - 0.5 * bed_width
     rise = np.clip(off / max(bank_slope_width, 1e-9), 0.0, 1.0) * bank_height
     z = bed_z + rise
-    return np.repeat(z[:, None], nx, axis=1).astype(np.float32)
+    out = np.repeat(z[:, None], nx, axis=1)
+    if step_x is not None and step_height:
+        x = origin[0] + np.arange(nx) * cell
+        out = out - np.where(x >= step_x, step_height, 0.0)[None, :]
+    return out.astype(np.float32)
 
 
 def geotiff_transform(path: Path):

@@ -15,7 +15,8 @@
 //!   (eq. 16, `v·(0, 0, −1) > FallLimit`), (b) the water surface varies by more
 //!   than `drop_limit` over the cell's 3 × 3 neighbourhood (wet cells).
 //!
-//! Only wet cells take part (at least half a layer of particles: a few
+//! A cell flagged as a level drop is not also flagged as a whirlpool (falling
+//! water converges and goes down too). Only wet cells take part (at least half a layer of particles: a few
 //! splashed particles are not a water column).
 //!
 //! `hazard` depends on `grid` only; `sim` runs it on its own schedule.
@@ -139,7 +140,7 @@ impl HazardField {
                     && points.iter().any(|s| (*s - f.center(c)).length_squared() <= r2)
             })
             .collect();
-        f.drop = (0..nc)
+        let drop: Vec<bool> = (0..nc)
             .map(|c| {
                 if !wet(c) || -f.velocity[c].z <= p.fall_limit {
                     return false;
@@ -163,6 +164,14 @@ impl HazardField {
                 hi_s - lo_s > p.drop_limit
             })
             .collect();
+        // water falling over a drop also converges and goes down: a cell that is a
+        // level drop is not (also) called a whirlpool
+        for c in 0..nc {
+            if drop[c] {
+                f.whirlpool[c] = false;
+            }
+        }
+        f.drop = drop;
         f
     }
 }

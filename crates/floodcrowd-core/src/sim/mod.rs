@@ -477,16 +477,6 @@ impl World {
                 let nearest = |flags: &[bool]| {
                     (0..flags.len()).filter(|&c| flags[c]).map(|c| (hz.center(c), (hz.center(c) - xf).length_squared())).filter(|(_, d)| *d <= r2).min_by(|a, b| a.1.total_cmp(&b.1))
                 };
-                if m.whirlpool_strategy {
-                    if let Some((c, _)) = nearest(&hz.whirlpool) {
-                        // the spiral centre: the mean of the flagged cells around the nearest one
-                        let near: Vec<glam::Vec2> = (0..hz.whirlpool.len()).filter(|&k| hz.whirlpool[k] && (hz.center(k) - c).length() < 3.0 * hz.cell).map(|k| hz.center(k)).collect();
-                        let centre = near.iter().copied().sum::<glam::Vec2>() / near.len() as f32;
-                        dirs[i] = whirlpool_escape(x, centre.as_dvec2(), self.agents.flow[i]);
-                        self.agents.reacting[i] = 1;
-                        continue;
-                    }
-                }
                 if m.drop_strategy {
                     if let Some((c, _)) = nearest(&hz.drop) {
                         let u = self.agents.flow[i].truncate().try_normalize().unwrap_or(DVec2::X);
@@ -495,6 +485,16 @@ impl World {
                         let slow = if speed_at(x + side * 2.0) <= speed_at(x - side * 2.0) { side } else { -side };
                         dirs[i] = drop_escape(x, c.as_dvec2(), self.agents.flow[i], slow);
                         self.agents.reacting[i] = 2;
+                        continue;
+                    }
+                }
+                if m.whirlpool_strategy {
+                    if let Some((c, _)) = nearest(&hz.whirlpool) {
+                        // the spiral centre: the mean of the flagged cells around the nearest one
+                        let near: Vec<glam::Vec2> = (0..hz.whirlpool.len()).filter(|&k| hz.whirlpool[k] && (hz.center(k) - c).length() < 3.0 * hz.cell).map(|k| hz.center(k)).collect();
+                        let centre = near.iter().copied().sum::<glam::Vec2>() / near.len() as f32;
+                        dirs[i] = whirlpool_escape(x, centre.as_dvec2(), self.agents.flow[i]);
+                        self.agents.reacting[i] = 1;
                         continue;
                     }
                 }
