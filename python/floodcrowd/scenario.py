@@ -316,6 +316,8 @@ class AgentModelSpec(_Model):
     whirlpool_strategy: bool = True
     drop_strategy: bool = True
     reaction_distance: float = Field(default=6.0, ge=0, description="[m]")
+    route_alpha: float = Field(default=0.2, ge=0, description="α of eq. 14, per person/m²")
+    route_beta: float = Field(default=0.5, ge=0, description="β of eq. 14, per m/s of water speed")
 
 
 class HazardSpec(_Model):

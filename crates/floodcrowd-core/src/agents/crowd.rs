@@ -283,7 +283,16 @@ impl Agents {
         self.next[i] = 0;
         let Some(g) = self.goal[i] else { return };
         let s = self.pos[i].truncate();
-        if let Ok(c) = find_corridor(mesh, s, g, filter) {
+        let found = match find_corridor(mesh, s, g, filter) {
+            // standing in an impassable polygon: it may still leave it
+            Err(crate::nav::astar::PathError::StartImpassable) => mesh.locate(s).and_then(|p| {
+                let mut f = filter.clone();
+                f.passable[p] = true;
+                find_corridor(mesh, s, g, &f).ok()
+            }),
+            r => r.ok(),
+        };
+        if let Some(c) = found {
             let pts = smooth(method, &c, self.radius[i]);
             self.path[i] = pts;
             self.next[i] = 1.min(self.path[i].len().saturating_sub(1));

@@ -103,6 +103,10 @@ pub struct AgentModel {
     pub drop_strategy: bool,
     /// Hazards closer than this trigger the strategies [m].
     pub reaction_distance: f64,
+    /// α of eq. 14: path cost per person/m² in a polygon [-].
+    pub route_alpha: f64,
+    /// β of eq. 14: path cost per m/s of (wet-weighted) water speed in a polygon [s/m].
+    pub route_beta: f64,
 }
 
 impl Default for AgentModel {
@@ -144,6 +148,8 @@ impl Default for AgentModel {
             whirlpool_strategy: true,
             drop_strategy: true,
             reaction_distance: 6.0,
+            route_alpha: 0.2,
+            route_beta: 0.5,
         }
     }
 }
@@ -193,6 +199,8 @@ impl AgentModel {
         nonneg("scan_angle", self.scan_angle)?;
         pos("scan_distance", self.scan_distance)?;
         nonneg("reaction_distance", self.reaction_distance)?;
+        nonneg("route_alpha", self.route_alpha)?;
+        nonneg("route_beta", self.route_beta)?;
         if self.rays < 1 {
             return Err(FloodcrowdError::invalid("agent_model.rays", self.rays, "at least 1"));
         }

@@ -317,7 +317,7 @@ impl World {
             let now = self.time;
             let off: Vec<usize> = (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
             if !off.is_empty() {
-                let f = QueryFilter::uniform(mesh.len());
+                let f = self.route_filter(mesh);
                 for i in off {
                     self.agents.plan(i, mesh, &f, self.method);
                     self.agents.last_offpath_plan[i] = now;
@@ -347,8 +347,8 @@ impl World {
         let b = solids.domain.bounds;
         let inside = |p: DVec3| p.x >= b.min.x as f64 && p.x <= b.max.x as f64 && p.y >= b.min.y as f64 && p.y <= b.max.y as f64;
         let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.safe_zones, &mut self.events);
-        if let Some(mesh) = &self.navmesh {
-            let f = QueryFilter::uniform(mesh.len());
+        if let (Some(mesh), false) = (&self.navmesh, recovered.is_empty()) {
+            let f = self.route_filter(mesh);
             for i in recovered {
                 self.agents.plan(i, mesh, &f, self.method);
             }
@@ -409,11 +409,18 @@ impl World {
         }
     }
 
-    /// The query filter for routing (SPEC §S5.2): eq. 14 costs are not refreshed
-    /// here yet (uniform), impassable polygons are those whose hazard cell has
-    /// depth × speed above 1 m²/s.
+    /// The query filter for routing (SPEC §S5.2): eq. 14 costs from the agents
+    /// and the water now (`route_alpha` per person/m², `route_beta` per m/s of
+    /// wet-weighted water speed); impassable polygons are those whose hazard cell
+    /// has depth × speed above 1 m²/s (the agent's own polygon stays passable).
     fn route_filter(&self, mesh: &NavMesh) -> QueryFilter {
-        let mut f = QueryFilter::uniform(mesh.len());
+        let m = &self.agent_model;
+        let mut f = if m.route_alpha > 0.0 || m.route_beta > 0.0 {
+            let people: Vec<DVec2> = (0..self.agents.len()).filter(|&i| self.agents.state[i].is_active()).map(|i| self.agents.pos[i].truncate()).collect();
+            QueryFilter::from_crowd_and_water(mesh, &people, &self.water.pos, &self.water.vel, m.route_alpha, m.route_beta, self.params.spacing as f64)
+        } else {
+            QueryFilter::uniform(mesh.len())
+        };
         if let Some(hz) = &self.hazard {
             for p in 0..mesh.len() {
                 let c = mesh.centroids[p];
