@@ -107,6 +107,9 @@ pub struct AgentModel {
     pub route_alpha: f64,
     /// β of eq. 14: path cost per m/s of (wet-weighted) water speed in a polygon [s/m].
     pub route_beta: f64,
+    /// Route around the flood: polygons too deep and fast are impassable, and a
+    /// path that comes to cross one is replanned (SPEC §S5.5). Off: fixed routes.
+    pub hazard_routing: bool,
 }
 
 impl Default for AgentModel {
@@ -150,6 +153,7 @@ impl Default for AgentModel {
             reaction_distance: 6.0,
             route_alpha: 0.2,
             route_beta: 0.5,
+            hazard_routing: true,
         }
     }
 }

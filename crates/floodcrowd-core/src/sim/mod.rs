@@ -361,9 +361,6 @@ impl World {
     fn strategic(&mut self, dt: f64) {
         use crate::agents::behaviour::{choose_target, look_around, share_knowledge, zone_point};
         let Some(mesh) = &self.navmesh else { return };
-        if self.safe_zones.is_empty() || !self.agents.seek_safety.iter().any(|&s| s) {
-            return;
-        }
         let period = self.agent_model.target_interval;
         let due = (self.time / period).floor() != ((self.time + dt) / period).floor() || self.step_count == 0;
         if !due {
@@ -373,6 +370,26 @@ impl World {
         let solids = &self.solids;
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         let n = self.agents.len();
+        // tactical: a path that now crosses an impassable polygon is replanned
+        if m.hazard_routing && self.hazard.is_some() {
+            let filter = self.route_filter(mesh);
+            for i in 0..n {
+                if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 {
+                    continue;
+                }
+                let path = &self.agents.path[i];
+                let k0 = self.agents.next[i].max(1);
+                let blocked = (k0..path.len()).any(|k| {
+                    (0..=4).any(|s| mesh.locate(path[k - 1].lerp(path[k], s as f64 / 4.0)).is_some_and(|p| !filter.passable[p]))
+                });
+                if blocked {
+                    self.agents.plan(i, mesh, &filter, self.method);
+                }
+            }
+        }
+        if self.safe_zones.is_empty() || !self.agents.seek_safety.iter().any(|&s| s) {
+            return;
+        }
         let look: Vec<usize> = (0..n).filter(|&i| self.agents.seek_safety[i] && self.agents.state[i].is_upright()).collect();
         let seen: Vec<u64> = look.par_iter().map(|&i| look_around(&self.agents, i, &self.safe_zones, &self.walls, &ground, m)).collect();
         for (k, &i) in look.iter().enumerate() {
@@ -415,6 +432,9 @@ impl World {
     /// has depth × speed above 1 m²/s (the agent's own polygon stays passable).
     fn route_filter(&self, mesh: &NavMesh) -> QueryFilter {
         let m = &self.agent_model;
+        if !m.hazard_routing {
+            return QueryFilter::uniform(mesh.len());
+        }
         let mut f = if m.route_alpha > 0.0 || m.route_beta > 0.0 {
             let people: Vec<DVec2> = (0..self.agents.len()).filter(|&i| self.agents.state[i].is_active()).map(|i| self.agents.pos[i].truncate()).collect();
             QueryFilter::from_crowd_and_water(mesh, &people, &self.water.pos, &self.water.vel, m.route_alpha, m.route_beta, self.params.spacing as f64)
