@@ -288,7 +288,7 @@ pub fn exchange(
                     let target = drag + DVec3::Z * lift;
                     // the water gets −target in all: −f_c is already on the body, spread the rest
                     let corr = target + f_c;
-                    spread(&mut out, ts, ring, tables, -corr, w.mass, w.h);
+                    spread(&mut out, ts, ring, tables, -corr, w.mass);
                     (out, target, lift)
                 }
                 BuoyancyModel::Paper => {
@@ -323,11 +323,10 @@ pub fn exchange(
 
 /// Spread a force `f` [N] over the particles touching a body (weighted by the
 /// density kernel share), or over its sensing ring when none touches it.
-fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], tables: &WallTables, f: DVec3, mass: f32, h: f32) {
+fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], tables: &WallTables, f: DVec3, mass: f32) {
     if f == DVec3::ZERO {
         return;
     }
-    let _ = h;
     let ws: Vec<f32> = ts.iter().map(|t| tables.phi(t.q.max(0.0)) + 1e-6).collect();
     let sum: f32 = ws.iter().sum();
     if !ts.is_empty() && sum > 0.0 {
