@@ -24,6 +24,17 @@ SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
 
 
+def worst_overlap(p: np.ndarray, r: np.ndarray) -> float:
+    """Largest overlap of two bodies at positions ``p [(N, 2)]`` [m] with radii
+    ``r [(N,)]`` [m], as a fraction of the smaller radius (negative: none touch)."""
+    if len(p) < 2:
+        return float("-inf")
+    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)
+    ov = (r[:, None] + r[None, :] - d) / np.minimum(r[:, None], r[None, :])
+    np.fill_diagonal(ov, -np.inf)
+    return float(ov.max())
+
+
 @dataclass
 class BottleneckResult:
     """Door crossings of one bottleneck run."""
@@ -70,13 +81,7 @@ def bottleneck(seed: int = 0, scenario: Optional[Path] = None, rate: float = 50.
         new = np.isnan(crossed) & ((p[:, 0] >= DOOR_LINE_X) | (st == 5))
         crossed[new] = s.time
         active = st < 4
-        if active.sum() > 1:
-            q = p[active, :2]
-            d = np.linalg.norm(q[:, None, :] - q[None, :, :], axis=2)
-            r = radius[active]
-            ov = (r[:, None] + r[None, :] - d) / np.minimum(r[:, None], r[None, :])
-            np.fill_diagonal(ov, -np.inf)
-            worst[0] = max(worst[0], float(ov.max()))
+        worst[0] = max(worst[0], worst_overlap(p[active, :2], radius[active]))
 
     t0 = time.perf_counter()
     until = sc.run.duration
@@ -244,12 +249,7 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
             series.append((s.time, float(np.mean(st == 4))))
             p = s.agents.positions[:, :2]
             act = st < 4
-            if act.sum() > 1:
-                q, rr = p[act], r[act]
-                d = np.linalg.norm(q[:, None] - q[None], axis=2)
-                ov = (rr[:, None] + rr[None] - d) / np.minimum(rr[:, None], rr[None])
-                np.fill_diagonal(ov, -np.inf)
-                worst[0] = max(worst[0], float(ov.max()))
+            worst[0] = max(worst[0], worst_overlap(p[act], r[act]))
             for f in feet:
                 inside[0] += int(f.contains_points(p[st != 5]).sum())
             reacted[:] |= s.agents.behaviour["reacting"] > 0

@@ -12,11 +12,10 @@
 //!   `density_stop`), [`local_scan`] (Fig. 6: the occlusion-free direction with
 //!   the smallest angle to the target), [`whirlpool_escape`], [`drop_escape`].
 
-use super::crowd::{Agents, SafeZone, Walls};
+use super::crowd::{AgentIndex, Agents, SafeZone, Walls};
 use super::model::AgentModel;
-use crate::grid::CellGrid;
 use crate::nav::{find_corridor, NavMesh, QueryFilter};
-use glam::{DVec2, DVec3, Vec3};
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 /// Do segments `a–b` and `c–d` cross (proper or touching)?
@@ -84,28 +83,21 @@ pub fn look_around(agents: &Agents, i: usize, zones: &[SafeZone], walls: &Walls,
 
 /// Scenario 5: every active agent learns what the agents within
 /// `communication_radius` knew at the start of this exchange (one hop per call).
-pub fn share_knowledge(agents: &mut Agents, radius: f64) {
+pub fn share_knowledge(agents: &mut Agents, index: &AgentIndex, radius: f64) {
     if radius <= 0.0 {
         return;
     }
-    let n = agents.len();
-    let act: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
-    let mut grid = CellGrid::new(radius as f32);
-    let flat: Vec<Vec3> = act.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
-    let perm = grid.build(&flat).to_vec();
-    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
     let old = agents.known.clone();
-    let new: Vec<u64> = act
+    let new: Vec<u64> = index
+        .active
         .par_iter()
         .map(|&i| {
             let mut m = old[i];
-            grid.for_each_within(&sorted, flat[act.iter().position(|&a| a == i).unwrap()], radius as f32, |k, _| {
-                m |= old[act[perm[k] as usize]];
-            });
+            index.near(index.position(i), radius, i, |j, _| m |= old[j]);
             m
         })
         .collect();
-    for (k, &i) in act.iter().enumerate() {
+    for (k, &i) in index.active.iter().enumerate() {
         agents.known[i] = new[k];
     }
 }
@@ -147,29 +139,19 @@ pub fn choose_target(agents: &Agents, i: usize, zones: &[SafeZone], points: &[DV
 
 /// SPH estimate of the crowd density at each agent [persons/m²]: `Σ_j W(r_ij)`
 /// with the 2D poly6 kernel of radius `radius` (self included).
-pub fn crowd_density(agents: &Agents, radius: f64) -> Vec<f64> {
-    let n = agents.len();
-    let act: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
-    let mut out = vec![0.0; n];
-    if act.is_empty() {
-        return out;
-    }
-    let mut grid = CellGrid::new(radius as f32);
-    let flat: Vec<Vec3> = act.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
-    let perm = grid.build(&flat).to_vec();
-    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
+pub fn crowd_density(agents: &Agents, index: &AgentIndex, radius: f64) -> Vec<f64> {
+    let mut out = vec![0.0; agents.len()];
     let c = 4.0 / (std::f64::consts::PI * radius.powi(8));
-    let dens: Vec<f64> = (0..act.len())
-        .into_par_iter()
-        .map(|k| {
-            let mut s = 0.0;
-            grid.for_each_within(&sorted, flat[k], radius as f32, |_, d2| {
-                s += c * (radius * radius - d2 as f64).powi(3);
-            });
+    let dens: Vec<f64> = index
+        .active
+        .par_iter()
+        .map(|&i| {
+            let mut s = c * radius.powi(6); // the agent itself
+            index.near(index.position(i), radius, i, |_, d2| s += c * (radius * radius - d2).powi(3));
             s
         })
         .collect();
-    for (k, &i) in act.iter().enumerate() {
+    for (k, &i) in index.active.iter().enumerate() {
         out[i] = dens[k];
     }
     out
@@ -185,7 +167,7 @@ pub fn density_factor(rho: f64, m: &AgentModel) -> f64 {
 /// alternately right and left in 10° steps up to `scan_angle`; return the first
 /// (smallest angle) whose look-ahead segment of `scan_distance` meets no other
 /// body and no wall, or `e` itself when all are blocked.
-pub fn local_scan(agents: &Agents, i: usize, e: DVec2, near: &[usize], walls: &Walls, m: &AgentModel) -> DVec2 {
+pub fn local_scan(agents: &Agents, i: usize, e: DVec2, index: &AgentIndex, walls: &Walls, m: &AgentModel) -> DVec2 {
     if m.scan_angle <= 0.0 || e == DVec2::ZERO {
         return e;
     }
@@ -194,6 +176,8 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, near: &[usize], walls: &W
     let to_wp = agents.path[i].get(agents.next[i]).map_or(f64::INFINITY, |w| (*w - x).length());
     let look = m.scan_distance.min(to_wp.max(0.3));
     let ri = agents.radius[i];
+    let mut near = Vec::new();
+    index.near(x, look + 2.0 * ri, i, |j, _| near.push(j));
     let free = |d: DVec2| {
         let end = x + d * look;
         let bodies = near.iter().all(|&j| {

@@ -10,7 +10,7 @@ use super::stability::xia2014::{classify, Instability, XiaCoefficients};
 use super::walking_speed::walking_speed;
 use crate::grid::CellGrid;
 use crate::nav::smoothing::{smooth, Method};
-use crate::nav::{find_corridor, NavMesh, QueryFilter};
+use crate::nav::{closest_on_segment, find_corridor, NavMesh, QueryFilter};
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -443,13 +443,58 @@ impl Walls {
     }
 }
 
-fn closest_on_segment(a: DVec2, b: DVec2, p: DVec2) -> DVec2 {
-    let ab = b - a;
-    let l2 = ab.length_squared();
-    if l2 == 0.0 {
-        return a;
+
+/// The active agents on the cell grid (SPEC §S2's one grid, over the x–y
+/// positions), for every neighbour query of one step.
+pub struct AgentIndex {
+    /// Active agent indices, in the order `flat` holds them.
+    pub active: Vec<usize>,
+    flat: Vec<Vec3>,
+    sorted: Vec<Vec3>,
+    perm: Vec<u32>,
+    /// Where each agent sits in `active` (`u32::MAX` when inactive).
+    slot: Vec<u32>,
+    grid: CellGrid,
+}
+
+impl AgentIndex {
+    /// Index the active agents with cells of `radius` [m] (the largest query radius).
+    pub fn build(agents: &Agents, radius: f64) -> AgentIndex {
+        let active: Vec<usize> = (0..agents.len()).filter(|&i| agents.state[i].is_active()).collect();
+        let flat: Vec<Vec3> = active.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
+        let mut grid = CellGrid::new(radius.max(1e-3) as f32);
+        let perm = grid.build(&flat).to_vec();
+        let sorted = perm.iter().map(|&k| flat[k as usize]).collect();
+        let mut slot = vec![u32::MAX; agents.len()];
+        for (k, &i) in active.iter().enumerate() {
+            slot[i] = k as u32;
+        }
+        AgentIndex { active, flat, sorted, perm, slot, grid }
     }
-    a + ab * ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+
+    /// Visit every other active agent closer than `r` [m] (at most the cell size) to
+    /// point `p` (x, y), with its squared distance; `skip` is left out.
+    pub fn near(&self, p: DVec2, r: f64, skip: usize, mut f: impl FnMut(usize, f64)) {
+        let q = Vec3::new(p.x as f32, p.y as f32, 0.0);
+        let r = (r as f32).min(self.grid.cell_size());
+        self.grid.for_each_within(&self.sorted, q, r, |s, d2| {
+            let j = self.active[self.perm[s] as usize];
+            if j != skip {
+                f(j, d2 as f64);
+            }
+        });
+    }
+
+    /// Is agent `i` indexed (active)?
+    pub fn has(&self, i: usize) -> bool {
+        self.slot[i] != u32::MAX
+    }
+
+    /// Agent `i`'s indexed position (x, y).
+    pub fn position(&self, i: usize) -> DVec2 {
+        let v = self.flat[self.slot[i] as usize];
+        DVec2::new(v.x as f64, v.y as f64)
+    }
 }
 
 /// A counter-based uniform number in [0, 1) from (seed, agent, step, k): the
@@ -472,21 +517,14 @@ pub fn hash_uniform(seed: u64, agent: u32, step: u64, k: u64) -> f64 {
 /// friction coefficient `κ max(0, −g)` is capped at `m_red / (2 dt)` (reduced mass
 /// of the pair, wall: the agent's mass) so that an explicit step of `dt` [s] can only
 /// damp the sliding velocity, never reverse it (Helbing's κ is stiff at dt = 0.01 s).
-pub fn crowd_forces(agents: &Agents, walls: &Walls, model: &AgentModel, grid: &mut CellGrid, dirs: &[DVec2], dt: f64, out: &mut Vec<DVec3>) {
+/// Only active agents are bodies in the crowd: people who reached safety step
+/// aside (they would otherwise pile up at a safe zone's edge and block it).
+pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &AgentModel, dirs: &[DVec2], dt: f64, out: &mut Vec<DVec3>) {
     let n = agents.len();
     out.clear();
     out.resize(n, DVec3::ZERO);
-    // only active agents are bodies in the crowd: people who reached safety step
-    // aside (they would otherwise pile up at a safe zone's edge and block it), exited ones are gone
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
-    let reach = (2.0 * r_max + model.interaction_cutoff).max(1e-3);
-    if (grid.cell_size() as f64 - reach).abs() > 1e-9 {
-        *grid = CellGrid::new(reach as f32);
-    }
-    let present: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
-    let flat: Vec<Vec3> = present.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
-    let perm: Vec<u32> = grid.build(&flat).to_vec();
-    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
+    let reach = 2.0 * r_max + model.interaction_cutoff;
     let (a_s, b_s, k_b, kappa, lam) = (model.repulsion_strength, model.repulsion_range, model.body_stiffness, model.body_friction, model.anisotropy);
     let cutoff = model.interaction_cutoff;
     out.par_iter_mut().enumerate().for_each(|(i, f)| {
@@ -498,12 +536,7 @@ pub fn crowd_forces(agents: &Agents, walls: &Walls, model: &AgentModel, grid: &m
         let ri = agents.radius[i];
         let e = dirs[i];
         let mut acc = DVec2::ZERO;
-        let q = Vec3::new(xi.x as f32, xi.y as f32, 0.0);
-        grid.for_each_within(&sorted, q, grid.cell_size(), |s, _| {
-            let j = present[perm[s] as usize];
-            if j == i {
-                return;
-            }
+        index.near(xi, reach, i, |j, _| {
             let xj = agents.pos[j].truncate();
             let dvec = xi - xj;
             let d = dvec.length();
@@ -550,36 +583,23 @@ pub fn crowd_forces(agents: &Agents, walls: &Walls, model: &AgentModel, grid: &m
 /// apart along the line of centres, each by half the excess (equal and opposite
 /// displacements, velocities untouched), in `passes` Jacobi passes. Returns the
 /// largest overlap found before correcting, as a fraction of the smaller radius.
-pub fn separate_bodies(agents: &mut Agents, grid: &mut CellGrid, max_overlap: f64, passes: usize) -> f64 {
-    let n = agents.len();
-    let present: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
-    if present.len() < 2 {
-        return 0.0;
-    }
-    let r_max = present.iter().map(|&i| agents.radius[i]).fold(0.0, f64::max);
-    let reach = (2.0 * r_max) as f32 * 1.01;
+pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize) -> f64 {
+    let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
+    let reach = 2.0 * r_max * 1.01;
     let mut worst: f64 = 0.0;
     for pass in 0..passes {
-        if (grid.cell_size() - reach).abs() > 1e-6 {
-            *grid = CellGrid::new(reach);
+        let index = AgentIndex::build(agents, reach);
+        if index.active.len() < 2 {
+            return 0.0;
         }
-        let flat: Vec<Vec3> = present.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
-        let perm: Vec<u32> = grid.build(&flat).to_vec();
-        let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
-        let pos = &agents.pos;
-        let radius = &agents.radius;
-        let moves: Vec<(DVec2, f64)> = present
+        let (pos, radius) = (&agents.pos, &agents.radius);
+        let moves: Vec<(DVec2, f64)> = index
+            .active
             .par_iter()
             .map(|&i| {
                 let xi = pos[i].truncate();
-                let mut m = DVec2::ZERO;
-                let mut w: f64 = 0.0;
-                let q = Vec3::new(xi.x as f32, xi.y as f32, 0.0);
-                grid.for_each_within(&sorted, q, reach, |s, _| {
-                    let j = present[perm[s] as usize];
-                    if j == i {
-                        return;
-                    }
+                let (mut m, mut w) = (DVec2::ZERO, 0.0f64);
+                index.near(xi, reach, i, |j, _| {
                     let dvec = xi - pos[j].truncate();
                     let d = dvec.length();
                     let rmin = radius[i].min(radius[j]);
@@ -598,7 +618,7 @@ pub fn separate_bodies(agents: &mut Agents, grid: &mut CellGrid, max_overlap: f6
             worst = moves.iter().map(|m| m.1).fold(0.0, f64::max);
         }
         let mut any = false;
-        for (k, &i) in present.iter().enumerate() {
+        for (k, &i) in index.active.iter().enumerate() {
             let m = moves[k].0;
             if m != DVec2::ZERO {
                 agents.pos[i].x += m.x;
@@ -837,9 +857,9 @@ mod tests {
         a.vel[1] = DVec3::new(-0.4, 0.5, 0.0);
         // isotropic, so the social term is symmetric too
         let model = AgentModel { anisotropy: 1.0, ..AgentModel::default() };
-        let mut grid = CellGrid::new(1.0);
         let mut out = Vec::new();
-        crowd_forces(&a, &Walls::default(), &model, &mut grid, &[DVec2::ZERO; 2], 0.01, &mut out);
+        let index = AgentIndex::build(&a, 1.1);
+        crowd_forces(&a, &index, &Walls::default(), &model, &[DVec2::ZERO; 2], 0.01, &mut out);
         assert!(out[0].length() > 1000.0, "overlapping bodies push hard: {}", out[0]);
         assert!((out[0] + out[1]).length() < 1e-9 * out[0].length());
     }

@@ -23,4 +23,4 @@ pub mod smoothing;
 
 pub use astar::{find_corridor, Corridor};
 pub use filter::QueryFilter;
-pub use mesh::{NavMesh, NavMeshError};
+pub use mesh::{closest_on_segment, NavMesh, NavMeshError};

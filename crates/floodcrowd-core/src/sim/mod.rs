@@ -15,7 +15,7 @@ mod timers;
 pub use config::{NavigationConfig, PrismConfig, WorldConfig};
 pub use timers::StageTimers;
 
-use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, StepInputs};
+use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, AgentIndex, StepInputs};
 use crate::agents::stability::fd2320::LandUse;
 use crate::agents::{AgentModel, Agents, Event, SafeZone, Walls};
 use crate::error::{BlowUpKind, FloodcrowdError, Result};
@@ -100,7 +100,6 @@ pub struct World {
     /// Largest body overlap before the position correction of the last step [fraction of R].
     pub last_overlap: f64,
     walls: Walls,
-    agent_grid: CellGrid,
     tables: coupling::WallTables,
     touches: Vec<Vec<coupling::Touch>>,
     crowd_buf: Vec<DVec3>,
@@ -206,7 +205,6 @@ impl World {
             last_projected: 0,
             last_overlap: 0.0,
             walls,
-            agent_grid: CellGrid::new(1.0),
             tables: coupling::WallTables::new(h),
             touches: Vec::new(),
             crowd_buf: Vec::new(),
@@ -324,10 +322,15 @@ impl World {
                 }
             }
         }
-        self.strategic(dt);
-        let dirs = self.operational(dt);
+        // one neighbour index of the active agents serves every query of this step before integration
+        let m = &self.agent_model;
+        let r_max = self.agents.radius.iter().cloned().fold(0.0, f64::max);
+        let reach = (2.0 * r_max + m.interaction_cutoff).max(m.communication_radius).max(m.density_radius).max(m.scan_distance + 2.0 * r_max);
+        let index = AgentIndex::build(&self.agents, reach);
+        self.strategic(dt, &index);
+        let dirs = self.operational(dt, &index);
         let model = &self.agent_model;
-        crowd_forces(&self.agents, &self.walls, model, &mut self.agent_grid, &dirs, dt, &mut self.crowd_buf);
+        crowd_forces(&self.agents, &index, &self.walls, model, &dirs, dt, &mut self.crowd_buf);
         self.agents.crowd_force.clone_from(&self.crowd_buf);
         let lift = match loads {
             Some(l) => {
@@ -343,7 +346,7 @@ impl World {
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         let inp = StepInputs { model, ground: &ground, gravity: self.params.gravity.length() as f64, seed: self.seed, step: self.step_count, time: self.time, dt };
         step_agents(&mut self.agents, &dirs, &lift, &inp);
-        self.last_overlap = separate_bodies(&mut self.agents, &mut self.agent_grid, model.max_overlap, 4);
+        self.last_overlap = separate_bodies(&mut self.agents, model.max_overlap, 4);
         let b = solids.domain.bounds;
         let inside = |p: DVec3| p.x >= b.min.x as f64 && p.x <= b.max.x as f64 && p.y >= b.min.y as f64 && p.y <= b.max.y as f64;
         let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.safe_zones, &mut self.events);
@@ -358,7 +361,7 @@ impl World {
     /// Strategic layer (SPEC §S5.4), every `target_interval`: agents that seek
     /// safety look around, share what they know, and (re)choose a target by the
     /// paper's three rules; the tactical layer plans the path to it.
-    fn strategic(&mut self, dt: f64) {
+    fn strategic(&mut self, dt: f64, index: &AgentIndex) {
         use crate::agents::behaviour::{choose_target, look_around, share_knowledge, zone_point};
         let Some(mesh) = &self.navmesh else { return };
         let period = self.agent_model.target_interval;
@@ -370,9 +373,10 @@ impl World {
         let solids = &self.solids;
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         let n = self.agents.len();
+        // one routing filter for this interval (eq. 14 costs, impassable polygons)
+        let filter = self.route_filter(mesh);
         // tactical: a path that now crosses an impassable polygon is replanned
         if m.hazard_routing && self.hazard.is_some() {
-            let filter = self.route_filter(mesh);
             for i in 0..n {
                 if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 {
                     continue;
@@ -395,18 +399,16 @@ impl World {
         for (k, &i) in look.iter().enumerate() {
             self.agents.known[i] |= seen[k];
         }
-        share_knowledge(&mut self.agents, m.communication_radius);
+        share_knowledge(&mut self.agents, index, m.communication_radius);
         let points: Vec<DVec2> = self.safe_zones.iter().map(zone_point).collect();
-        let filter = self.route_filter(mesh);
-        for &i in &look {
-            let mut heading_to = vec![0u32; self.safe_zones.len()];
-            for j in 0..n {
-                if let Some(t) = self.agents.target[j] {
-                    if self.agents.state[j].is_active() {
-                        heading_to[t] += 1;
-                    }
-                }
+        // who heads where, kept up to date as targets change below
+        let mut heading_to = vec![0u32; self.safe_zones.len()];
+        for j in 0..n {
+            if let (Some(t), true) = (self.agents.target[j], self.agents.state[j].is_active()) {
+                heading_to[t] += 1;
             }
+        }
+        for &i in &look {
             // keep a target while it still qualifies (room left counting those heading
             // there, still reachable): re-choosing every interval makes crowds flip-flop
             if let Some(k) = self.agents.target[i] {
@@ -419,6 +421,12 @@ impl World {
             }
             let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, mesh, &filter);
             if t != self.agents.target[i] {
+                if let Some(k) = self.agents.target[i] {
+                    heading_to[k] -= 1;
+                }
+                if let Some(k) = t {
+                    heading_to[k] += 1;
+                }
                 self.agents.target[i] = t;
                 self.agents.goal[i] = t.map(|k| points[k]);
                 self.agents.plan(i, mesh, &filter, self.method);
@@ -458,11 +466,11 @@ impl World {
 
     /// Operational layer (SPEC §S5.5, §S7): desired directions after the density
     /// slowdown, the local scan and the hazard strategies.
-    fn operational(&mut self, _dt: f64) -> Vec<DVec2> {
+    fn operational(&mut self, _dt: f64, index: &AgentIndex) -> Vec<DVec2> {
         use crate::agents::behaviour::{crowd_density, density_factor, drop_escape, local_scan, whirlpool_escape};
         let n = self.agents.len();
         let m = self.agent_model.clone();
-        let dens = crowd_density(&self.agents, m.density_radius);
+        let dens = crowd_density(&self.agents, index, m.density_radius);
         let mut replan = Vec::new();
         for i in 0..n {
             let was = self.agents.jammed[i];
@@ -529,8 +537,7 @@ impl World {
         }
         // local scan and the density slowdown
         if m.scan_angle > 0.0 {
-            let neigh = neighbours_within(&self.agents, m.scan_distance + 1.0);
-            let scanned: Vec<DVec2> = (0..n).into_par_iter().map(|i| if self.agents.state[i].is_upright() { local_scan(&self.agents, i, dirs[i], &neigh[i], &self.walls, &m) } else { dirs[i] }).collect();
+            let scanned: Vec<DVec2> = (0..n).into_par_iter().map(|i| if self.agents.state[i].is_upright() { local_scan(&self.agents, i, dirs[i], index, &self.walls, &m) } else { dirs[i] }).collect();
             dirs = scanned;
         }
         for i in 0..n {
@@ -716,35 +723,6 @@ impl World {
         self.last_max_speed = vmax;
         Ok(dt)
     }
-}
-
-/// For each agent, the other active agents within `r` [m] (sorted by index).
-fn neighbours_within(agents: &Agents, r: f64) -> Vec<Vec<usize>> {
-    let n = agents.len();
-    let act: Vec<usize> = (0..n).filter(|&i| agents.state[i].is_active()).collect();
-    let mut grid = CellGrid::new(r as f32);
-    let flat: Vec<Vec3> = act.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
-    let perm = grid.build(&flat).to_vec();
-    let sorted: Vec<Vec3> = perm.iter().map(|&k| flat[k as usize]).collect();
-    let mut out = vec![Vec::new(); n];
-    let lists: Vec<Vec<usize>> = (0..act.len())
-        .into_par_iter()
-        .map(|k| {
-            let mut v = Vec::new();
-            grid.for_each_within(&sorted, flat[k], r as f32, |s, _| {
-                let j = act[perm[s] as usize];
-                if j != act[k] {
-                    v.push(j);
-                }
-            });
-            v.sort_unstable();
-            v
-        })
-        .collect();
-    for (k, l) in lists.into_iter().enumerate() {
-        out[act[k]] = l;
-    }
-    out
 }
 
 /// The agents, their navigation mesh and walls, every agent planned to its goal.
