@@ -55,3 +55,48 @@ def test_a_water_run_exposes_hazard_fields():
     wet = hz["count"] > 0
     assert wet[:, :3].all() and np.isfinite(hz["surface"][wet]).all()
     assert not hz["whirlpool"].any()
+
+
+def _drain_basin(duration):
+    """A small version of scenarios/whirlpool.toml: a 2.5 m basin, spinning water, a drain."""
+    return {
+        "run": {"duration": duration, "seed": 0},
+        "domain": {"min": [0.0, 0.0, -0.8], "max": [6.0, 6.0, 1.0]},
+        "terrain": {"kind": "basin", "cell": 0.1, "center": [3.0, 3.0], "radius": 2.5, "depth": 0.6, "flat_radius": 0.4},
+        "water": {"spacing": 0.1, "blocks": [{"min": [0.5, 0.5, -0.6], "max": [5.5, 5.5, -0.1], "spin": 0.4, "spin_center": [3.0, 3.0]}],
+                  "sinks": [{"min": [2.75, 2.75, -0.8], "max": [3.25, 3.25, -0.45]}]},
+        "hazard": {"cell": 0.5, "interval": 0.25},
+    }
+
+
+def test_a_spinning_basin_with_a_drain_is_flagged_as_a_whirlpool_round_the_drain_only():
+    sc = _drain_basin(1.5)
+    sim = floodcrowd.Simulation.from_scenario(sc)
+    # the basin terrain: the centre 0.6 m below the rim; the block turns as a solid body about the axis
+    x, v = sim.water.positions.astype(float), sim.water.velocities.astype(float)
+    r = x[:, :2] - 3.0
+    assert np.allclose(v[:, :2], 0.4 * np.stack([-r[:, 1], r[:, 0]], axis=1), atol=1e-5) and np.all(v[:, 2] == 0)
+    assert x[:, 2].min() > -0.6 and np.hypot(r[:, 0], r[:, 1]).max() < 2.5
+    flagged = []
+    for t in np.arange(0.5, 1.51, 0.25):
+        sim.run(until=float(t), progress=False)
+        hz = sim.hazard_fields()
+        jj, ii = np.nonzero(hz["whirlpool"])
+        c = hz["origin"][0] + (ii + 0.5) * hz["cell"], hz["origin"][1] + (jj + 0.5) * hz["cell"]
+        flagged.extend(np.hypot(c[0] - 3.0, c[1] - 3.0).tolist())
+        jj, ii = np.nonzero(hz["drop"])
+        d = np.hypot(hz["origin"][0] + (ii + 0.5) * hz["cell"] - 3.0, hz["origin"][1] + (jj + 0.5) * hz["cell"] - 3.0)
+        assert np.all(d > 2.0), "no level drop within DetectionR of the drain"
+    assert len(flagged) >= 5, flagged
+    assert max(flagged) <= 2.0, "every whirlpool cell within DetectionR (2 m) of the drain"
+
+
+def test_the_whirlpool_strategy_gets_more_people_out_of_the_whirlpool_area():
+    # scenario 3 at the coarsest water that still turns and drains (d = 0.15 m; about 15 s a run)
+    coarse = ["water.spacing=0.15", "terrain.cell=0.15"] + [f"water.emitters[{k}].height=0.15" for k in range(4)]
+    on, off = study("whirlpool", overrides=coarse)
+    assert on["reacted_to_whirlpool"] > 0 and off["reacted_to_whirlpool"] == 0
+    assert on["left_region"] > off["left_region"] or (
+        on["left_region"] == off["left_region"] and on["mean_time_to_leave_region_s"] < off["mean_time_to_leave_region_s"]), (on, off)
+    for r in (on, off):
+        assert r["worst_overlap_R"] <= 0.10 and r["positions_inside_buildings"] == 0 and not r["over_capacity"]

@@ -183,7 +183,7 @@ def cmd_study(args) -> int:
     from floodcrowd.studies import format_study, study
 
     try:
-        runs = study(args.scenario, seed=args.seed, duration=args.duration, threads=args.threads)
+        runs = study(args.scenario, seed=args.seed, duration=args.duration, threads=args.threads, overrides=args.set)
     except (ValueError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -298,6 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--seed", type=int, default=None)
     st.add_argument("--duration", type=float, default=None)
     st.add_argument("--threads", type=int, default=None)
+    st.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scenario value in both runs (repeatable)")
     st.add_argument("--json", default=None, help="write the figures as JSON")
     st.set_defaults(func=cmd_study)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")

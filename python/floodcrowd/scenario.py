@@ -76,10 +76,11 @@ class DomainSpec(_Model):
 
 
 class TerrainSpec(_Model):
-    """``[terrain]``: ``flat`` (the domain floor), ``heightfield`` (a file) or
-    ``channel`` (procedural straight channel along x)."""
+    """``[terrain]``: ``flat`` (the domain floor), ``heightfield`` (a file),
+    ``channel`` (procedural straight channel along x) or ``basin`` (procedural
+    round hollow with a drain at its centre)."""
 
-    kind: Literal["flat", "heightfield", "channel"] = "flat"
+    kind: Literal["flat", "heightfield", "channel", "basin"] = "flat"
     # heightfield
     file: Optional[str] = None
     origin: Vec2 = (0.0, 0.0)
@@ -93,11 +94,17 @@ class TerrainSpec(_Model):
     bed_z: float = 0.0
     step_x: Optional[float] = Field(default=None, description="channel: the bed drops from this x on [m]")
     step_height: float = Field(default=0.0, ge=0, description="channel: by this much [m]")
+    # basin
+    center: Optional[Vec2] = Field(default=None, description="basin: centre (x, y) [m]")
+    radius: Optional[float] = Field(default=None, gt=0, description="basin: radius of the rim [m]")
+    depth: Optional[float] = Field(default=None, gt=0, description="basin: depth of the centre below the rim [m]")
+    flat_radius: float = Field(default=0.0, ge=0, description="basin: radius of the flat bottom round the centre [m]")
 
     @model_validator(mode="after")
     def _needs(self):
         need = {"heightfield": ["file"] + ([] if str(self.file or "").lower().endswith((".tif", ".tiff")) else ["cell"]),
-                "channel": ["bed_width", "bank_height", "bank_slope_width", "cell"]}
+                "channel": ["bed_width", "bank_height", "bank_slope_width", "cell"],
+                "basin": ["center", "radius", "depth", "cell"]}
         for f in need.get(self.kind, []):
             if getattr(self, f) is None:
                 raise ValueError(f"terrain kind '{self.kind}' needs '{f}'")
@@ -120,8 +127,10 @@ class BlockSpec(_Model):
     min: Vec3
     max: Vec3
     velocity: Vec3 = (0.0, 0.0, 0.0)
+    spin: float = Field(default=0.0, description="solid-body rotation about a vertical axis, added to velocity [rad/s, counter-clockwise]")
+    spin_center: Vec2 = (0.0, 0.0)
 
-    _fin = field_validator("min", "max", "velocity")(lambda cls, v: _finite(v))
+    _fin = field_validator("min", "max", "velocity", "spin_center")(lambda cls, v: _finite(v))
 
 
 class EmitterSpec(_Model):
@@ -316,6 +325,7 @@ class AgentModelSpec(_Model):
     whirlpool_strategy: bool = True
     drop_strategy: bool = True
     reaction_distance: float = Field(default=6.0, ge=0, description="[m]")
+    hazard_memory: float = Field(default=10.0, ge=0, description="how long a whirlpool no longer perceived is still avoided [s]")
     route_alpha: float = Field(default=0.2, ge=0, description="α of eq. 14, per person/m²")
     route_beta: float = Field(default=0.5, ge=0, description="β of eq. 14, per m/s of water speed")
     hazard_routing: bool = Field(default=True, description="route around deep fast water and replan when the route floods; off: fixed routes")
@@ -339,6 +349,14 @@ class ControlSpec(_Model):
     description: str = ""
     set: list[str] = Field(min_length=1, description="overrides, as --set KEY=VALUE")
     count_beyond_x: Optional[float] = Field(default=None, description="also count the agents that got beyond this x [m] (e.g. over a drop)")
+    region_center: Optional[Vec2] = Field(default=None, description="with region_radius: a hazard region (x, y) [m]; count who leaves it and when")
+    region_radius: Optional[float] = Field(default=None, gt=0, description="radius of the hazard region [m]")
+
+    @model_validator(mode="after")
+    def _region(self):
+        if (self.region_center is None) != (self.region_radius is None):
+            raise ValueError("give both 'region_center' [m] and 'region_radius' [m], or neither")
+        return self
 
 
 class SafeZoneSpec(_Model):
@@ -401,6 +419,19 @@ class Scenario(_Model):
                 bed_z=t.bed_z,
                 step_x=t.step_x,
                 step_height=t.step_height,
+            )
+            origin = (d.min[0], d.min[1])
+        elif t.kind == "basin":
+            h = _terrain.basin(
+                length=d.max[0] - d.min[0],
+                width=d.max[1] - d.min[1],
+                center=t.center,
+                radius=t.radius,
+                depth=t.depth,
+                flat_radius=t.flat_radius,
+                cell=t.cell,
+                origin=(d.min[0], d.min[1]),
+                rim_z=t.bed_z,
             )
             origin = (d.min[0], d.min[1])
         else:

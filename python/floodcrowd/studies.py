@@ -13,7 +13,7 @@ from __future__ import annotations
 import csv
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -214,12 +214,14 @@ def write_crossing_csv(results: list[CrossingResult], path: Path) -> Path:
     return path
 
 
-def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None, rate: float = 5.0, threads: Optional[int] = None) -> list[dict]:
+def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None, rate: float = 5.0, threads: Optional[int] = None,
+          overrides: Sequence[str] = ()) -> list[dict]:
     """Run a scenario and its ``[control]`` (the same seed, one behaviour switched
     off) and return one dict of figures per run: fraction safe (and its series),
     mean time to safety, replans, agents that reacted to a hazard, the largest
     overlap of two bodies [fraction of R], steps inside a building, and whether
-    any safe zone ended over capacity."""
+    any safe zone ended over capacity. ``overrides`` (``KEY=VALUE``, as
+    ``--set``) apply to both runs."""
     import time
 
     from matplotlib.path import Path as MplPath
@@ -230,6 +232,7 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
     base = [] if seed is None else [f"run.seed={seed}"]
     if duration is not None:
         base.append(f"run.duration={duration}")
+    base += list(overrides)
     sc0 = load_scenario(path, overrides=base)
     if sc0.control is None:
         raise ValueError(f"{path}: no [control] table: nothing to compare with")
@@ -240,9 +243,12 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
         n = sim.world.num_agents
         feet = [MplPath(np.asarray(b.polygon, dtype=float)) for b in sc.buildings]
         r = sim.agents.bodies["radius"]
-        series, worst, inside, reacted = [], [0.0], [0], np.zeros(n, dtype=bool)
+        series, worst, inside = [], [0.0], [0]
+        reacted = {1: np.zeros(n, dtype=bool), 2: np.zeros(n, dtype=bool)}  # whirlpool, level drop
         beyond = np.zeros(n, dtype=bool)
         line = sc0.control.count_beyond_x
+        ctl = sc0.control
+        left_at = np.full(n, np.nan)  # first time outside the hazard region [s]
 
         def frame(s, k):
             st = s.agents.state_codes
@@ -252,9 +258,13 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
             worst[0] = max(worst[0], worst_overlap(p[act], r[act]))
             for f in feet:
                 inside[0] += int(f.contains_points(p[st != 5]).sum())
-            reacted[:] |= s.agents.behaviour["reacting"] > 0
+            for kind, seen in reacted.items():
+                seen |= s.agents.behaviour["reacting"] == kind
             if line is not None:
                 beyond[:] |= (p[:, 0] > line) & np.isin(st, (1, 2, 3))  # in the water beyond the line
+            if ctl.region_center is not None:
+                out_now = (np.hypot(p[:, 0] - ctl.region_center[0], p[:, 1] - ctl.region_center[1]) > ctl.region_radius) | (st >= 4)
+                left_at[np.isnan(left_at) & out_now] = s.time
 
         t0 = time.perf_counter()
         sim.run(progress=False, on_frame=frame, output_rate=rate)
@@ -264,11 +274,15 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
         out.append({
             "run": label, "agents": n, "safe": int(np.sum(sim.agents.state_codes == 4)), "fraction_safe": float(np.mean(sim.agents.state_codes == 4)),
             "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else None,
-            "replans": int(sim.agents.behaviour["replans"].sum()), "reacted_to_hazard": int(reacted.sum()),
+            "replans": int(sim.agents.behaviour["replans"].sum()), "reacted_to_hazard": int((reacted[1] | reacted[2]).sum()),
+            "reacted_to_whirlpool": int(reacted[1].sum()), "reacted_to_drop": int(reacted[2].sum()),
             "unstable_or_swept": int(sum(1 for x in sim.agents.instabilities() if x is not None)),
             "worst_overlap_R": worst[0], "positions_inside_buildings": inside[0],
             "over_capacity": bool((occ > caps).any()) if len(caps) else False,
             "beyond_x": None if line is None else int(beyond.sum()), "line_x": line,
+            "left_region": None if ctl.region_center is None else int(np.isfinite(left_at).sum()),
+            "mean_time_to_leave_region_s": float(np.nanmean(left_at)) if np.isfinite(left_at).any() else None,
+            "region_radius": ctl.region_radius,
             "series": series, "wall_s": time.perf_counter() - t0,
         })
     return out
@@ -277,9 +291,11 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
 def format_study(name: str, runs: list[dict]) -> str:
     keys = [("fraction safe", lambda r: f"{r['fraction_safe']:.2f} ({r['safe']}/{r['agents']})"),
             ("mean time to safety [s]", lambda r: "" if r["mean_time_to_safety_s"] is None else f"{r['mean_time_to_safety_s']:.1f}"),
-            ("replans", lambda r: str(r["replans"])), ("reacted to a hazard", lambda r: str(r["reacted_to_hazard"])),
+            ("replans", lambda r: str(r["replans"])), ("reacted to a hazard (whirlpool, level drop)", lambda r: f"{r['reacted_to_hazard']} ({r['reacted_to_whirlpool']}, {r['reacted_to_drop']})"),
             ("lost footing", lambda r: str(r["unstable_or_swept"])),
-            ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"), ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
+            ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"),
+            ("out of the hazard region", lambda r: "" if r["left_region"] is None else f"{r['left_region']}/{r['agents']} (r > {r['region_radius']} m)"),
+            ("mean time to leave it [s]", lambda r: "" if r["mean_time_to_leave_region_s"] is None else f"{r['mean_time_to_leave_region_s']:.1f}"), ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
             ("positions inside buildings", lambda r: str(r["positions_inside_buildings"])), ("a zone over capacity", lambda r: str(r["over_capacity"])),
             ("wall [s]", lambda r: f"{r['wall_s']:.1f}")]
     lines = [f"| {name} | " + " | ".join(r["run"] for r in runs) + " |", "|---|" + "---|" * len(runs)]

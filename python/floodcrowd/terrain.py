@@ -41,6 +41,32 @@ def channel(
     return out.astype(np.float32)
 
 
+def basin(
+    length: float,
+    width: float,
+    center,
+    radius: float,
+    depth: float,
+    cell: float,
+    origin=(0.0, 0.0),
+    rim_z: float = 0.0,
+    flat_radius: float = 0.0,
+) -> np.ndarray:
+    """A round hollow in flat ground at ``rim_z`` [m] (a sunken plaza, a pond
+    with a drain; scenario 3): the floor falls linearly from the rim at
+    ``radius`` [m] round ``center`` (x, y) [m] to ``rim_z - depth`` [m] at
+    ``flat_radius`` [m] and is flat inside that. Returns heights ``[(ny, nx)
+    f32]`` on nodes spaced ``cell`` [m] from ``origin``."""
+    nx = int(round(length / cell)) + 1
+    ny = int(round(width / cell)) + 1
+    x = origin[0] + np.arange(nx) * cell
+    y = origin[1] + np.arange(ny) * cell
+    r = np.hypot(x[None, :] - center[0], y[:, None] - center[1])
+    slope = max(radius - flat_radius, 1e-9)
+    sink = np.clip((radius - r) / slope, 0.0, 1.0) * depth
+    return (rim_z - sink).astype(np.float32)
+
+
 def geotiff_transform(path: Path):
     """(origin (x, y) of the south-west node [m], cell [m]) from a GeoTIFF's
     ModelPixelScale and ModelTiepoint tags, or None when it has none (or the

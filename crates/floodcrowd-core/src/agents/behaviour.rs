@@ -10,7 +10,7 @@
 //! - operational: [`crowd_density`] (SPH estimate over neighbours),
 //!   [`density_factor`] (the active force fades from `density_slow` and stops at
 //!   `density_stop`), [`local_scan`] (Fig. 6: the occlusion-free direction with
-//!   the smallest angle to the target), [`whirlpool_escape`], [`drop_escape`].
+//!   the smallest angle to the target), [`whirlpool_escape`], [`whirlpool_avoid`], [`drop_escape`].
 
 use super::crowd::{AgentIndex, Agents, SafeZone, Walls};
 use super::model::AgentModel;
@@ -219,12 +219,44 @@ pub fn explore(x: DVec2, heading: DVec2, walls: &Walls, u: f64, drift: f64) -> D
 }
 
 /// Whirlpool strategy (SPEC §S7): follow the current and move away from the
-/// spiral centre, `e = normalise(û + r̂)` with û the flow direction at the agent
-/// and r̂ pointing away from the centre.
+/// spiral centre, "tangential plus outward radial": `e = normalise(t̂ + r̂)` with
+/// r̂ pointing away from the centre and t̂ ⊥ r̂ on the side the current turns
+/// (the flow's own inward part is left out: following it would keep the agent
+/// in the spiral). With no current, straight out.
 pub fn whirlpool_escape(x: DVec2, centre: DVec2, flow: DVec3) -> DVec2 {
     let out = (x - centre).try_normalize().unwrap_or(DVec2::X);
-    let u = flow.truncate().try_normalize().unwrap_or(DVec2::ZERO);
-    (u + out).try_normalize().unwrap_or(out)
+    let turn = out.perp_dot(flow.truncate());
+    if turn.abs() < 1e-9 {
+        return out;
+    }
+    (out.perp() * turn.signum() + out).normalize()
+}
+
+/// Whirlpool strategy with the whirlpool's extent (SPEC §S7, pinned down here):
+/// inside the disc of `radius` [m] round the spiral `centre` the agent escapes
+/// ([`whirlpool_escape`]); outside it, it keeps its own `desired` direction
+/// unless that leads into the disc, and then turns to the tangent to the disc
+/// on the side the current turns ("follow the current's direction"; the side it
+/// already leans to when there is no current): the whirlpool is walked round
+/// with the current, not through. Returns a unit vector, or `desired` when
+/// that is zero.
+pub fn whirlpool_avoid(x: DVec2, centre: DVec2, radius: f64, flow: DVec3, desired: DVec2) -> DVec2 {
+    let d = centre - x;
+    let dist = d.length();
+    if dist <= radius {
+        return whirlpool_escape(x, centre, flow);
+    }
+    let Some(w) = desired.try_normalize() else { return desired };
+    let to = d / dist;
+    let half = (radius / dist).asin(); // the disc's half-angle as seen from x
+    if w.dot(to) <= half.cos() {
+        return w; // the way ahead misses the disc
+    }
+    // which side: the current's (it turns round the centre), else the one the agent leans to
+    let turn = to.perp_dot(flow.truncate());
+    let side = if turn.abs() > 1e-9 { turn } else { to.perp_dot(w) };
+    let a = if side >= 0.0 { half } else { -half };
+    DVec2::from_angle(a).rotate(to)
 }
 
 /// Level-drop strategies (SPEC §S7): upstream of the drop (the current carries
@@ -301,6 +333,25 @@ mod tests {
     fn escapes_point_away_from_the_hazard() {
         let e = whirlpool_escape(DVec2::new(3.0, 0.0), DVec2::ZERO, DVec3::new(0.0, 1.0, 0.0));
         assert!(e.x > 0.0 && e.y > 0.0, "outward and along the current: {e}");
+        // a spiral current (mostly inward here) still gives 45° outward on its turning side
+        let e = whirlpool_escape(DVec2::new(3.0, 0.0), DVec2::ZERO, DVec3::new(-1.0, -0.3, 0.0));
+        assert!((e - DVec2::new(1.0, -1.0).normalize()).length() < 1e-12, "{e}");
+        // outside the disc: a way ahead that misses it is kept; one into it turns to a tangent
+        let (c, r) = (DVec2::ZERO, 2.0);
+        let x = DVec2::new(-5.0, 0.0);
+        let miss = DVec2::new(1.0, 1.0).normalize();
+        assert!((whirlpool_avoid(x, c, r, DVec3::ZERO, miss) - miss).length() < 1e-12);
+        let t = whirlpool_avoid(x, c, r, DVec3::ZERO, DVec2::new(1.0, 0.05));
+        let half = (r / 5.0_f64).asin();
+        assert!((t.y.atan2(t.x) - half).abs() < 1e-9, "no current: the tangent on the side it leant to: {t}");
+        // a counter-clockwise current at x (west of the centre) flows south: round by the south
+        let t = whirlpool_avoid(x, c, r, DVec3::new(0.0, -1.0, 0.0), DVec2::new(1.0, 0.05));
+        assert!((t.y.atan2(t.x) + half).abs() < 1e-9, "the current's side: {t}");
+        // the tangent line from x keeps clear of the disc
+        let closest = (c - x) - t * (c - x).dot(t);
+        assert!(closest.length() >= r - 1e-9);
+        // inside: escape
+        assert_eq!(whirlpool_avoid(DVec2::new(1.0, 0.0), c, r, DVec3::Y, DVec2::NEG_X), whirlpool_escape(DVec2::new(1.0, 0.0), c, DVec3::Y));
         let side = DVec2::Y;
         assert_eq!(drop_escape(DVec2::ZERO, DVec2::new(5.0, 0.0), DVec3::X, side), side);
         let down = drop_escape(DVec2::new(6.0, 0.0), DVec2::new(5.0, 0.0), DVec3::X, side);

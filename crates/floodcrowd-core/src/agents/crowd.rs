@@ -224,6 +224,9 @@ pub struct Agents {
     pub last_offpath_plan: Vec<f64>,
     /// The hazard it reacts to at the last step (0 none, 1 whirlpool, 2 level drop).
     pub reacting: Vec<u8>,
+    /// The last whirlpool it perceived: (spiral centre (x, y) [m], radius of the
+    /// area [m], time it was last perceived [s]).
+    pub whirlpool_seen: Vec<Option<(DVec2, f64, f64)>>,
 }
 
 impl Agents {
@@ -271,6 +274,7 @@ impl Agents {
         self.replans.push(0);
         self.last_offpath_plan.push(f64::NEG_INFINITY);
         self.reacting.push(0);
+        self.whirlpool_seen.push(None);
     }
 
     /// (Re)plan agent `i`'s path to its goal on `mesh`; an agent without a goal,

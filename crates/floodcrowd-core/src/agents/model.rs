@@ -103,6 +103,9 @@ pub struct AgentModel {
     pub drop_strategy: bool,
     /// Hazards closer than this trigger the strategies [m].
     pub reaction_distance: f64,
+    /// How long an agent keeps avoiding a whirlpool it no longer perceives [s]
+    /// (the detector's flags flicker from refresh to refresh; people remember).
+    pub hazard_memory: f64,
     /// α of eq. 14: path cost per person/m² in a polygon [-].
     pub route_alpha: f64,
     /// β of eq. 14: path cost per m/s of (wet-weighted) water speed in a polygon [s/m].
@@ -151,6 +154,7 @@ impl Default for AgentModel {
             whirlpool_strategy: true,
             drop_strategy: true,
             reaction_distance: 6.0,
+            hazard_memory: 10.0,
             route_alpha: 0.2,
             route_beta: 0.5,
             hazard_routing: true,
@@ -203,6 +207,7 @@ impl AgentModel {
         nonneg("scan_angle", self.scan_angle)?;
         pos("scan_distance", self.scan_distance)?;
         nonneg("reaction_distance", self.reaction_distance)?;
+        nonneg("hazard_memory", self.hazard_memory)?;
         nonneg("route_alpha", self.route_alpha)?;
         nonneg("route_beta", self.route_beta)?;
         if self.rays < 1 {

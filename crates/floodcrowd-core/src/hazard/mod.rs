@@ -16,7 +16,9 @@
 //!   than `drop_limit` over the cell's 3 × 3 neighbourhood (wet cells).
 //!
 //! A cell flagged as a level drop is not also flagged as a whirlpool (falling
-//! water converges and goes down too). Only wet cells take part (at least half a layer of particles: a few
+//! water converges and goes down too); within `detection_radius` of a given
+//! drain no cell is a level drop: the water falling toward it is the
+//! whirlpool's funnel, not a fall of the bed. Only wet cells take part (at least half a layer of particles: a few
 //! splashed particles are not a water column).
 //!
 //! `hazard` depends on `grid` only; `sim` runs it on its own schedule.
@@ -75,6 +77,11 @@ pub struct HazardField {
     pub whirlpool: Vec<bool>,
     /// Sudden water-level change flag.
     pub drop: Vec<bool>,
+    /// The disappearance points the whirlpool test used (given drains, then the
+    /// strongest convergence when beyond the band), (x, y) [m].
+    pub points: Vec<Vec2>,
+    /// DetectionR of the test [m].
+    pub detection_radius: f32,
 }
 
 impl HazardField {
@@ -132,6 +139,7 @@ impl HazardField {
             }
         }
         let r2 = p.detection_radius * p.detection_radius;
+        f.detection_radius = p.detection_radius;
         f.whirlpool = (0..nc)
             .map(|c| {
                 wet(c)
@@ -165,14 +173,38 @@ impl HazardField {
             })
             .collect();
         // water falling over a drop also converges and goes down: a cell that is a
-        // level drop is not (also) called a whirlpool
+        // level drop is not (also) called a whirlpool; near a given drain the water
+        // falling toward it is the whirlpool's funnel, not a fall of the bed
+        let near_drain: Vec<bool> = (0..nc).map(|c| sinks.iter().any(|s| (*s - f.center(c)).length_squared() <= r2)).collect();
+        let mut drop = drop;
         for c in 0..nc {
-            if drop[c] {
+            if near_drain[c] {
+                drop[c] = false;
+            } else if drop[c] {
                 f.whirlpool[c] = false;
             }
         }
         f.drop = drop;
+        f.points = points;
         f
+    }
+
+    /// The whirlpool areas (SPEC §S7 pinned down): one disc of `DetectionR`
+    /// round each disappearance point, the spiral centre; and for every cell the
+    /// area it belongs to, the nearest point within `DetectionR` of a flagged
+    /// cell (`usize::MAX` when the cell is not flagged).
+    pub fn whirlpool_areas(&self) -> (Vec<(Vec2, f32)>, Vec<usize>) {
+        let areas: Vec<(Vec2, f32)> = self.points.iter().map(|&p| (p, self.detection_radius)).collect();
+        let label = (0..self.whirlpool.len())
+            .map(|c| {
+                if !self.whirlpool[c] {
+                    return usize::MAX;
+                }
+                let x = self.center(c);
+                (0..self.points.len()).min_by(|&a, &b| (self.points[a] - x).length_squared().total_cmp(&(self.points[b] - x).length_squared())).unwrap_or(usize::MAX)
+            })
+            .collect();
+        (areas, label)
     }
 }
 
@@ -275,6 +307,11 @@ mod tests {
         assert!(hits as f32 >= 0.8 * core as f32, "{hits}/{core}");
         assert_eq!(false_pos, 0);
         assert!(f.drop.iter().all(|&x| !x), "no level drop here");
+        // the whirlpool area is the disc of DetectionR round the sink, and every flagged cell lies in it
+        let (areas, label) = f.whirlpool_areas();
+        assert_eq!(areas[0], (c, p.detection_radius));
+        assert!((0..f.nx * f.ny).all(|k| f.whirlpool[k] == (label[k] != usize::MAX)));
+        assert!((0..f.nx * f.ny).filter(|&k| f.whirlpool[k]).all(|k| (f.center(k) - areas[label[k]].0).length() <= p.detection_radius));
     }
 
     /// Uniform flow at 1 m/s over a bed that steps down 0.6 m at x = 6 m; the water

@@ -169,7 +169,7 @@ impl World {
             let mut id = 0u32;
             for b in &config.blocks {
                 for x in fill_block(b, d, &solids) {
-                    water.push(x, b.velocity, id, params.rest_density);
+                    water.push(x, b.velocity_at(x), id, params.rest_density);
                     id += 1;
                 }
             }
@@ -467,7 +467,7 @@ impl World {
     /// Operational layer (SPEC §S5.5, §S7): desired directions after the density
     /// slowdown, the local scan and the hazard strategies.
     fn operational(&mut self, _dt: f64, index: &AgentIndex) -> Vec<DVec2> {
-        use crate::agents::behaviour::{crowd_density, density_factor, drop_escape, local_scan, whirlpool_escape};
+        use crate::agents::behaviour::{crowd_density, density_factor, drop_escape, local_scan, whirlpool_avoid};
         let n = self.agents.len();
         let m = self.agent_model.clone();
         let dens = crowd_density(&self.agents, index, m.density_radius);
@@ -502,6 +502,7 @@ impl World {
         // hazard strategies (perceived within the reaction distance)
         if let Some(hz) = &self.hazard {
             let r2 = (m.reaction_distance * m.reaction_distance) as f32;
+            let (areas, labels) = if m.whirlpool_strategy { hz.whirlpool_areas() } else { Default::default() };
             for i in 0..n {
                 self.agents.reacting[i] = 0;
                 if !self.agents.state[i].is_upright() {
@@ -524,13 +525,21 @@ impl World {
                     }
                 }
                 if m.whirlpool_strategy {
+                    // a whirlpool perceived now (the area of the nearest flagged cell), or remembered
                     if let Some((c, _)) = nearest(&hz.whirlpool) {
-                        // the spiral centre: the mean of the flagged cells around the nearest one
-                        let near: Vec<glam::Vec2> = (0..hz.whirlpool.len()).filter(|&k| hz.whirlpool[k] && (hz.center(k) - c).length() < 3.0 * hz.cell).map(|k| hz.center(k)).collect();
-                        let centre = near.iter().copied().sum::<glam::Vec2>() / near.len() as f32;
-                        dirs[i] = whirlpool_escape(x, centre.as_dvec2(), self.agents.flow[i]);
-                        self.agents.reacting[i] = 1;
-                        continue;
+                        let k = hz.cell_of(c).expect("a flagged cell lies on the grid");
+                        let (centre, radius) = areas[labels[k]];
+                        self.agents.whirlpool_seen[i] = Some((centre.as_dvec2(), radius as f64, self.time));
+                    }
+                    if let Some((centre, radius, seen)) = self.agents.whirlpool_seen[i] {
+                        if self.time - seen <= m.hazard_memory {
+                            // escape inside the area, walk round it outside
+                            let e = whirlpool_avoid(x, centre, radius, self.agents.flow[i], dirs[i]);
+                            if e != dirs[i] {
+                                dirs[i] = e;
+                                self.agents.reacting[i] = 1;
+                            }
+                        }
                     }
                 }
             }

@@ -19,6 +19,21 @@ pub struct BlockConfig {
     /// Initial velocity [m/s]. Default 0.
     #[serde(default)]
     pub velocity: Vec3,
+    /// Solid-body rotation about a vertical axis through `spin_center`, added to
+    /// `velocity` [rad/s, counter-clockwise seen from above]. Default 0.
+    #[serde(default)]
+    pub spin: f32,
+    /// The axis of `spin`, (x, y) [m].
+    #[serde(default)]
+    pub spin_center: [f32; 2],
+}
+
+impl BlockConfig {
+    /// Initial velocity of the particle at `p` [m/s]: `velocity + spin ẑ × (p − c)`.
+    pub fn velocity_at(&self, p: Vec3) -> Vec3 {
+        let r = p.truncate() - glam::Vec2::from(self.spin_center);
+        self.velocity + Vec3::new(-r.y, r.x, 0.0) * self.spin
+    }
 }
 
 /// Lattice points `min + (i + ½) d` inside the block that keep one spacing of
