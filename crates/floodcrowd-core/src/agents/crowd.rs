@@ -464,7 +464,12 @@ pub struct AgentIndex {
 impl AgentIndex {
     /// Index the active agents with cells of `radius` [m] (the largest query radius).
     pub fn build(agents: &Agents, radius: f64) -> AgentIndex {
-        let active: Vec<usize> = (0..agents.len()).filter(|&i| agents.state[i].is_active()).collect();
+        Self::build_of(agents, radius, |s| s.is_active())
+    }
+
+    /// Index the agents whose state passes `keep`.
+    pub fn build_of(agents: &Agents, radius: f64, keep: impl Fn(AgentState) -> bool) -> AgentIndex {
+        let active: Vec<usize> = (0..agents.len()).filter(|&i| keep(agents.state[i])).collect();
         let flat: Vec<Vec3> = active.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
         let mut grid = CellGrid::new(radius.max(1e-3) as f32);
         let perm = grid.build(&flat).to_vec();
@@ -592,11 +597,14 @@ pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize) -> 
     let reach = 2.0 * r_max * 1.01;
     let mut worst: f64 = 0.0;
     for pass in 0..passes {
-        let index = AgentIndex::build(agents, reach);
+        // bodies: the active agents, and the safe ones among themselves (they stand
+        // aside from the active ones, but two bodies in water must not merge: the
+        // water between them would be squeezed, measured as a blow-up)
+        let index = AgentIndex::build_of(agents, reach, |s| s != AgentState::Exited);
         if index.active.len() < 2 {
             return 0.0;
         }
-        let (pos, radius) = (&agents.pos, &agents.radius);
+        let (pos, radius, state) = (&agents.pos, &agents.radius, &agents.state);
         let moves: Vec<(DVec2, f64)> = index
             .active
             .par_iter()
@@ -604,6 +612,9 @@ pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize) -> 
                 let xi = pos[i].truncate();
                 let (mut m, mut w) = (DVec2::ZERO, 0.0f64);
                 index.near(xi, reach, i, |j, _| {
+                    if (state[i] == AgentState::Safe) != (state[j] == AgentState::Safe) {
+                        return;
+                    }
                     let dvec = xi - pos[j].truncate();
                     let d = dvec.length();
                     let rmin = radius[i].min(radius[j]);
