@@ -13,6 +13,7 @@ Quick start::
     x = sim.water.positions          # [(N, 3) f32] in m
     run = floodcrowd.load_run("runs/demo/river_crossing")
     run.agents(), run.events(), run.to_pedpy()
+    table = floodcrowd.sweep("sweep.toml", "studies/s")   # many runs on Dask
 """
 
 from floodcrowd._floodcrowd import World, __version__
@@ -20,6 +21,7 @@ from floodcrowd.errors import BlowUpError, FloodcrowdError, ScenarioError, Scene
 from floodcrowd.scenario import Scenario, load_scenario
 from floodcrowd.runs import Run, load_run
 from floodcrowd.simulation import AgentView, Simulation, WaterView
+from floodcrowd.sweeps import sweep
 
 __all__ = [
     "__version__",
@@ -31,6 +33,7 @@ __all__ = [
     "load_run",
     "Scenario",
     "load_scenario",
+    "sweep",
     "FloodcrowdError",
     "ScenarioError",
     "BlowUpError",

@@ -142,15 +142,34 @@ def _validate_river(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from floodcrowd.report import make_report
+    from floodcrowd.report import make_report, make_study_report
 
     try:
-        page = make_report(args.run, args.output)
+        if (Path(args.run) / "study.parquet").exists():
+            page = make_study_report(args.run, args.output)
+        else:
+            page = make_report(args.run, args.output)
     except FileNotFoundError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     print(f"report: {page} (PNGs beside it)")
     return 0
+
+
+def cmd_sweep(args) -> int:
+    from floodcrowd.sweeps import format_table, load_sweep, sweep
+
+    spec, path = load_sweep(args.sweep)  # a bad sweep file: main() prints the error and exits 2
+    out = Path(args.output or f"studies/{spec.sweep.name or path.stem}")
+    try:
+        df = sweep(path, out, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"interrupted; finished members are in {out}/study.parquet (rerun the same command to resume)", file=sys.stderr)
+        return 130
+    print(f"study: {out}/study.parquet ({df.attrs['ran']} members run, {df.attrs['skipped']} already complete, {df.attrs['wall_s']:.1f} s)")
+    print(format_table(df))
+    print(f"report: floodcrowd report {out}")
+    return 1 if (df["status"] == "failed").any() else 0
 
 
 def cmd_export(args) -> int:
@@ -279,10 +298,17 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("--seed", type=int, default=0)
     pc.add_argument("--triangles", action="store_true", help="plan on the bare triangles instead of merged convex polygons")
     pc.set_defaults(func=cmd_paths_compare)
-    rp = sub.add_parser("report", help="PNG figures and one self-contained HTML page of a run")
-    rp.add_argument("run", help="run directory")
+    rp = sub.add_parser("report", help="PNG figures and one self-contained HTML page of a run or of a sweep's study")
+    rp.add_argument("run", help="run directory, or a sweep's study directory")
     rp.add_argument("-o", "--output", default=None, help="where to write (default RUN/report)")
     rp.set_defaults(func=cmd_report)
+    sw = sub.add_parser("sweep", help="run a sweep (many scenarios x seeds) on Dask: one run directory per member and study.parquet")
+    sw.add_argument("sweep", help="sweep TOML file (docs/studies.md)")
+    sw.add_argument("-o", "--output", default=None, help="study directory (default studies/NAME); rerun to resume")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://head:8786 (default: a LocalCluster)")
+    sw.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core, one thread each)")
+    sw.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=cmd_sweep)
     ex = sub.add_parser("export", help="export a run for other tools (ParaView)")
     ex.add_argument("run", help="run directory")
     ex.add_argument("--vtk", action="store_true", help="VTK XML .vtu per frame plus .pvd collections (ParaView)")

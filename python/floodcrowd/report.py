@@ -220,3 +220,119 @@ def _html(run: Run, figs: list[tuple[str, Path]], out: Path) -> Path:
     path = out / "report.html"
     path.write_text(page)
     return path
+
+
+# ------------------------------------------------------------------ studies
+METRIC_LABELS = {"evacuated_fraction": "evacuated fraction", "mean_time_to_safety_s": "mean time to safety [s]", "casualties": "casualties (lost footing)"}
+
+
+def _mean_ci(v: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+    """(mean, low, high): the Student-t confidence interval of the mean of ``v`` (NaNs dropped)."""
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return (np.nan, np.nan, np.nan)
+    m = float(np.mean(v))
+    if len(v) < 2:
+        return (m, m, m)
+    try:
+        from scipy.stats import t
+
+        q = float(t.ppf(0.5 + level / 2, len(v) - 1))
+    except ImportError:  # scipy is optional: the normal quantile
+        q = 1.959964
+    half = q * float(np.std(v, ddof=1)) / np.sqrt(len(v))
+    return (m, m - half, m + half)
+
+
+def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
+    """``floodcrowd report STUDY_DIR``: outcome distributions over the members
+    and, for each varied parameter, its sensitivity plots (evacuated fraction,
+    time to safety, casualties against the parameter: mean over the members at
+    each value with a 95 % confidence band over the replicates and the other
+    parameters; for random designs, means in quantile bins). PNGs and one
+    self-contained ``report.html`` in ``out`` (default ``STUDY_DIR/report``)."""
+    import pandas as pd
+
+    from floodcrowd.sweeps import METRICS
+
+    study_dir = Path(study_dir)
+    table = study_dir / "study.parquet"
+    if not table.exists():
+        raise FileNotFoundError(f"{study_dir}: no study.parquet (not a sweep's output directory)")
+    df = pd.read_parquet(table)
+    info = json.loads((study_dir / "sweep.json").read_text()) if (study_dir / "sweep.json").exists() else {}
+    params = [p for p in info.get("parameters", []) if p in df.columns]
+    design = (info.get("spec") or {}).get("sweep", {}).get("design", "grid")
+    out = Path(out) if out else study_dir / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    plt = _plt()
+    figs: list[tuple[str, Path]] = []
+    done = df[df["status"] == "complete"]
+    if len(done):
+        fig, axes = plt.subplots(1, len(METRICS), figsize=(4 * len(METRICS), 3.2))
+        for ax, k in zip(axes, METRICS):
+            v = done[k].astype(float).to_numpy()
+            v = v[np.isfinite(v)]
+            if len(v):
+                ax.hist(v, bins=min(20, max(5, len(v) // 2)), color="#6a51a3", alpha=0.85)
+            ax.set_xlabel(METRIC_LABELS[k])
+            ax.set_ylabel("members")
+        fig.suptitle(f"outcomes over {len(done)} complete members")
+        figs.append(("Outcome distributions", _save(fig, out / "outcomes.png")))
+    for p in params:
+        x_all = pd.to_numeric(done[p], errors="coerce")
+        numeric = x_all.notna().all() and len(done)
+        fig, axes = plt.subplots(1, len(METRICS), figsize=(4 * len(METRICS), 3.2))
+        for ax, k in zip(axes, METRICS):
+            y = done[k].astype(float).to_numpy()
+            if numeric and design == "random":
+                x = x_all.to_numpy(dtype=float)
+                ax.scatter(x, y, s=12, color="#969696", label="members")
+                edges = np.unique(np.quantile(x, np.linspace(0, 1, 6)))
+                centres, stats = [], []
+                for lo, hi in zip(edges[:-1], edges[1:]):
+                    sel = (x >= lo) & (x <= hi)
+                    if sel.any():
+                        centres.append(float(np.mean(x[sel])))
+                        stats.append(_mean_ci(y[sel]))
+                xs = np.array(centres)
+            else:
+                groups = done.groupby(p, sort=True)[k]
+                keys = list(groups.groups)
+                stats = [_mean_ci(groups.get_group(g).astype(float).to_numpy()) for g in keys]
+                xs = np.array(keys, dtype=float) if numeric else np.arange(len(keys))
+                if not numeric:
+                    ax.set_xticks(xs, [str(g) for g in keys], rotation=30)
+                ax.scatter(np.repeat(xs, [len(groups.get_group(g)) for g in keys]), np.concatenate([groups.get_group(g).astype(float).to_numpy() for g in keys]),
+                           s=12, color="#969696", label="members")
+            if len(stats):
+                st = np.array(stats)
+                ax.plot(xs, st[:, 0], "o-", color="#2b8cbe", label="mean")
+                ax.fill_between(xs, st[:, 1], st[:, 2], color="#2b8cbe", alpha=0.25, label="95% CI")
+            ax.set_xlabel(p)
+            ax.set_ylabel(METRIC_LABELS[k])
+        axes[0].legend(fontsize=8)
+        safe = "".join(c if c.isalnum() else "_" for c in p)
+        figs.append((f"Sensitivity to {p}", _save(fig, out / f"sensitivity_{safe}.png")))
+    rows = [("members", len(df)), ("complete", len(done)), ("failed", int((df["status"] == "failed").sum())),
+            ("not run", int((df["status"] == "not run").sum())), ("design", design), ("varied", ", ".join(params) or "(seeds only)")]
+    for k in METRICS:
+        if len(done):
+            m, lo, hi = _mean_ci(done[k].astype(float).to_numpy())
+            rows.append((METRIC_LABELS[k], f"{m:.3g} (95% CI {lo:.3g} to {hi:.3g})"))
+    failed = df[df["status"] == "failed"]
+    fail_rows = "".join(f"<tr><td>{int(r['member'])}</td><td>{int(r['seed'])}</td><td>{html.escape(str(r['error']))}</td></tr>" for _, r in failed.iterrows())
+    table_html = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
+    body = "".join(
+        f"<h2>{html.escape(title)}</h2><img alt='{html.escape(title)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>"
+        for title, p in figs
+    )
+    fails = f"<h2>Failed members</h2><table><tr><th>member</th><th>seed</th><th>error</th></tr>{fail_rows}</table>" if len(failed) else ""
+    name = html.escape(str(info.get("spec", {}).get("sweep", {}).get("name") or study_dir.name))
+    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>floodcrowd study: {name}</title>
+<style>body{{font-family:system-ui,sans-serif;max-width:1300px;margin:2em auto;color:#222}} img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
+<body><h1>floodcrowd study: {name}</h1><p>Study directory: {html.escape(str(study_dir))}</p>
+<table>{table_html}</table>{fails}{body}</body></html>"""
+    path = out / "report.html"
+    path.write_text(page)
+    return path

@@ -722,20 +722,30 @@ def load_scenario(src: Union[str, Path, dict], overrides: Optional[list[str]] = 
     """Read and validate a scenario from a TOML path or a dict, after applying
     ``overrides`` (``key=value`` strings, as ``floodcrowd run --set``); raise
     :class:`ScenarioError` naming the file, field, value and what is valid."""
-    text = None
-    source = None
     if isinstance(src, dict):
-        data = src
-    else:
-        source = Path(src)
-        try:
-            text = source.read_text()
-        except OSError as e:
-            raise ScenarioError(f"{source}: cannot read the scenario file ({e.strerror}).", file=str(source))
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise ScenarioError(f"{source}: not valid TOML: {e}.", file=str(source))
+        return _validate(src, overrides, None, None)
+    source = Path(src)
+    try:
+        text = source.read_text()
+    except OSError as e:
+        raise ScenarioError(f"{source}: cannot read the scenario file ({e.strerror}).", file=str(source))
+    return loads_scenario(text, overrides, source)
+
+
+def loads_scenario(text: str, overrides: Optional[list[str]] = None, source: Optional[Union[str, Path]] = None) -> Scenario:
+    """As :func:`load_scenario`, from the TOML ``text`` of the file ``source``
+    (named in messages; files the scenario names by relative path, such as a
+    heightfield, are looked up beside it). ``source`` itself is not read: a
+    sweep ships the text to workers that may not see the file."""
+    source = Path(source) if source is not None else None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{source or 'scenario'}: not valid TOML: {e}.", file=str(source) if source else None)
+    return _validate(data, overrides, source, text)
+
+
+def _validate(data: dict, overrides: Optional[list[str]], source: Optional[Path], text: Optional[str]) -> Scenario:
     if overrides:
         import copy
 

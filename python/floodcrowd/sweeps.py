@@ -1,0 +1,404 @@
+"""Scenario sweeps and ensembles on Dask (issue 7): ``floodcrowd sweep``.
+
+A sweep file names a base scenario and the values to vary (a grid, paired
+lists or seeded random draws) and how many replicates (seeds) each point gets.
+Every member (one point × one seed) is one ordinary run, executed as one Dask
+task (dask.distributed): on a :class:`distributed.LocalCluster` of one
+single-threaded worker per core by default, or on an existing cluster given by
+its scheduler address. Each member writes its own run directory under
+``STUDY_DIR/members/``; ``STUDY_DIR/study.parquet`` has one row per member
+(its parameters, seed, status, error and summary figures).
+
+Resuming: a member whose directory holds a complete run with the same
+parameters and seed is not run again; failed, interrupted and missing members
+are. A member that fails is recorded with its error and the others go on.
+
+What a worker needs (docs/studies.md): the same floodcrowd version, write
+access to ``STUDY_DIR`` at the same path (the output location), and any file
+the scenario names by path (a heightfield) at the same path. The scenario
+text itself travels with the task.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import shutil
+import time
+import tomllib
+from pathlib import Path
+from typing import Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from floodcrowd.errors import ScenarioError
+
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "casualties")
+"""The summary figures the study report plots against each varied parameter."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class ParameterSpec(_Model):
+    """``[[parameters]]``: one scenario value to vary, by its ``--set`` key."""
+
+    key: str = Field(min_length=1, description="the value's path, as in --set, e.g. agents[0].count")
+    values: Optional[list[Any]] = Field(default=None, min_length=1, description="grid/zip: the values; random: pick one of them")
+    uniform: Optional[tuple[float, float]] = Field(default=None, description="random: uniform on [low, high]")
+    log_uniform: Optional[tuple[float, float]] = Field(default=None, description="random: log-uniform on [low, high], both > 0")
+    normal: Optional[tuple[float, float]] = Field(default=None, description="random: normal (mean, standard deviation)")
+    integer: bool = Field(default=False, description="random: round the draw to an integer")
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        given = [n for n in ("values", "uniform", "log_uniform", "normal") if getattr(self, n) is not None]
+        if len(given) != 1:
+            raise ValueError(f"parameter '{self.key}': give exactly one of values, uniform, log_uniform, normal (got {given or 'none'})")
+        if self.uniform is not None and not self.uniform[0] < self.uniform[1]:
+            raise ValueError(f"parameter '{self.key}': uniform = {list(self.uniform)} needs low < high")
+        if self.log_uniform is not None and not 0 < self.log_uniform[0] < self.log_uniform[1]:
+            raise ValueError(f"parameter '{self.key}': log_uniform = {list(self.log_uniform)} needs 0 < low < high")
+        if self.normal is not None and not self.normal[1] > 0:
+            raise ValueError(f"parameter '{self.key}': normal = {list(self.normal)} needs a standard deviation > 0")
+        return self
+
+
+class SweepTable(_Model):
+    """``[sweep]``: the base scenario, the design and the replicates."""
+
+    name: str = ""
+    scenario: str = Field(min_length=1, description="a built-in scenario name or a TOML path (relative to the sweep file)")
+    design: Literal["grid", "zip", "random"] = "grid"
+    samples: Optional[int] = Field(default=None, ge=1, description="random: number of points drawn")
+    draw_seed: int = Field(default=0, description="random: seed of the draws")
+    replicates: int = Field(default=1, ge=1, description="seeds per point: seed_start, seed_start + 1, ...")
+    seed_start: int = Field(default=0, ge=0)
+    seeds: Optional[list[int]] = Field(default=None, min_length=1, description="explicit seeds per point (instead of replicates)")
+    set: list[str] = Field(default=[], description="overrides applied to every member, as --set KEY=VALUE")
+    threads: int = Field(default=1, ge=1, description="threads per member run")
+
+
+class SweepSpec(_Model):
+    sweep: SweepTable
+    parameters: list[ParameterSpec] = Field(default=[], description="the values to vary")
+
+    @model_validator(mode="after")
+    def _design(self):
+        d, ps = self.sweep.design, self.parameters
+        keys = [p.key for p in ps]
+        if len(set(keys)) != len(keys):
+            raise ValueError(f"a parameter key appears twice: {keys}")
+        if d in ("grid", "zip") and any(p.values is None for p in ps):
+            bad = [p.key for p in ps if p.values is None]
+            raise ValueError(f"design '{d}' needs 'values' lists; {bad} have distributions (use design = \"random\")")
+        if d == "zip" and len({len(p.values) for p in ps}) > 1:
+            raise ValueError(f"design 'zip' pairs the values element by element: the lists must have one length, got {[len(p.values) for p in ps]}")
+        if d == "random" and self.sweep.samples is None:
+            raise ValueError("design 'random' needs 'samples' (the number of points to draw)")
+        return self
+
+    def seeds(self) -> list[int]:
+        s = self.sweep
+        return list(s.seeds) if s.seeds is not None else list(range(s.seed_start, s.seed_start + s.replicates))
+
+    def points(self) -> list[dict]:
+        """The parameter points of the design, in a fixed order."""
+        ps = self.parameters
+        if not ps:
+            return [{}]
+        if self.sweep.design == "grid":
+            return [dict(zip([p.key for p in ps], combo)) for combo in itertools.product(*[p.values for p in ps])]
+        if self.sweep.design == "zip":
+            return [{p.key: p.values[i] for p in ps} for i in range(len(ps[0].values))]
+        rng = np.random.default_rng(self.sweep.draw_seed)
+        out = []
+        for _ in range(self.sweep.samples):
+            pt = {}
+            for p in ps:
+                if p.values is not None:
+                    v = p.values[int(rng.integers(len(p.values)))]
+                elif p.uniform is not None:
+                    v = float(rng.uniform(*p.uniform))
+                elif p.log_uniform is not None:
+                    lo, hi = p.log_uniform
+                    v = float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+                else:
+                    v = float(rng.normal(*p.normal))
+                pt[p.key] = int(round(v)) if p.integer and not isinstance(v, (str, list, dict)) else v
+            out.append(pt)
+        return out
+
+
+def _toml_value(v) -> str:
+    """A Python value as a TOML literal (the right-hand side of --set)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        if isinstance(v, float) and not math.isfinite(v):
+            return "nan" if math.isnan(v) else ("inf" if v > 0 else "-inf")
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(f"cannot write {v!r} as a TOML value")
+
+
+class Member(BaseModel):
+    """One run of the sweep: a parameter point and a seed."""
+
+    index: int
+    seed: int
+    params: dict[str, Any]
+    overrides: list[str]
+    key: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.index:04d}_{self.key}"
+
+
+def load_sweep(src: Union[str, Path, dict]) -> tuple[SweepSpec, Optional[Path]]:
+    """Read and validate a sweep file (or dict); returns (spec, its path)."""
+    path = None
+    if isinstance(src, dict):
+        data = src
+    else:
+        path = Path(src)
+        try:
+            data = tomllib.loads(path.read_text())
+        except OSError as e:
+            raise ScenarioError(f"{path}: cannot read the sweep file ({e.strerror}).", file=str(path))
+        except tomllib.TOMLDecodeError as e:
+            raise ScenarioError(f"{path}: not valid TOML: {e}.", file=str(path))
+    try:
+        spec = SweepSpec.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        where = ".".join(str(x) for x in err["loc"]) or "(top level)"
+        value = err.get("input")
+        raise ScenarioError(f"{path or 'sweep'}: field '{where}' = {value!r} is invalid: {err['msg']}.", file=str(path) if path else None, field=where) from None
+    return spec, path
+
+
+def _scenario_path(spec: SweepSpec, sweep_path: Optional[Path]) -> Path:
+    s = spec.sweep.scenario
+    p = Path(s)
+    if not p.suffix:
+        builtin = SCENARIO_DIR / f"{s}.toml"
+        if builtin.exists():
+            return builtin
+    if not p.is_absolute() and sweep_path is not None:
+        p = sweep_path.parent / p
+    if not p.exists():
+        raise ScenarioError(f"{sweep_path or 'sweep'}: field 'sweep.scenario' = {s!r} is invalid: expected a built-in scenario name "
+                            f"(see `floodcrowd scenarios`) or a TOML file (not found: {p}).", file=str(sweep_path) if sweep_path else None, field="sweep.scenario")
+    return p.resolve()
+
+
+def members(spec: SweepSpec) -> list[Member]:
+    """Every member of the sweep: points × seeds, in a fixed order. A member's
+    key hashes its overrides and seed, so a rerun finds it again."""
+    out = []
+    for point in spec.points():
+        for seed in spec.seeds():
+            ov = list(spec.sweep.set) + [f"{k}={_toml_value(v)}" for k, v in point.items()] + [f"run.seed={seed}"]
+            key = hashlib.sha1(json.dumps([spec.sweep.scenario, ov]).encode()).hexdigest()[:10]
+            out.append(Member(index=len(out), seed=seed, params=point, overrides=ov, key=key))
+    return out
+
+
+# ------------------------------------------------------------------ one member
+def member_row(sim, run_dir: Path, wall_s: float) -> dict:
+    """The summary figures of a finished run [units in the names]."""
+    st = sim.agents.state_codes if sim.world.num_agents else np.zeros(0, dtype=int)
+    n = len(st)
+    arr = sim.agents.arrival_times if n else np.zeros(0)
+    lost = sum(1 for x in sim.agents.instabilities() if x is not None) if n else 0
+    b = sim.budget()
+    return {
+        "agents": n,
+        "safe": int(np.sum(st == 4)),
+        "exited": int(np.sum(st == 5)),
+        "evacuated_fraction": float(np.mean(st >= 4)) if n else float("nan"),
+        "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else float("nan"),
+        "max_time_to_safety_s": float(np.nanmax(arr)) if np.isfinite(arr).any() else float("nan"),
+        "casualties": int(lost),
+        "max_hazard_met": float(np.max(sim.agents.max_hazard)) if n else float("nan"),
+        "simulated_time_s": float(sim.time),
+        "steps": int(sim.step_count),
+        "particles_end": int(sim.world.num_particles),
+        "water_present": int(b["present"]),
+        "wall_s": wall_s,
+    }
+
+
+def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir: str, threads: int = 1) -> dict:
+    """Run one member into ``study_dir/members/NAME`` and return its row. Runs
+    on a Dask worker: it reads nothing but the scenario text it is given (and
+    files the scenario names), and never raises: a failure is a row with
+    ``status = "failed"`` and the error."""
+    from floodcrowd.runs import run_to_dir
+    from floodcrowd.scenario import loads_scenario
+    from floodcrowd.simulation import Simulation
+
+    m = Member.model_validate(member)
+    run_dir = Path(study_dir) / "members" / m.name
+    row = {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "failed", "error": None, "host": os.uname().nodename}
+    if run_dir.exists():
+        shutil.rmtree(run_dir)  # a failed or interrupted earlier try
+    run_dir.mkdir(parents=True)
+    t0 = time.perf_counter()
+    try:
+        sc = loads_scenario(scenario_text, m.overrides, scenario_source)
+        sim = Simulation(sc, threads)
+        run_to_dir(sim, run_dir, progress=False)
+        row.update(member_row(sim, run_dir, time.perf_counter() - t0), status="complete")
+    except Exception as e:  # recorded, never raised: the other members go on
+        row.update(error=f"{type(e).__name__}: {e}", wall_s=time.perf_counter() - t0)
+    (run_dir / "member.json").write_text(json.dumps({"member": m.model_dump(), "row": row}, indent=2, default=str))
+    return row
+
+
+def _finished_row(study_dir: Path, m: Member) -> Optional[dict]:
+    """The row of a member that already finished with this key, else None."""
+    f = study_dir / "members" / m.name / "member.json"
+    try:
+        rec = json.loads(f.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    meta = study_dir / "members" / m.name / "metadata.json"
+    try:
+        status = json.loads(meta.read_text()).get("status")
+    except (OSError, json.JSONDecodeError):
+        return None
+    row = rec.get("row", {})
+    if rec.get("member", {}).get("key") == m.key and row.get("status") == "complete" and status == "complete":
+        return row
+    return None
+
+
+def _write_table(study_dir: Path, rows: dict[int, dict], ms: list[Member]) -> "Any":
+    import pandas as pd
+
+    full = []
+    for m in ms:
+        full.append(rows.get(m.index) or {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "not run", "error": None})
+    df = pd.DataFrame(full)
+    # parameter columns holding lists or tables are kept as their TOML text
+    for c in df.columns:
+        if df[c].map(lambda v: isinstance(v, (list, dict))).any():
+            df[c] = df[c].map(lambda v: _toml_value(v) if isinstance(v, (list, dict)) else v)
+    tmp = study_dir / "study.parquet.tmp"
+    df.to_parquet(tmp, index=False)
+    os.replace(tmp, study_dir / "study.parquet")
+    return df
+
+
+def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optional[str] = None, workers: Optional[int] = None,
+          progress: bool = True, client=None):
+    """Run every member of the sweep ``src`` (a sweep TOML path or dict) on
+    Dask and return the study table (pandas DataFrame, one row per member;
+    also written to ``out/study.parquet``). ``scheduler``: the address of an
+    existing Dask scheduler (``tcp://host:8786``); default a LocalCluster of
+    ``workers`` (default: one per core) single-threaded workers. ``client``:
+    an existing ``distributed.Client`` (wins over both). Members already
+    complete in ``out`` are skipped; ``df.attrs`` holds ``ran`` and
+    ``skipped`` counts and ``wall_s``."""
+    spec, path = load_sweep(src)
+    scen = _scenario_path(spec, path)
+    text = scen.read_text()
+    study_dir = Path(out)
+    (study_dir / "members").mkdir(parents=True, exist_ok=True)
+    ms = members(spec)
+    # the scenario must at least load with the fixed overrides (a bad base fails the sweep, not each member)
+    from floodcrowd.scenario import loads_scenario
+
+    loads_scenario(text, list(spec.sweep.set), scen)
+    t0 = time.perf_counter()
+    rows: dict[int, dict] = {}
+    todo = []
+    for m in ms:
+        r = _finished_row(study_dir, m)
+        if r is not None:
+            rows[m.index] = r
+        else:
+            todo.append(m)
+    (study_dir / "sweep.json").write_text(json.dumps({
+        "sweep_file": str(path) if path else None, "scenario": str(scen), "spec": spec.model_dump(mode="json"),
+        "parameters": [p.key for p in spec.parameters], "members": len(ms),
+    }, indent=2))
+    _write_table(study_dir, rows, ms)
+    if todo:
+        own = None
+        if client is None:
+            from distributed import Client, LocalCluster
+
+            if scheduler:
+                client = own = Client(scheduler)
+            else:
+                import logging
+
+                n = workers or os.cpu_count() or 1
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+                client = own = Client(cluster)
+        try:
+            _run_on(client, todo, rows, ms, text, str(scen), study_dir, spec.sweep.threads, progress)
+        finally:
+            if own is not None:
+                cluster = own.cluster
+                own.close()
+                if cluster is not None:
+                    cluster.close()
+    df = _write_table(study_dir, rows, ms)
+    df.attrs.update(ran=len(todo), skipped=len(ms) - len(todo), wall_s=time.perf_counter() - t0)
+    return df
+
+
+def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) -> None:
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    futures = {client.submit(run_member, m.model_dump(), text, source, str(study_dir.resolve()), threads, key=f"floodcrowd-member-{m.key}-{m.index}", pure=False): m for m in todo}
+    bar = tqdm(total=len(ms), initial=len(ms) - len(todo), unit="member", desc="sweep", disable=not progress, dynamic_ncols=True)
+    failed = 0
+    try:
+        for fut in as_completed(futures):
+            m = futures[fut]
+            try:
+                row = fut.result()
+            except Exception as e:  # the worker died, or the task could not run at all
+                row = {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "failed", "error": f"{type(e).__name__}: {e}"}
+            rows[m.index] = row
+            failed += row["status"] != "complete"
+            bar.set_postfix_str(f"{failed} failed" if failed else "")
+            bar.update(1)
+            _write_table(study_dir, rows, ms)
+    except KeyboardInterrupt:
+        for f in futures:
+            f.cancel()
+        raise
+    finally:
+        bar.close()
+
+
+def format_table(df) -> str:
+    """A short text summary of a study table."""
+    done = df[df["status"] == "complete"]
+    lines = [f"{len(df)} members: {len(done)} complete, {int((df['status'] == 'failed').sum())} failed, {int((df['status'] == 'not run').sum())} not run"]
+    if len(done):
+        for k in METRICS:
+            v = done[k].astype(float)
+            lines.append(f"  {k}: mean {np.nanmean(v):.3g}, min {np.nanmin(v):.3g}, max {np.nanmax(v):.3g}" if np.isfinite(v).any() else f"  {k}: none")
+    for _, r in df[df["status"] == "failed"].iterrows():
+        lines.append(f"  member {r['member']} (seed {r['seed']}) failed: {r['error']}")
+    return "\n".join(lines)

@@ -1,0 +1,146 @@
+"""Sweeps on Dask (issue 7): every member in the table, resume does no work, a
+failing member is recorded while the others finish, and a member equals the
+plain run with its seed."""
+
+import json
+import logging
+
+import numpy as np
+import pandas as pd
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+import floodcrowd  # noqa: E402
+from floodcrowd.cli import main  # noqa: E402
+
+ROOM = """
+[meta]
+name = "small_room"
+description = "a few people leave a 6 m room through a 1 m door (no water)"
+
+[run]
+duration = 6.0
+output_rate = 5.0
+seed = 0
+
+[domain]
+min = [-0.5, -0.5, 0.0]
+max = [10.0, 6.5, 3.0]
+closed = []
+
+[navigation]
+outer = [[0.0, 0.0], [6.0, 0.0], [6.0, 2.5], [6.25, 2.5], [6.25, 0.0], [9.5, 0.0],
+         [9.5, 6.0], [6.25, 6.0], [6.25, 3.5], [6.0, 3.5], [6.0, 6.0], [0.0, 6.0]]
+
+[[agents]]
+count = 6
+spawn = [[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]]
+min_distance = 0.6
+goal = [9.0, 3.0]
+arrival = "exit"
+speed = 1.34
+"""
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.fixture()
+def base(tmp_path):
+    p = tmp_path / "room.toml"
+    p.write_text(ROOM)
+    return p
+
+
+def _grid(base):
+    return {
+        "sweep": {"scenario": str(base), "design": "grid", "replicates": 2, "seed_start": 3},
+        "parameters": [{"key": "agents[0].count", "values": [4, 6]}, {"key": "agents[0].speed", "values": [1.0, 1.4]}],
+    }
+
+
+def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base, client):
+    out = tmp_path / "study"
+    df = floodcrowd.sweep(_grid(base), out, client=client, progress=False)
+    assert len(df) == 8 and (df["status"] == "complete").all(), df[["member", "status", "error"]]
+    assert df.attrs["ran"] == 8 and df.attrs["skipped"] == 0
+    # parameters, seeds and figures: the grid is complete and each member carries its own values
+    assert sorted(zip(df["agents[0].count"], df["agents[0].speed"], df["seed"])) == sorted(
+        (c, s, seed) for c in (4, 6) for s in (1.0, 1.4) for seed in (3, 4))
+    assert (df["agents"] == df["agents[0].count"]).all()
+    assert df["evacuated_fraction"].between(0, 1).all() and (df["casualties"] == 0).all()
+    # slower walkers take longer to get out, on average over the replicates and counts
+    t = df.groupby("agents[0].speed")["mean_time_to_safety_s"].mean()
+    assert t[1.0] > t[1.4], t
+    table = pd.read_parquet(out / "study.parquet")
+    assert len(table) == 8 and set(table["status"]) == {"complete"}
+    for _, r in table.iterrows():
+        assert json.loads((out / r["run_dir"] / "metadata.json").read_text())["status"] == "complete"
+    # rerun: nothing to do, the same table
+    stamp = {r: (out / r / "metadata.json").stat().st_mtime_ns for r in table["run_dir"]}
+    again = floodcrowd.sweep(_grid(base), out, client=client, progress=False)
+    assert again.attrs["ran"] == 0 and again.attrs["skipped"] == 8
+    assert {r: (out / r / "metadata.json").stat().st_mtime_ns for r in table["run_dir"]} == stamp
+    pd.testing.assert_frame_equal(again.drop(columns=["wall_s"]), df.drop(columns=["wall_s"]))
+    # an interrupted member is run again, and only that one
+    meta = out / table["run_dir"][5] / "metadata.json"
+    m = json.loads(meta.read_text())
+    m["status"] = "interrupted"
+    meta.write_text(json.dumps(m))
+    third = floodcrowd.sweep(_grid(base), out, client=client, progress=False)
+    assert third.attrs["ran"] == 1 and (third["status"] == "complete").all()
+    # the study report: outcome distributions and one sensitivity figure per varied parameter
+    assert main(["report", str(out)]) == 0
+    page = (out / "report" / "report.html").read_text()
+    assert page.count("<img") == 3 and "Sensitivity to agents[0].speed" in page and "Sensitivity to agents[0].count" in page
+    assert "src='http" not in page and "src=\"http" not in page
+
+
+def test_an_invalid_member_is_reported_and_the_others_finish(tmp_path, base, client):
+    spec = {"sweep": {"scenario": str(base), "design": "zip", "replicates": 1},
+            "parameters": [{"key": "agents[0].count", "values": [4, -3, 5]}]}
+    df = floodcrowd.sweep(spec, tmp_path / "study", client=client, progress=False)
+    assert list(df["status"]) == ["complete", "failed", "complete"]
+    err = df["error"][1]
+    assert "agents[0].count" in err and "-3" in err, err
+    assert df["agents"][0] == 4 and df["agents"][2] == 5
+
+
+def test_a_member_is_the_plain_run_with_its_seed(tmp_path, base, client):
+    spec = {"sweep": {"scenario": str(base), "seeds": [11]}, "parameters": [{"key": "agents[0].count", "values": [5]}]}
+    # through the scheduler's address, as `floodcrowd sweep --scheduler` does
+    df = floodcrowd.sweep(spec, tmp_path / "study", scheduler=client.cluster.scheduler_address, progress=False)
+    assert df["status"][0] == "complete"
+    plain = tmp_path / "plain"
+    assert main(["run", str(base), "-o", str(plain), "--threads", "1", "-q", "--set", "agents[0].count=5", "--set", "run.seed=11"]) == 0
+    a = floodcrowd.load_run(tmp_path / "study" / df["run_dir"][0]).agents()
+    b = floodcrowd.load_run(plain).agents()
+    assert len(a) == len(b) > 0
+    for c in ("id", "frame", "x", "y", "vx", "vy", "state"):
+        assert (a[c].to_numpy() == b[c].to_numpy()).all(), c
+    s = json.loads((plain / "summary.json").read_text())
+    assert df["exited"][0] == s["agents"]["by_state"]["exited"]
+
+
+def test_sweep_files_are_checked(tmp_path, base):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(f'[sweep]\nscenario = "{base}"\ndesign = "zip"\n[[parameters]]\nkey = "a"\nvalues = [1, 2]\n[[parameters]]\nkey = "b"\nvalues = [1]\n')
+    with pytest.raises(floodcrowd.ScenarioError, match="one length"):
+        floodcrowd.sweep(bad, tmp_path / "s", progress=False)
+    bad.write_text('[sweep]\nscenario = "no_such_scenario"\n')
+    with pytest.raises(floodcrowd.ScenarioError, match="sweep.scenario"):
+        floodcrowd.sweep(bad, tmp_path / "s", progress=False)
+    # random draws are seeded: the same points twice
+    from floodcrowd.sweeps import load_sweep
+
+    spec, _ = load_sweep({"sweep": {"scenario": str(base), "design": "random", "samples": 4, "draw_seed": 7},
+                          "parameters": [{"key": "agents[0].speed", "uniform": [0.8, 1.5]}, {"key": "agents[0].count", "values": [3, 4], "integer": True}]})
+    pts = spec.points()
+    assert pts == spec.points() and len(pts) == 4 and all(0.8 <= p["agents[0].speed"] <= 1.5 for p in pts)
