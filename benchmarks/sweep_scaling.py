@@ -71,7 +71,7 @@ def main() -> int:
         walls, starts = {}, {}
         for n in (1, 2):
             t0 = time.perf_counter()
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
             client = Client(cluster)
             client.wait_for_workers(n)
             starts[n] = time.perf_counter() - t0

@@ -45,7 +45,7 @@ speed = 1.34
 
 @pytest.fixture(scope="module")
 def client():
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
     c = distributed.Client(cluster)
     yield c
     c.close()
@@ -103,10 +103,13 @@ def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base,
     assert "src='http" not in page and "src=\"http" not in page
 
 
-def test_an_invalid_member_is_reported_and_the_others_finish(tmp_path, base, client):
-    spec = {"sweep": {"scenario": str(base), "design": "zip", "replicates": 1},
-            "parameters": [{"key": "agents[0].count", "values": [4, -3, 5]}]}
-    df = floodcrowd.sweep(spec, tmp_path / "study", client=client, progress=False)
+def test_an_invalid_member_is_reported_and_the_others_finish(tmp_path, base, capsys):
+    # through the CLI, on the LocalCluster it starts itself (2 workers)
+    f = tmp_path / "sweep.toml"
+    f.write_text(f'[sweep]\nscenario = "{base.name}"\ndesign = "zip"\n[[parameters]]\nkey = "agents[0].count"\nvalues = [4, -3, 5]\n')
+    assert main(["sweep", str(f), "-o", str(tmp_path / "study"), "--workers", "2", "-q"]) == 1  # 1: a member failed
+    assert "1 failed" in capsys.readouterr().out
+    df = pd.read_parquet(tmp_path / "study" / "study.parquet")
     assert list(df["status"]) == ["complete", "failed", "complete"]
     err = df["error"][1]
     assert "agents[0].count" in err and "-3" in err, err

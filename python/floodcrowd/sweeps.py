@@ -349,7 +349,7 @@ def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optiona
                 import logging
 
                 n = workers or os.cpu_count() or 1
-                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR)
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
                 client = own = Client(cluster)
         try:
             _run_on(client, todo, rows, ms, text, str(scen), study_dir, spec.sweep.threads, progress)
