@@ -280,8 +280,10 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
         fig.suptitle(f"outcomes over {len(done)} complete members")
         figs.append(("Outcome distributions", _save(fig, out / "outcomes.png")))
     for p in params:
-        x_all = pd.to_numeric(done[p], errors="coerce")
-        numeric = x_all.notna().all() and len(done)
+        # numbers on a numeric axis; booleans, strings and lists as categories
+        is_bool = pd.api.types.is_bool_dtype(done[p]) or done[p].map(lambda v: isinstance(v, bool)).all()
+        x_all = pd.to_numeric(done[p], errors="coerce") if not is_bool else pd.Series(np.nan, index=done.index)
+        numeric = bool(len(done)) and x_all.notna().all()
         fig, axes = plt.subplots(1, len(METRICS), figsize=(4 * len(METRICS), 3.2))
         for ax, k in zip(axes, METRICS):
             y = done[k].astype(float).to_numpy()
