@@ -96,6 +96,12 @@ def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base,
     meta.write_text(json.dumps(m))
     third = floodcrowd.sweep(_grid(base), out, client=client, progress=False)
     assert third.attrs["ran"] == 1 and (third["status"] == "complete").all()
+    # the grid gains a value: only its 4 new members run, the others are found under their new index
+    grown = _grid(base)
+    grown["parameters"][0]["values"] = [3, 4, 6]
+    fourth = floodcrowd.sweep(grown, out, client=client, progress=False)
+    assert fourth.attrs["ran"] == 4 and len(fourth) == 12 and (fourth["status"] == "complete").all()
+    assert sorted(p.name for p in (out / "members").iterdir()) == sorted(fourth["run_dir"].str.removeprefix("members/"))
     # the study report: outcome distributions and one sensitivity figure per varied parameter
     assert main(["report", str(out)]) == 0
     page = (out / "report" / "report.html").read_text()

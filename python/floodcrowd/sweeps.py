@@ -270,21 +270,29 @@ def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir
 
 
 def _finished_row(study_dir: Path, m: Member) -> Optional[dict]:
-    """The row of a member that already finished with this key, else None."""
-    f = study_dir / "members" / m.name / "member.json"
+    """The row of a member that already finished with this key, else None. A
+    finished directory found under another index (the sweep file gained or lost
+    values before it) is renamed to the member's present name."""
+    d = study_dir / "members" / m.name
+    if not d.exists():
+        moved = sorted((study_dir / "members").glob(f"*_{m.key}"))
+        if not moved:
+            return None
+        d = moved[0]
     try:
-        rec = json.loads(f.read_text())
-    except (OSError, json.JSONDecodeError):
-        return None
-    meta = study_dir / "members" / m.name / "metadata.json"
-    try:
-        status = json.loads(meta.read_text()).get("status")
+        rec = json.loads((d / "member.json").read_text())
+        status = json.loads((d / "metadata.json").read_text()).get("status")
     except (OSError, json.JSONDecodeError):
         return None
     row = rec.get("row", {})
-    if rec.get("member", {}).get("key") == m.key and row.get("status") == "complete" and status == "complete":
-        return row
-    return None
+    if rec.get("member", {}).get("key") != m.key or row.get("status") != "complete" or status != "complete":
+        return None
+    if d.name != m.name:
+        d.rename(study_dir / "members" / m.name)
+        rec["member"] = m.model_dump()
+        row.update(member=m.index, run_dir=f"members/{m.name}")
+        (study_dir / "members" / m.name / "member.json").write_text(json.dumps(rec, indent=2, default=str))
+    return row
 
 
 def _write_table(study_dir: Path, rows: dict[int, dict], ms: list[Member]) -> "Any":
