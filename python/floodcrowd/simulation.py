@@ -260,7 +260,8 @@ class Simulation:
     def hazard_fields(self) -> Optional[dict]:
         """The latest hazard fields (SPEC §S7): arrays ``[(ny, nx)]`` of count,
         surface [m], divergence [1/s], whirlpool and drop flags, velocity
-        ``[(ny, nx, 3)]`` [m/s], with origin [m] and cell [m]; None before the first refresh."""
+        ``[(ny, nx, 3)]`` [m/s], with origin [m] and cell [m], and the whirlpool test's
+        disappearance points ``[(P, 2)]`` [m] and detection radius [m]; None before the first refresh."""
         return self.world.hazard_fields()
 
     def safe_zone_occupants(self) -> np.ndarray:

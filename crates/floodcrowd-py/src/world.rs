@@ -187,8 +187,9 @@ impl PyWorld {
 
     /// The latest hazard fields (SPEC §S7) as a dict of `[(ny, nx)]` arrays —
     /// count, surface [m] (NaN dry), divergence [1/s], whirlpool, drop, and
-    /// velocity `[(ny, nx, 3)]` [m/s] — with origin (x, y) [m], cell [m] and time
-    /// [s]; None before the first refresh or without water.
+    /// velocity `[(ny, nx, 3)]` [m/s] — with origin (x, y) [m], cell [m], the
+    /// whirlpool test's disappearance points `[(P, 2)]` (x, y) [m] and its
+    /// detection radius [m]; None before the first refresh or without water.
     fn hazard_fields<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(f) = &self.inner.hazard else { return Ok(None) };
         let d = PyDict::new(py);
@@ -202,6 +203,9 @@ impl PyWorld {
         d.set_item("drop", PyArray1::from_vec(py, f.drop.clone()).reshape([ny, nx])?)?;
         let flat: &[f32] = bytemuck::cast_slice(&f.velocity);
         d.set_item("velocity", PyArray1::from_slice(py, flat).reshape([ny, nx, 3])?)?;
+        let pts: &[f32] = bytemuck::cast_slice(&f.points);
+        d.set_item("points", PyArray1::from_slice(py, pts).reshape([f.points.len(), 2])?)?;
+        d.set_item("detection_radius", f.detection_radius)?;
         Ok(Some(d))
     }
 

@@ -10,7 +10,9 @@
 //! - **Whirlpool**: (a) the cell's flow trends downward (`v_z < 0`), (b) its
 //!   divergence lies in `[divergence_low, divergence_high]`, (c) a water
 //!   "disappearance point" lies within `detection_radius`: a given sink/drain, or
-//!   the cell of strongest convergence when that is below `divergence_low`.
+//!   the cell of strongest convergence when that is below `divergence_low` and
+//!   the cell is not within `detection_radius` of a level drop (water
+//!   converging at the foot of a fall reappears below it).
 //! - **Sudden water-level change**: (a) the downward speed exceeds `fall_limit`
 //!   (eq. 16, `v·(0, 0, −1) > FallLimit`), (b) the water surface varies by more
 //!   than `drop_limit` over the cell's 3 × 3 neighbourhood (wet cells).
@@ -131,23 +133,6 @@ impl HazardField {
         // half a layer of particles (a few splashed particles are not a water column)
         let wet_min = (0.5 * (cell / spacing).powi(2)).max(1.0) as u32;
         let wet = |c: usize| f.count[c] >= wet_min;
-        // disappearance points: the given sinks, and the strongest convergence when it is beyond the band
-        let mut points: Vec<Vec2> = sinks.to_vec();
-        if let Some(c) = (0..nc).filter(|&c| wet(c)).min_by(|&a, &b| f.divergence[a].total_cmp(&f.divergence[b])) {
-            if f.divergence[c] < p.divergence_low {
-                points.push(f.center(c));
-            }
-        }
-        let r2 = p.detection_radius * p.detection_radius;
-        f.detection_radius = p.detection_radius;
-        f.whirlpool = (0..nc)
-            .map(|c| {
-                wet(c)
-                    && f.velocity[c].z < 0.0
-                    && (p.divergence_low..=p.divergence_high).contains(&f.divergence[c])
-                    && points.iter().any(|s| (*s - f.center(c)).length_squared() <= r2)
-            })
-            .collect();
         let drop: Vec<bool> = (0..nc)
             .map(|c| {
                 if !wet(c) || -f.velocity[c].z <= p.fall_limit {
@@ -170,6 +155,28 @@ impl HazardField {
                     }
                 }
                 hi_s - lo_s > p.drop_limit
+            })
+            .collect();
+        // disappearance points: the given sinks, and the strongest convergence when it
+        // is beyond the band, except within DetectionR of a level drop: water
+        // converging at the foot of a fall reappears below it (a fall is not a drain)
+        let drops: Vec<Vec2> = (0..nc).filter(|&c| drop[c]).map(|c| f.center(c)).collect();
+        let rd2 = p.detection_radius * p.detection_radius;
+        let by_drop = |c: usize| drops.iter().any(|d| (*d - f.center(c)).length_squared() <= rd2);
+        let mut points: Vec<Vec2> = sinks.to_vec();
+        if let Some(c) = (0..nc).filter(|&c| wet(c) && !by_drop(c)).min_by(|&a, &b| f.divergence[a].total_cmp(&f.divergence[b])) {
+            if f.divergence[c] < p.divergence_low {
+                points.push(f.center(c));
+            }
+        }
+        let r2 = p.detection_radius * p.detection_radius;
+        f.detection_radius = p.detection_radius;
+        f.whirlpool = (0..nc)
+            .map(|c| {
+                wet(c)
+                    && f.velocity[c].z < 0.0
+                    && (p.divergence_low..=p.divergence_high).contains(&f.divergence[c])
+                    && points.iter().any(|s| (*s - f.center(c)).length_squared() <= r2)
             })
             .collect();
         // water falling over a drop also converges and goes down: a cell that is a
@@ -332,6 +339,8 @@ mod tests {
         assert!(flagged.len() >= f.ny, "the step row is flagged");
         assert!(flagged.iter().all(|&x| (step..step + 0.5).contains(&x)), "only at the step");
         assert!(f.whirlpool.iter().all(|&x| !x));
+        eprintln!("disappearance points {:?}, strongest convergence {}", f.points, f.divergence.iter().cloned().fold(f32::INFINITY, f32::min));
+        assert!(f.points.is_empty(), "the fall is not a drain: {:?}", f.points);
         // uniform flow: no alarm
         let (pos, vel) = lattice(d, 12.0, 3.0, |_| 0.0, |_| 0.8, |_| Vec3::new(1.0, 0.0, 0.0));
         let f = HazardField::compute(&pos, &vel, &vec![rho; pos.len()], m, 2.0 * d, d, Vec2::ZERO, Vec2::new(12.0, 3.0), &[], &p);
