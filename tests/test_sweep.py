@@ -143,6 +143,11 @@ def test_sweep_files_are_checked(tmp_path, base):
     bad.write_text(f'[sweep]\nscenario = "{base}"\ndesign = "zip"\n[[parameters]]\nkey = "a"\nvalues = [1, 2]\n[[parameters]]\nkey = "b"\nvalues = [1]\n')
     with pytest.raises(floodcrowd.ScenarioError, match="one length"):
         floodcrowd.sweep(bad, tmp_path / "s", progress=False)
+    # a scheduler that is not there: a clear error, not a traceback or a hang
+    ok = tmp_path / "ok.toml"
+    ok.write_text(f'[sweep]\nscenario = "{base}"\n')
+    with pytest.raises(floodcrowd.FloodcrowdError, match="cannot reach the Dask scheduler"):
+        floodcrowd.sweep(ok, tmp_path / "s2", scheduler="tcp://127.0.0.1:9", progress=False, connect_timeout=2.0)
     bad.write_text('[sweep]\nscenario = "no_such_scenario"\n')
     with pytest.raises(floodcrowd.ScenarioError, match="sweep.scenario"):
         floodcrowd.sweep(bad, tmp_path / "s", progress=False)

@@ -35,7 +35,7 @@ from typing import Any, Literal, Optional, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from floodcrowd.errors import ScenarioError
+from floodcrowd.errors import FloodcrowdError, ScenarioError
 
 SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "casualties")
@@ -313,13 +313,14 @@ def _write_table(study_dir: Path, rows: dict[int, dict], ms: list[Member]) -> "A
 
 
 def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optional[str] = None, workers: Optional[int] = None,
-          progress: bool = True, client=None):
+          progress: bool = True, client=None, connect_timeout: float = 20.0):
     """Run every member of the sweep ``src`` (a sweep TOML path or dict) on
     Dask and return the study table (pandas DataFrame, one row per member;
     also written to ``out/study.parquet``). ``scheduler``: the address of an
     existing Dask scheduler (``tcp://host:8786``); default a LocalCluster of
     ``workers`` (default: one per core) single-threaded workers. ``client``:
-    an existing ``distributed.Client`` (wins over both). Members already
+    an existing ``distributed.Client`` (wins over both); ``connect_timeout``
+    [s] to reach the scheduler. Members already
     complete in ``out`` are skipped; ``df.attrs`` holds ``ran`` and
     ``skipped`` counts and ``wall_s``."""
     spec, path = load_sweep(src)
@@ -352,7 +353,11 @@ def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optiona
             from distributed import Client, LocalCluster
 
             if scheduler:
-                client = own = Client(scheduler)
+                try:
+                    client = own = Client(scheduler, timeout=f"{connect_timeout}s")
+                except (OSError, TimeoutError, ValueError) as e:
+                    raise FloodcrowdError(f"cannot reach the Dask scheduler at {scheduler!r} within {connect_timeout:g} s ({type(e).__name__}: {e}); "
+                                          "give the address a `dask scheduler` prints, e.g. tcp://head:8786") from None
             else:
                 import logging
 
