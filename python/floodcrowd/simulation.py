@@ -236,12 +236,11 @@ class Simulation:
             while self.time < until - 1e-9:
                 target = min((k + 1) * period, until)
                 while self.time < target - 1e-9:
-                    before = self.time
                     self.world.advance_to(target, chunk_steps)
                     wall = time.perf_counter() - t0
                     sps = (self.step_count - s0) / wall if wall > 0 else 0.0
                     if bar is not None:
-                        bar.update(self.time - before)
+                        bar.update(min(round(self.time, 6), bar.total) - bar.n)  # never past the total (float sums)
                         post = f"{sps:.0f} steps/s, {self.world.num_particles} particles"
                         if self.world.num_agents:
                             c = np.bincount(self.world.agent_states(), minlength=6)
