@@ -9,10 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-distributed = pytest.importorskip("distributed")
+import distributed
 
-import floodcrowd  # noqa: E402
-from floodcrowd.cli import main  # noqa: E402
+import floodcrowd
+from floodcrowd.cli import main
 
 ROOM = """
 [meta]

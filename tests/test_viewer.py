@@ -9,7 +9,6 @@ import subprocess
 import threading
 from pathlib import Path
 
-import pytest
 
 import floodcrowd
 from floodcrowd.runs import run_to_dir
@@ -19,7 +18,6 @@ from test_product import SMALL
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-REQUIRED = os.environ.get("FLOODCROWD_REQUIRE_BROWSER") == "1"
 
 
 def _missing() -> str:
@@ -34,10 +32,7 @@ def _missing() -> str:
 
 def test_viewer_draws_counts_and_scrubs(tmp_path):
     why = _missing()
-    if why:
-        if REQUIRED:
-            pytest.fail(why)
-        pytest.skip(why)
+    assert not why, f"the browser test needs its tools: {why}"
     run_dir = tmp_path / "small"
     run_to_dir(floodcrowd.Simulation.from_scenario(SMALL), run_dir, progress=False)
     ready = threading.Event()
