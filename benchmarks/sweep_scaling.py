@@ -57,11 +57,11 @@ def main() -> int:
     from floodcrowd.runs import run_to_dir
     from floodcrowd.scenario import load_scenario
     from floodcrowd.simulation import Simulation
-    from floodcrowd.sweeps import _scenario_path, load_sweep, members, sweep
+    from floodcrowd.sweeps import base_scenario, load_sweep, members, sweep
 
     spec_dict = {"sweep": {"scenario": args.scenario, "replicates": args.members, "set": list(args.set) + [f"run.duration={args.duration}"]}}
     spec, _ = load_sweep(spec_dict)
-    scen = _scenario_path(spec, None)
+    scen = base_scenario(spec, None)
     ms = members(spec)
     print(f"sweep: {len(ms)} members of {scen.name} ({args.duration} s simulated each), one thread per member; "
           f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python {platform.python_version()}", flush=True)

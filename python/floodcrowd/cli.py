@@ -20,15 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
-
-
-def _builtin(name_or_path: str) -> Path:
-    p = Path(name_or_path)
-    if p.exists() or p.suffix:
-        return p
-    cand = SCENARIO_DIR / f"{name_or_path}.toml"
-    return cand if cand.exists() else p
+from floodcrowd.scenario import SCENARIO_DIR, scenario_path as _builtin
 
 
 def cmd_run(args) -> int:
@@ -144,14 +136,10 @@ def _validate_river(args) -> int:
 def cmd_report(args) -> int:
     from floodcrowd.report import make_report, make_study_report
 
-    try:
-        if (Path(args.run) / "study.parquet").exists():
-            page = make_study_report(args.run, args.output)
-        else:
-            page = make_report(args.run, args.output)
-    except FileNotFoundError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    if (Path(args.run) / "study.parquet").exists():
+        page = make_study_report(args.run, args.output)
+    else:
+        page = make_report(args.run, args.output)
     print(f"report: {page} (PNGs beside it)")
     return 0
 
@@ -178,11 +166,7 @@ def cmd_export(args) -> int:
     if not args.vtk:
         print("error: choose a format: --vtk (ParaView)", file=sys.stderr)
         return 2
-    try:
-        out = export_vtk(args.run, args.output)
-    except FileNotFoundError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    out = export_vtk(args.run, args.output)
     print(f"ParaView files: {out} (open water.pvd, agents.pvd and terrain.vtu)")
     return 0
 
@@ -190,11 +174,7 @@ def cmd_export(args) -> int:
 def cmd_view(args) -> int:
     from floodcrowd.viewer import serve
 
-    try:
-        serve(args.run, port=args.port, open_browser=not args.no_browser)
-    except FileNotFoundError as e:
-        print(f"error: {e}", file=sys.stderr)
-        return 2
+    serve(args.run, port=args.port, open_browser=not args.no_browser)
     return 0
 
 
@@ -348,7 +328,7 @@ def main(argv=None) -> int:
     except BlowUpError as e:
         print(f"error: {e}", file=sys.stderr)
         return 3
-    except FloodcrowdError as e:
+    except (FloodcrowdError, FileNotFoundError) as e:  # a missing run directory or file: the message names it
         print(f"error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

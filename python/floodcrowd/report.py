@@ -208,15 +208,22 @@ def _html(run: Run, figs: list[tuple[str, Path]], out: Path) -> Path:
             ("wall time", f"{s.get('wall_time_s', 0):.1f} s"), ("steps", s.get("steps")), ("water particles (end)", s.get("particles"))]
     if a:
         rows += [("agents", a["agents"])] + [(f"  {k}", v) for k, v in a["by_state"].items() if v] + [("events", a["events"]), ("highest HR met", f"{a['max_hazard_met']:.2f}")]
+    return _page(out, f"floodcrowd report: {run.metadata.get('scenario')}", f"Run directory: {run.dir}", rows, figs)
+
+
+def _page(out: Path, title: str, intro: str, rows: list[tuple], figs: list[tuple[str, Path]], extra: str = "", width: int = 1100) -> Path:
+    """Write ``out/report.html``: a title, a line of text, a table of (name,
+    value) rows, ``extra`` HTML and the PNG figures embedded (no external
+    reference). Returns its path."""
     table = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
     body = "".join(
-        f"<h2>{html.escape(title)}</h2><img alt='{html.escape(title)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>"
-        for title, p in figs
+        f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>"
+        for t, p in figs
     )
-    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>floodcrowd report: {html.escape(str(run.metadata.get('scenario')))}</title>
-<style>body{{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;color:#222}} img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
-<body><h1>floodcrowd report: {html.escape(str(run.metadata.get('scenario')))}</h1><p>Run directory: {html.escape(str(run.dir))}</p>
-<table>{table}</table>{body}</body></html>"""
+    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
+<style>body{{font-family:system-ui,sans-serif;max-width:{width}px;margin:2em auto;color:#222}} img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
+<body><h1>{html.escape(title)}</h1><p>{html.escape(intro)}</p>
+<table>{table}</table>{extra}{body}</body></html>"""
     path = out / "report.html"
     path.write_text(page)
     return path
@@ -324,17 +331,6 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
             rows.append((METRIC_LABELS[k], f"{m:.3g} (95% CI {lo:.3g} to {hi:.3g})"))
     failed = df[df["status"] == "failed"]
     fail_rows = "".join(f"<tr><td>{int(r['member'])}</td><td>{int(r['seed'])}</td><td>{html.escape(str(r['error']))}</td></tr>" for _, r in failed.iterrows())
-    table_html = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
-    body = "".join(
-        f"<h2>{html.escape(title)}</h2><img alt='{html.escape(title)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>"
-        for title, p in figs
-    )
     fails = f"<h2>Failed members</h2><table><tr><th>member</th><th>seed</th><th>error</th></tr>{fail_rows}</table>" if len(failed) else ""
-    name = html.escape(str(info.get("spec", {}).get("sweep", {}).get("name") or study_dir.name))
-    page = f"""<!doctype html><html><head><meta charset="utf-8"><title>floodcrowd study: {name}</title>
-<style>body{{font-family:system-ui,sans-serif;max-width:1300px;margin:2em auto;color:#222}} img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
-<body><h1>floodcrowd study: {name}</h1><p>Study directory: {html.escape(str(study_dir))}</p>
-<table>{table_html}</table>{fails}{body}</body></html>"""
-    path = out / "report.html"
-    path.write_text(page)
-    return path
+    name = info.get("spec", {}).get("sweep", {}).get("name") or study_dir.name
+    return _page(out, f"floodcrowd study: {name}", f"Study directory: {study_dir}", rows, figs, extra=fails, width=1300)

@@ -27,6 +27,22 @@ from floodcrowd.errors import ScenarioError
 
 Vec3 = tuple[float, float, float]
 Vec2 = tuple[float, float]
+
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+"""The built-in scenarios (`floodcrowd scenarios` lists them)."""
+
+
+def scenario_path(name_or_path: Union[str, Path], base: Optional[Path] = None) -> Path:
+    """The file of a scenario given as a path (relative to ``base`` when that
+    is given) or as a built-in name (``river_crossing``). The path may not
+    exist: loading it then says so."""
+    p = Path(name_or_path)
+    if base is not None and not p.is_absolute():
+        p = base / p
+    if p.exists() or p.suffix:
+        return p
+    builtin = SCENARIO_DIR / f"{name_or_path}.toml"
+    return builtin if builtin.exists() else p
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 
@@ -407,33 +423,15 @@ class Scenario(_Model):
         d = self.domain
         if t.kind == "flat":
             return None
-        if t.kind == "channel":
-            h = _terrain.channel(
-                length=d.max[0] - d.min[0],
-                width=d.max[1] - d.min[1],
-                bed_width=t.bed_width,
-                bank_height=t.bank_height,
-                bank_slope_width=t.bank_slope_width,
-                cell=t.cell,
-                origin=(d.min[0], d.min[1]),
-                bed_z=t.bed_z,
-                step_x=t.step_x,
-                step_height=t.step_height,
-            )
-            origin = (d.min[0], d.min[1])
-        elif t.kind == "basin":
-            h = _terrain.basin(
-                length=d.max[0] - d.min[0],
-                width=d.max[1] - d.min[1],
-                center=t.center,
-                radius=t.radius,
-                depth=t.depth,
-                flat_radius=t.flat_radius,
-                cell=t.cell,
-                origin=(d.min[0], d.min[1]),
-                rim_z=t.bed_z,
-            )
-            origin = (d.min[0], d.min[1])
+        if t.kind in ("channel", "basin"):
+            # procedural: one grid over the domain's footprint
+            origin, cell = (d.min[0], d.min[1]), t.cell
+            grid = dict(length=d.max[0] - d.min[0], width=d.max[1] - d.min[1], cell=t.cell, origin=origin)
+            if t.kind == "channel":
+                h = _terrain.channel(**grid, bed_width=t.bed_width, bank_height=t.bank_height, bank_slope_width=t.bank_slope_width,
+                                     bed_z=t.bed_z, step_x=t.step_x, step_height=t.step_height)
+            else:
+                h = _terrain.basin(**grid, center=t.center, radius=t.radius, depth=t.depth, flat_radius=t.flat_radius, rim_z=t.bed_z)
         else:
             base = self._source.parent if self._source else Path.cwd()
             path = (base / t.file).resolve()
@@ -449,10 +447,8 @@ class Scenario(_Model):
                 if geo is None:
                     raise _err(self._source, "terrain.cell", None, "a node spacing [m]: the GeoTIFF has no pixel-scale/tie-point tags")
                 origin, cell = geo
-            ny, nx = h.shape
-            return {"origin": list(origin), "cell": cell, "nx": nx, "ny": ny, "heights": h.astype(float).ravel().tolist()}
         ny, nx = h.shape
-        return {"origin": list(origin), "cell": t.cell, "nx": nx, "ny": ny, "heights": h.astype(float).ravel().tolist()}
+        return {"origin": list(origin), "cell": cell, "nx": nx, "ny": ny, "heights": h.astype(float).ravel().tolist()}
 
     def world_config(self, threads: Optional[int] = None) -> dict:
         """The resolved configuration for the core (``floodcrowd._floodcrowd.World``)."""
@@ -636,9 +632,10 @@ def _err(source, field, value, expected, line=None) -> ScenarioError:
     return ScenarioError(msg, file=str(source) if source else None, field=field, value=value, expected=expected, line=line)
 
 
-def _model_at(loc: tuple):
-    """The pydantic model class that holds the field at ``loc`` (for suggestions)."""
-    model = Scenario
+def _model_at(loc: tuple, root=None):
+    """The pydantic model class under ``root`` (default: the scenario) that holds
+    the field at ``loc`` (for suggestions)."""
+    model = root or Scenario
     for k in loc[:-1]:
         if isinstance(k, int):
             continue
@@ -661,15 +658,19 @@ def _model_at(loc: tuple):
     return model
 
 
-def _from_validation_error(e: ValidationError, source, text) -> ScenarioError:
+def validation_error(e: ValidationError, source, text, root=None) -> ScenarioError:
+    """The first error of pydantic's ``e`` as a :class:`ScenarioError` naming the
+    file ``source``, the line in ``text``, the field, the value and what is
+    valid (with a close-match suggestion for unknown keys of the model ``root``,
+    default the scenario)."""
     first = e.errors()[0]
     loc = tuple(first["loc"])
-    field = ".".join(f"[{k}]" if isinstance(k, int) else str(k) for k in loc).replace(".[", "[")
+    field = ".".join(f"[{k}]" if isinstance(k, int) else str(k) for k in loc).replace(".[", "[") or "(top level)"
     value = first.get("input")
     line = _line_of(text, loc)
     kind = first["type"]
     if kind == "extra_forbidden":
-        model = _model_at(loc)
+        model = _model_at(loc, root)
         names = list(model.model_fields) if model else []
         close = difflib.get_close_matches(str(loc[-1]), names, n=1, cutoff=0.5)
         hint = f"; did you mean '{close[0]}'?" if close else ""
@@ -755,7 +756,7 @@ def _validate(data: dict, overrides: Optional[list[str]], source: Optional[Path]
     try:
         sc = Scenario.model_validate(data)
     except ValidationError as e:
-        raise _from_validation_error(e, source, text) from None
+        raise validation_error(e, source, text) from None
     sc._source = source.resolve() if source else None
     check_geometry(sc, text)
     return sc

@@ -17,10 +17,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from floodcrowd.scenario import load_scenario
+from floodcrowd.scenario import SCENARIO_DIR, load_scenario, scenario_path
 from floodcrowd.simulation import Simulation
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
 
 
@@ -226,9 +225,7 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
 
     from matplotlib.path import Path as MplPath
 
-    path = Path(scenario)
-    if not path.exists():
-        path = SCENARIO_DIR / f"{scenario}.toml"
+    path = scenario_path(scenario)
     base = [] if seed is None else [f"run.seed={seed}"]
     if duration is not None:
         base.append(f"run.duration={duration}")

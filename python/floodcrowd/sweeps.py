@@ -36,8 +36,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from floodcrowd.errors import FloodcrowdError, ScenarioError
+from floodcrowd.scenario import loads_scenario, scenario_path, validation_error
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
 METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "casualties")
 """The summary figures the study report plots against each varied parameter."""
 
@@ -169,13 +169,14 @@ class Member(BaseModel):
 
 def load_sweep(src: Union[str, Path, dict]) -> tuple[SweepSpec, Optional[Path]]:
     """Read and validate a sweep file (or dict); returns (spec, its path)."""
-    path = None
+    path, text = None, None
     if isinstance(src, dict):
         data = src
     else:
         path = Path(src)
         try:
-            data = tomllib.loads(path.read_text())
+            text = path.read_text()
+            data = tomllib.loads(text)
         except OSError as e:
             raise ScenarioError(f"{path}: cannot read the sweep file ({e.strerror}).", file=str(path))
         except tomllib.TOMLDecodeError as e:
@@ -183,22 +184,14 @@ def load_sweep(src: Union[str, Path, dict]) -> tuple[SweepSpec, Optional[Path]]:
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
-        where = ".".join(str(x) for x in err["loc"]) or "(top level)"
-        value = err.get("input")
-        raise ScenarioError(f"{path or 'sweep'}: field '{where}' = {value!r} is invalid: {err['msg']}.", file=str(path) if path else None, field=where) from None
+        raise validation_error(e, path, text, root=SweepSpec) from None
     return spec, path
 
 
-def _scenario_path(spec: SweepSpec, sweep_path: Optional[Path]) -> Path:
+def base_scenario(spec: SweepSpec, sweep_path: Optional[Path]) -> Path:
+    """The sweep's base scenario file (a built-in name or a path relative to the sweep file)."""
     s = spec.sweep.scenario
-    p = Path(s)
-    if not p.suffix:
-        builtin = SCENARIO_DIR / f"{s}.toml"
-        if builtin.exists():
-            return builtin
-    if not p.is_absolute() and sweep_path is not None:
-        p = sweep_path.parent / p
+    p = scenario_path(s, sweep_path.parent if sweep_path is not None else None)
     if not p.exists():
         raise ScenarioError(f"{sweep_path or 'sweep'}: field 'sweep.scenario' = {s!r} is invalid: expected a built-in scenario name "
                             f"(see `floodcrowd scenarios`) or a TOML file (not found: {p}).", file=str(sweep_path) if sweep_path else None, field="sweep.scenario")
@@ -248,7 +241,6 @@ def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir
     files the scenario names), and never raises: a failure is a row with
     ``status = "failed"`` and the error."""
     from floodcrowd.runs import run_to_dir
-    from floodcrowd.scenario import loads_scenario
     from floodcrowd.simulation import Simulation
 
     m = Member.model_validate(member)
@@ -324,14 +316,12 @@ def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optiona
     complete in ``out`` are skipped; ``df.attrs`` holds ``ran`` and
     ``skipped`` counts and ``wall_s``."""
     spec, path = load_sweep(src)
-    scen = _scenario_path(spec, path)
+    scen = base_scenario(spec, path)
     text = scen.read_text()
     study_dir = Path(out)
     (study_dir / "members").mkdir(parents=True, exist_ok=True)
     ms = members(spec)
     # the scenario must at least load with the fixed overrides (a bad base fails the sweep, not each member)
-    from floodcrowd.scenario import loads_scenario
-
     loads_scenario(text, list(spec.sweep.set), scen)
     t0 = time.perf_counter()
     rows: dict[int, dict] = {}
