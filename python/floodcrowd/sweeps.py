@@ -6,7 +6,7 @@ Every member (one point × one seed) is one ordinary run, executed as one Dask
 task (dask.distributed): on a :class:`distributed.LocalCluster` of one
 single-threaded worker per core by default, or on an existing cluster given by
 its scheduler address. Each member writes its own run directory under
-``STUDY_DIR/members/``; ``STUDY_DIR/study.parquet`` has one row per member
+``STUDY_DIR/members/``; ``STUDY_DIR/study.parquet`` has one row per member (rewritten at most every 2 s while members finish)
 (its parameters, seed, status, error and summary figures).
 
 Resuming: a member whose directory holds a complete run with the same
@@ -373,7 +373,7 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
 
     futures = {client.submit(run_member, m.model_dump(), text, source, str(study_dir.resolve()), threads, key=f"floodcrowd-member-{m.key}-{m.index}", pure=False): m for m in todo}
     bar = tqdm(total=len(ms), initial=len(ms) - len(todo), unit="member", desc="sweep", disable=not progress, dynamic_ncols=True)
-    failed = 0
+    failed, written = 0, time.perf_counter()
     try:
         for fut in as_completed(futures):
             m = futures[fut]
@@ -385,10 +385,13 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
             failed += row["status"] != "complete"
             bar.set_postfix_str(f"{failed} failed" if failed else "")
             bar.update(1)
-            _write_table(study_dir, rows, ms)
-    except KeyboardInterrupt:
+            if time.perf_counter() - written > 2.0:  # the table as it stands, at most every 2 s
+                _write_table(study_dir, rows, ms)
+                written = time.perf_counter()
+    except BaseException:  # Ctrl-C or a lost scheduler: keep what finished
         for f in futures:
             f.cancel()
+        _write_table(study_dir, rows, ms)
         raise
     finally:
         bar.close()

@@ -599,7 +599,9 @@ pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize) -> 
     for pass in 0..passes {
         // bodies: the active agents, and the safe ones among themselves (they stand
         // aside from the active ones, but two bodies in water must not merge: the
-        // water between them would be squeezed, measured as a blow-up)
+        // water between them is squeezed. Measured: with the largest-wall-share
+        // density of `coupling::add_density` alone, level_drop still blew up at
+        // t = 12.2 s with safe agents overlapping in the flow)
         let index = AgentIndex::build_of(agents, reach, |s| s != AgentState::Exited);
         if index.active.len() < 2 {
             return 0.0;

@@ -82,8 +82,11 @@ pub struct HazardField {
     /// The disappearance points the whirlpool test used (given drains, then the
     /// strongest convergence when beyond the band), (x, y) [m].
     pub points: Vec<Vec2>,
-    /// DetectionR of the test [m].
+    /// DetectionR of the test [m]: the radius of every whirlpool area.
     pub detection_radius: f32,
+    /// Per cell, the index in `points` of the centre of its whirlpool area
+    /// (`u32::MAX` when the cell is not a whirlpool).
+    pub whirlpool_point: Vec<u32>,
 }
 
 impl HazardField {
@@ -192,26 +195,19 @@ impl HazardField {
             }
         }
         f.drop = drop;
-        f.points = points;
-        f
-    }
-
-    /// The whirlpool areas (SPEC §S7 pinned down): one disc of `DetectionR`
-    /// round each disappearance point, the spiral centre; and for every cell the
-    /// area it belongs to, the nearest point within `DetectionR` of a flagged
-    /// cell (`usize::MAX` when the cell is not flagged).
-    pub fn whirlpool_areas(&self) -> (Vec<(Vec2, f32)>, Vec<usize>) {
-        let areas: Vec<(Vec2, f32)> = self.points.iter().map(|&p| (p, self.detection_radius)).collect();
-        let label = (0..self.whirlpool.len())
+        // each whirlpool cell's area (SPEC §S7 pinned down): the disc of DetectionR
+        // round its nearest disappearance point, the spiral centre
+        f.whirlpool_point = (0..nc)
             .map(|c| {
-                if !self.whirlpool[c] {
-                    return usize::MAX;
+                if !f.whirlpool[c] {
+                    return u32::MAX;
                 }
-                let x = self.center(c);
-                (0..self.points.len()).min_by(|&a, &b| (self.points[a] - x).length_squared().total_cmp(&(self.points[b] - x).length_squared())).unwrap_or(usize::MAX)
+                let x = f.center(c);
+                (0..points.len()).min_by(|&a, &b| (points[a] - x).length_squared().total_cmp(&(points[b] - x).length_squared())).map_or(u32::MAX, |k| k as u32)
             })
             .collect();
-        (areas, label)
+        f.points = points;
+        f
     }
 }
 
@@ -315,10 +311,9 @@ mod tests {
         assert_eq!(false_pos, 0);
         assert!(f.drop.iter().all(|&x| !x), "no level drop here");
         // the whirlpool area is the disc of DetectionR round the sink, and every flagged cell lies in it
-        let (areas, label) = f.whirlpool_areas();
-        assert_eq!(areas[0], (c, p.detection_radius));
-        assert!((0..f.nx * f.ny).all(|k| f.whirlpool[k] == (label[k] != usize::MAX)));
-        assert!((0..f.nx * f.ny).filter(|&k| f.whirlpool[k]).all(|k| (f.center(k) - areas[label[k]].0).length() <= p.detection_radius));
+        assert_eq!((f.points[0], f.detection_radius), (c, p.detection_radius));
+        assert!((0..f.nx * f.ny).all(|k| f.whirlpool[k] == (f.whirlpool_point[k] != u32::MAX)));
+        assert!((0..f.nx * f.ny).filter(|&k| f.whirlpool[k]).all(|k| (f.center(k) - f.points[f.whirlpool_point[k] as usize]).length() <= p.detection_radius));
     }
 
     /// Uniform flow at 1 m/s over a bed that steps down 0.6 m at x = 6 m; the water

@@ -195,17 +195,21 @@ pub fn touches(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], h: f32, o
 }
 
 /// Stage 2: add the bodies' share to the water density.
-pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: &mut [f32]) {
+pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: &mut [f32], share: &mut Vec<f32>) {
     // a particle near several bodies takes the largest share, not the sum: in a
     // gap narrower than the kernel between two bodies the continuum walls would
     // otherwise both count the same missing neighbours, and the doubled density
     // shot the particle out at the blow-up speed (measured in level_drop, bodies
-    // standing 0.1 m apart in the flow)
-    let mut share: Vec<(u32, f32)> = touches.iter().flatten().map(|t| (t.j, tables.phi(t.q))).collect();
-    share.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)));
-    share.dedup_by_key(|s| s.0);
-    for (j, phi) in share {
-        rho[j as usize] += rho0 * phi;
+    // standing 0.1 m apart in the flow). `share` is scratch, all zero between calls.
+    share.resize(rho.len(), 0.0);
+    for t in touches.iter().flatten() {
+        let s = &mut share[t.j as usize];
+        *s = s.max(tables.phi(t.q));
+    }
+    for t in touches.iter().flatten() {
+        let j = t.j as usize;
+        rho[j] += rho0 * share[j];
+        share[j] = 0.0; // added once, and left zero for the next call
     }
 }
 

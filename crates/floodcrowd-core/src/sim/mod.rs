@@ -102,6 +102,8 @@ pub struct World {
     walls: Walls,
     tables: coupling::WallTables,
     touches: Vec<Vec<coupling::Touch>>,
+    /// Per water particle, the largest body wall share of this step (zero between uses).
+    wall_share: Vec<f32>,
     crowd_buf: Vec<DVec3>,
     method: Method,
     land: LandUse,
@@ -207,6 +209,7 @@ impl World {
             walls,
             tables: coupling::WallTables::new(h),
             touches: Vec::new(),
+            wall_share: Vec::new(),
             crowd_buf: Vec::new(),
             method,
             land,
@@ -502,7 +505,6 @@ impl World {
         // hazard strategies (perceived within the reaction distance)
         if let Some(hz) = &self.hazard {
             let r2 = (m.reaction_distance * m.reaction_distance) as f32;
-            let (areas, labels) = if m.whirlpool_strategy { hz.whirlpool_areas() } else { Default::default() };
             for i in 0..n {
                 self.agents.reacting[i] = 0;
                 if !self.agents.state[i].is_upright() {
@@ -510,11 +512,11 @@ impl World {
                 }
                 let x = self.agents.pos[i].truncate();
                 let xf = glam::Vec2::new(x.x as f32, x.y as f32);
-                let nearest = |flags: &[bool]| {
-                    (0..flags.len()).filter(|&c| flags[c]).map(|c| (hz.center(c), (hz.center(c) - xf).length_squared())).filter(|(_, d)| *d <= r2).min_by(|a, b| a.1.total_cmp(&b.1))
-                };
+                // the nearest flagged cell within the reaction distance
+                let nearest = |flags: &[bool]| (0..flags.len()).filter(|&c| flags[c] && (hz.center(c) - xf).length_squared() <= r2).min_by(|&a, &b| (hz.center(a) - xf).length_squared().total_cmp(&(hz.center(b) - xf).length_squared()));
                 if m.drop_strategy {
-                    if let Some((c, _)) = nearest(&hz.drop) {
+                    if let Some(k) = nearest(&hz.drop) {
+                        let c = hz.center(k);
                         let u = self.agents.flow[i].truncate().try_normalize().unwrap_or(DVec2::X);
                         let side = u.perp();
                         let speed_at = |p: DVec2| hz.cell_of(glam::Vec2::new(p.x as f32, p.y as f32)).map_or(0.0, |k| hz.velocity[k].truncate().length());
@@ -526,10 +528,9 @@ impl World {
                 }
                 if m.whirlpool_strategy {
                     // a whirlpool perceived now (the area of the nearest flagged cell), or remembered
-                    if let Some((c, _)) = nearest(&hz.whirlpool) {
-                        let k = hz.cell_of(c).expect("a flagged cell lies on the grid");
-                        let (centre, radius) = areas[labels[k]];
-                        self.agents.whirlpool_seen[i] = Some((centre.as_dvec2(), radius as f64, self.time));
+                    if let Some(k) = nearest(&hz.whirlpool) {
+                        let centre = hz.points[hz.whirlpool_point[k] as usize];
+                        self.agents.whirlpool_seen[i] = Some((centre.as_dvec2(), hz.detection_radius as f64, self.time));
                     }
                     if let Some((centre, radius, seen)) = self.agents.whirlpool_seen[i] {
                         if self.time - seen <= m.hazard_memory {
@@ -584,7 +585,7 @@ impl World {
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
         if has_agents {
             coupling::touches(&cols, &self.grid, &w.pos, h, &mut self.touches);
-            coupling::add_density(&self.touches, &self.tables, params.rest_density, &mut w.rho);
+            coupling::add_density(&self.touches, &self.tables, params.rest_density, &mut w.rho, &mut self.wall_share);
         }
         wcsph::pressure(params, &w.rho, &mut w.p);
         t.lap(&mut self.timers, "density_pressure");
