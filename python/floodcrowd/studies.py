@@ -243,8 +243,8 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
         series, worst, inside = [], [0.0], [0]
         reacted = {1: np.zeros(n, dtype=bool), 2: np.zeros(n, dtype=bool)}  # whirlpool, level drop
         beyond = np.zeros(n, dtype=bool)
-        line = sc0.control.count_beyond_x
         ctl = sc0.control
+        line = ctl.count_beyond_x
         left_at = np.full(n, np.nan)  # first time outside the hazard region [s]
 
         def frame(s, k):

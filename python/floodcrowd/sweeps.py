@@ -211,13 +211,12 @@ def members(spec: SweepSpec) -> list[Member]:
 
 
 # ------------------------------------------------------------------ one member
-def member_row(sim, run_dir: Path, wall_s: float) -> dict:
+def member_row(sim, wall_s: float) -> dict:
     """The summary figures of a finished run [units in the names]."""
     st = sim.agents.state_codes if sim.world.num_agents else np.zeros(0, dtype=int)
     n = len(st)
     arr = sim.agents.arrival_times if n else np.zeros(0)
     lost = sum(1 for x in sim.agents.instabilities() if x is not None) if n else 0
-    b = sim.budget()
     return {
         "agents": n,
         "safe": int(np.sum(st == 4)),
@@ -230,7 +229,6 @@ def member_row(sim, run_dir: Path, wall_s: float) -> dict:
         "simulated_time_s": float(sim.time),
         "steps": int(sim.step_count),
         "particles_end": int(sim.world.num_particles),
-        "water_present": int(b["present"]),
         "wall_s": wall_s,
     }
 
@@ -254,7 +252,7 @@ def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir
         sc = loads_scenario(scenario_text, m.overrides, scenario_source)
         sim = Simulation(sc, threads)
         run_to_dir(sim, run_dir, progress=False)
-        row.update(member_row(sim, run_dir, time.perf_counter() - t0), status="complete")
+        row.update(member_row(sim, time.perf_counter() - t0), status="complete")
     except Exception as e:  # recorded, never raised: the other members go on
         row.update(error=f"{type(e).__name__}: {e}", wall_s=time.perf_counter() - t0)
     (run_dir / "member.json").write_text(json.dumps({"member": m.model_dump(), "row": row}, indent=2, default=str))
