@@ -53,26 +53,35 @@ pub struct WallTables {
 const TABLE_N: usize = 512;
 
 impl WallTables {
-    /// Tabulate for support radius `h` [m].
+    /// Tabulate for support radius `h` [m]: poly6 density share, spiky pressure
+    /// cross-section (the WCSPH solvers' kernels).
     pub fn new(h: f32) -> WallTables {
         let hd = h as f64;
         let pi = std::f64::consts::PI;
-        let poly6 = |s: f64| if s < hd { 315.0 / (64.0 * pi * hd.powi(9)) * (hd * hd - s * s).powi(3) } else { 0.0 };
-        let visc_lap = |s: f64| if s < hd { 45.0 / (pi * hd.powi(6)) * (hd - s) } else { 0.0 };
-        // cross-section of a radial kernel f at plane distance t: 2π ∫_t^h f(s) s ds
-        let section = |f: &dyn Fn(f64) -> f64, t: f64| {
-            let n = 400;
-            let ds = (hd - t) / n as f64;
-            (0..n).map(|k| {
-                let s = t + (k as f64 + 0.5) * ds;
-                f(s) * s
-            }).sum::<f64>() * ds * 2.0 * pi
-        };
+        let poly6 = move |s: f64| if s < hd { 315.0 / (64.0 * pi * hd.powi(9)) * (hd * hd - s * s).powi(3) } else { 0.0 };
         // spiky: A(t) = 30/h⁶ [h (h−t)⁴/4 − (h−t)⁵/5] (closed form)
-        let spiky_section = |t: f64| 30.0 / hd.powi(6) * (hd * (hd - t).powi(4) / 4.0 - (hd - t).powi(5) / 5.0);
+        let spiky_section = move |t: f64| 30.0 / hd.powi(6) * (hd * (hd - t).powi(4) / 4.0 - (hd - t).powi(5) / 5.0);
+        Self::tabulate(h, &poly6, &spiky_section)
+    }
+
+    /// Tabulate for DFSPH: the cubic spline's density share Φ and, as `grad`,
+    /// its own cross-section `−dΦ/dq`, so that `∇Φ = −grad(q) n` exactly.
+    pub fn cubic(h: f32) -> WallTables {
+        use crate::sph::kernel::{CubicSpline, Kernel};
+        let k = CubicSpline::new(h);
+        let hd = h as f64;
+        let cubic = move |s: f64| k.w(s as f32) as f64;
+        let section = move |t: f64| section_of(&cubic, t, hd);
+        Self::tabulate(h, &cubic, &section)
+    }
+
+    fn tabulate(h: f32, density: &dyn Fn(f64) -> f64, grad_section: &dyn Fn(f64) -> f64) -> WallTables {
+        let hd = h as f64;
+        let pi = std::f64::consts::PI;
+        let visc_lap = |s: f64| if s < hd { 45.0 / (pi * hd.powi(6)) * (hd - s) } else { 0.0 };
         let qs: Vec<f64> = (0..=TABLE_N).map(|k| hd * k as f64 / TABLE_N as f64).collect();
-        let sec_w: Vec<f64> = qs.iter().map(|&t| section(&poly6, t)).collect();
-        let sec_l: Vec<f64> = qs.iter().map(|&t| section(&visc_lap, t)).collect();
+        let sec_w: Vec<f64> = qs.iter().map(|&t| section_of(density, t, hd)).collect();
+        let sec_l: Vec<f64> = qs.iter().map(|&t| section_of(&visc_lap, t, hd)).collect();
         // Φ(q) = ∫_q^h section(t) dt, by the trapezoid rule from the far end
         let integrate = |sec: &[f64]| {
             let mut out = vec![0.0f64; TABLE_N + 1];
@@ -84,7 +93,7 @@ impl WallTables {
         };
         let phi = integrate(&sec_w).into_iter().map(|v| v as f32).collect();
         let lap = integrate(&sec_l).into_iter().map(|v| v as f32).collect();
-        let grad = qs.iter().map(|&t| spiky_section(t) as f32).collect();
+        let grad = qs.iter().map(|&t| grad_section(t) as f32).collect();
         WallTables { h, phi, grad, lap }
     }
 
@@ -116,6 +125,21 @@ impl WallTables {
         let v = self.lookup(&self.lap, q);
         if q >= 0.0 { v } else { 2.0 * self.lookup(&self.lap, 0.0) - v }
     }
+}
+
+/// Cross-section of a radial kernel `f` at plane distance `t`: `2π ∫_t^h f(s) s ds`.
+fn section_of(f: &dyn Fn(f64) -> f64, t: f64, h: f64) -> f64 {
+    let n = 400;
+    let ds = (h - t) / n as f64;
+    (0..n)
+        .map(|k| {
+            let s = t + (k as f64 + 0.5) * ds;
+            f(s) * s
+        })
+        .sum::<f64>()
+        * ds
+        * 2.0
+        * std::f64::consts::PI
 }
 
 /// A body as the water sees it for one step.
@@ -210,6 +234,70 @@ pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: 
         let j = t.j as usize;
         rho[j] += rho0 * share[j];
         share[j] = 0.0; // added once, and left zero for the next call
+    }
+}
+
+/// DFSPH stage 2: the bodies as moving continuum walls of the DFSPH solvers
+/// (cubic tables): each touching particle gets the body's share `Φ(q)` of its
+/// relative density, the gradient `∇Φ = −A(q) n` and the body's motion term
+/// `v_body · ∇Φ`. Shares of several bodies add (each is the part of the
+/// particle's kernel inside that body).
+pub fn moving_walls(cols: &[Option<Column>], touches: &[Vec<Touch>], tables: &WallTables, n: usize, out: &mut crate::sph::dfsph::MovingWalls) {
+    out.reset(n);
+    for (c, ts) in cols.iter().zip(touches) {
+        let Some(c) = c else { continue };
+        for t in ts {
+            let j = t.j as usize;
+            let g = -t.n * tables.grad(t.q.abs());
+            out.phi[j] += tables.phi(t.q);
+            out.grad[j] += g;
+            out.vdot[j] += c.v.dot(g);
+        }
+    }
+}
+
+/// DFSPH stage 8, after both pressure solves: the impulse the bodies' walls gave
+/// their water through the solvers, `J = Σ_j m (dt_v κ_v,j + dt κ_j) A(q) n`
+/// [N·s], balanced so that momentum stays exact: with `physical` loads the body
+/// feels its prescribed load, already in `loads` (the water's total is −load), so
+/// −J is spread back over the touching particles as a velocity change; with
+/// `paper` loads the body takes −J / dt on top of eq. 11.
+#[allow(clippy::too_many_arguments)]
+pub fn settle_dfsph_contacts(
+    touches: &[Vec<Touch>],
+    tables: &WallTables,
+    model: &AgentModel,
+    kappa: &[f32],
+    kappa_v: &[f32],
+    dt_v: f32,
+    dt: f32,
+    mass: f32,
+    vel: &mut [Vec3],
+    loads: &mut Loads,
+) {
+    for (i, ts) in touches.iter().enumerate() {
+        if ts.is_empty() {
+            continue;
+        }
+        let mut jimp = DVec3::ZERO;
+        for t in ts {
+            let j = t.j as usize;
+            let k = dt_v * kappa_v[j] + dt * kappa[j];
+            jimp += (t.n * (mass * k * tables.grad(t.q.abs()))).as_dvec3();
+        }
+        match model.buoyancy {
+            BuoyancyModel::Physical => {
+                let mut out = Vec::with_capacity(ts.len());
+                spread(&mut out, ts, &[], tables, -jimp, mass);
+                for (j, dv) in out {
+                    vel[j as usize] += dv;
+                }
+            }
+            BuoyancyModel::Paper => {
+                loads.force[i] -= jimp / dt as f64;
+                loads.lift[i] = loads.force[i].z.max(0.0);
+            }
+        }
     }
 }
 

@@ -25,6 +25,8 @@ use crate::geom::{Aabb, Polygon2, Prism, Solids};
 use crate::grid::CellGrid;
 use crate::sph::particles::Scratch;
 use crate::sph::sources::{fill_block, Emitter};
+use crate::sph::dfsph::{Dfsph, MovingWalls};
+use crate::sph::params::SolverKind;
 use crate::sph::wcsph::{self, Neighbors};
 use crate::sph::{Boundary, TimeStepMode, WaterParams, WaterParticles};
 use glam::{DVec2, DVec3, Vec2, Vec3};
@@ -101,6 +103,10 @@ pub struct World {
     pub last_overlap: f64,
     walls: Walls,
     tables: coupling::WallTables,
+    /// The DFSPH solvers' state (used when `params.solver` is `dfsph`).
+    pub dfsph: Dfsph,
+    dfsph_tables: coupling::WallTables,
+    moving_walls: MovingWalls,
     touches: Vec<Vec<coupling::Touch>>,
     /// Per water particle, the largest body wall share of this step (zero between uses).
     wall_share: Vec<f32>,
@@ -166,7 +172,12 @@ impl World {
         }
 
         let (boundary, water, emitters) = pool.install(|| -> Result<_> {
-            let boundary = Boundary::from_solids(&solids, d * params.boundary_spacing_factor, h, params.rest_density);
+            let samples = crate::sph::boundary::sample_solids(&solids, d * params.boundary_spacing_factor);
+            let boundary = if params.solver == SolverKind::Dfsph {
+                Boundary::from_samples_with::<crate::sph::kernel::CubicSpline>(samples, h, params.rest_density)
+            } else {
+                Boundary::from_samples(samples, h, params.rest_density)
+            };
             let mut water = WaterParticles::default();
             let mut id = 0u32;
             for b in &config.blocks {
@@ -208,6 +219,9 @@ impl World {
             last_overlap: 0.0,
             walls,
             tables: coupling::WallTables::new(h),
+            dfsph: Dfsph::default(),
+            dfsph_tables: coupling::WallTables::cubic(h),
+            moving_walls: MovingWalls::default(),
             touches: Vec::new(),
             wall_share: Vec::new(),
             crowd_buf: Vec::new(),
@@ -577,23 +591,45 @@ impl World {
         self.water.reorder(perm, &mut self.scratch);
         t.lap(&mut self.timers, "grid");
 
-        // 2. neighbours, density (with the bodies' share), pressure (eq. 4–6)
+        // 2. neighbours, density (with the bodies' share), pressure (eq. 4–6);
+        //    DFSPH: densities, factors and the divergence-free solve instead
         let w = &mut self.water;
+        let dfsph = params.solver == SolverKind::Dfsph;
         self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
         t.lap(&mut self.timers, "neighbours");
-        wcsph::density(&self.neighbors, &w.pos, &self.boundary, mass, h, &mut w.rho);
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
         if has_agents {
             coupling::touches(&cols, &self.grid, &w.pos, h, &mut self.touches);
-            coupling::add_density(&self.touches, &self.tables, params.rest_density, &mut w.rho, &mut self.wall_share);
         }
-        wcsph::pressure(params, &w.rho, &mut w.p);
-        t.lap(&mut self.timers, "density_pressure");
+        // the step of the divergence solve: the one that moved the particles here
+        let dt_v = if self.last_dt > 0.0 { self.last_dt } else { Dfsph::cfl_dt(params, self.last_max_speed) };
+        if dfsph {
+            let walls = if has_agents {
+                coupling::moving_walls(&cols, &self.touches, &self.dfsph_tables, w.len(), &mut self.moving_walls);
+                Some(&self.moving_walls)
+            } else {
+                None
+            };
+            self.dfsph.prepare(&self.neighbors, &w.pos, &self.boundary, params, walls, &mut w.rho);
+            t.lap(&mut self.timers, "density_pressure");
+            self.dfsph.divergence_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa_v, dt_v);
+            // the contact terms of stage 3 come from the solvers here, not from p
+            w.p.iter_mut().for_each(|p| *p = 0.0);
+            t.lap(&mut self.timers, "divergence_solve");
+        } else {
+            wcsph::density(&self.neighbors, &w.pos, &self.boundary, mass, h, &mut w.rho);
+            if has_agents {
+                coupling::add_density(&self.touches, &self.tables, params.rest_density, &mut w.rho, &mut self.wall_share);
+            }
+            wcsph::pressure(params, &w.rho, &mut w.p);
+            t.lap(&mut self.timers, "density_pressure");
+        }
 
-        // 3. forces on the water (eq. 7–10, gravity, boundaries), then the bodies' (stage 6 loads)
+        // 3. forces on the water (eq. 7–10, gravity, boundaries; DFSPH: without
+        //    pressure), then the bodies' (stage 6 loads)
         wcsph::forces(&self.neighbors, params, &w.pos, &w.vel, &w.rho, &w.p, &self.boundary, &mut w.acc);
         t.lap(&mut self.timers, "forces");
-        let loads = if has_agents {
+        let mut loads = if has_agents {
             let side = coupling::WaterSide {
                 pos: &w.pos,
                 vel: &w.vel,
@@ -642,7 +678,17 @@ impl World {
         }
 
         // 9 (chosen before integrating, from the current v and a): the time step
-        let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
+        let (mut dt, vmax) = if dfsph {
+            let vmax = w.vel.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, f32::max).sqrt();
+            let amax = w.acc.par_iter().map(|a| a.length_squared()).reduce(|| 0.0, f32::max).sqrt();
+            let mut dt = Dfsph::cfl_dt(params, vmax);
+            if amax > 0.0 && matches!(params.time_step, TimeStepMode::Adaptive { .. }) {
+                dt = dt.min(Dfsph::FORCE_DT * (h / amax).sqrt());
+            }
+            (dt, vmax)
+        } else {
+            wcsph::choose_dt(params, &w.vel, &w.acc)
+        };
         if let TimeStepMode::Adaptive { min_dt, .. } = params.time_step {
             if dt < min_dt {
                 let i = argmax(&w.acc);
@@ -653,15 +699,31 @@ impl World {
                 ));
             }
             if let Some(m) = max_dt {
-                dt = dt.min(m.max(min_dt));
+                let m = m.max(min_dt);
+                // DFSPH corrects a step's density error within that step, so a
+                // sliver of a step would turn a small error into a large velocity:
+                // what is left before a landing time is split into two halves
+                dt = if dfsph && m > dt && m < 2.0 * dt { 0.5 * m } else { dt.min(m) };
             }
         }
         if let Some(i) = w.acc.par_iter().position_first(|a| !a.is_finite()) {
             return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite acceleration".into()));
         }
 
-        // 8. integrate, keep water out of solids and bodies
-        wcsph::integrate(&mut w.pos, &mut w.vel, &w.acc, dt);
+        // 8. integrate (DFSPH: predict, solve for constant density, then move),
+        //    keep water out of solids and bodies
+        if dfsph {
+            w.vel.par_iter_mut().zip(w.acc.par_iter()).for_each(|(v, a)| *v += *a * dt);
+            self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, dt);
+            if let Some(l) = loads.as_mut() {
+                coupling::settle_dfsph_contacts(&self.touches, &self.dfsph_tables, &self.agent_model, &w.kappa, &w.kappa_v, dt_v, dt, mass, &mut w.vel, l);
+            }
+            Dfsph::pressures(params, &w.rho, &w.kappa, &w.kappa_v, dt_v, dt, &mut w.p);
+            t.lap(&mut self.timers, "density_solve");
+            w.pos.par_iter_mut().zip(w.vel.par_iter()).for_each(|(x, v)| *x += *v * dt);
+        } else {
+            wcsph::integrate(&mut w.pos, &mut w.vel, &w.acc, dt);
+        }
         t.lap(&mut self.timers, "integrate");
         let deepest = wcsph::resolve_solids(&self.solids, &mut w.pos, &mut w.vel, 1e-3 * d);
         t.lap(&mut self.timers, "solids");

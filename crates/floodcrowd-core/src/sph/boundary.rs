@@ -34,16 +34,22 @@ impl Boundary {
 
     /// Build from explicit sample positions [m].
     pub fn from_samples(samples: Vec<Vec3>, h: f32, rho0: f32) -> Boundary {
+        Self::from_samples_with::<Poly6>(samples, h, rho0)
+    }
+
+    /// [`Boundary::from_samples`] with the weights of kernel `K` (the density
+    /// kernel of the solver: poly6 for WCSPH, the cubic spline for DFSPH).
+    pub fn from_samples_with<K: Kernel>(samples: Vec<Vec3>, h: f32, rho0: f32) -> Boundary {
         let mut grid = CellGrid::new(h);
         grid.build(&samples);
         let mut pos = Vec::new();
         permute(grid.permutation(), &samples, &mut pos);
-        let w = Poly6::new(h);
+        let w = K::new(h);
         let psi = pos
             .par_iter()
             .map(|&x| {
                 let mut delta = 0.0f32;
-                grid.for_each_within(&pos, x, h, |_, r2| delta += w.w_r2(r2));
+                grid.for_each_within(&pos, x, h, |_, r2| delta += w.w(r2.sqrt()));
                 rho0 / delta
             })
             .collect();

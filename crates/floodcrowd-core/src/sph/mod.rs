@@ -9,6 +9,7 @@
 //! - [`params`]: every tunable, with units and defaults.
 
 pub mod boundary;
+pub mod dfsph;
 pub mod eos;
 pub mod kernel;
 pub mod params;

@@ -33,6 +33,12 @@ pub enum SolverKind {
     /// `p = ρ0 g d` (tested). The default: pressures are physical.
     #[default]
     Wcsph,
+    /// Divergence-free SPH (Bender & Koschier 2015, SCA; 2017, IEEE TVCG 23):
+    /// incompressible, with a constant-density and a divergence-free pressure
+    /// solver (both warm-started), the cubic spline kernel for density and
+    /// gradient, and a time step limited by the CFL condition on the flow speed
+    /// (`dt = cfl · h / max|v|`), not on a sound speed. See `sph::dfsph`.
+    Dfsph,
 }
 
 /// Fixed or adaptive time stepping.
@@ -135,6 +141,20 @@ pub struct WaterParams {
     /// How the particle mass is set. Default `lattice`.
     #[serde(default)]
     pub mass: MassRule,
+    /// DFSPH: mean relative density error the constant-density solver iterates
+    /// down to [-]. Default 0.001 (0.1 %; SPlisHSPlasH's default is 0.01 %).
+    #[serde(default = "default_density_tolerance")]
+    pub density_tolerance: f32,
+    /// DFSPH: mean relative density change per step (`dt · Dρ/Dt / ρ0`) the
+    /// divergence-free solver iterates down to [-]. Default 0.01 (1 %).
+    #[serde(default = "default_divergence_tolerance")]
+    pub divergence_tolerance: f32,
+    /// DFSPH: iteration cap of each solver per step [-]. Default 100.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: u32,
+    /// DFSPH: iterations each solver always runs [-]. Default 2.
+    #[serde(default = "default_min_iterations")]
+    pub min_iterations: u32,
 }
 
 /// How the (uniform) particle mass is chosen.
@@ -175,6 +195,18 @@ fn default_gravity() -> Vec3 {
 fn default_boundary_spacing() -> f32 {
     0.7
 }
+fn default_density_tolerance() -> f32 {
+    1e-3
+}
+fn default_divergence_tolerance() -> f32 {
+    1e-2
+}
+fn default_max_iterations() -> u32 {
+    100
+}
+fn default_min_iterations() -> u32 {
+    2
+}
 
 impl WaterParams {
     /// Defaults for a given spacing [m].
@@ -196,6 +228,10 @@ impl WaterParams {
             boundary_spacing_factor: default_boundary_spacing(),
             max_speed: None,
             mass: MassRule::Lattice,
+            density_tolerance: default_density_tolerance(),
+            divergence_tolerance: default_divergence_tolerance(),
+            max_iterations: default_max_iterations(),
+            min_iterations: default_min_iterations(),
         }
     }
 
@@ -209,7 +245,10 @@ impl WaterParams {
         let m = self.rest_density * self.spacing.powi(3);
         match self.mass {
             MassRule::Rho0D3 => m,
-            MassRule::Lattice => m / lattice_kernel_sum(self.support_factor),
+            MassRule::Lattice => match self.solver {
+                SolverKind::Dfsph => m / lattice_kernel_sum_of::<crate::sph::kernel::CubicSpline>(self.support_factor),
+                _ => m / lattice_kernel_sum(self.support_factor),
+            },
         }
     }
 
@@ -233,12 +272,22 @@ impl WaterParams {
     /// settled 8% too steep). A constant factor keeps the pair forces antisymmetric.
     pub fn pressure_force_scale(&self) -> f32 {
         match self.solver {
-            SolverKind::Paper => 1.0,
+            SolverKind::Paper | SolverKind::Dfsph => 1.0,
             SolverKind::Wcsph => {
                 let v = self.particle_mass() / self.rest_density / self.spacing.powi(3);
                 1.0 / (v * lattice_gradient_moment(self.support_factor))
             }
         }
+    }
+
+    /// DFSPH: factor from the solver's pressure variable to pressure [-]:
+    /// `p = pressure_report_scale · κ ρ² / ρ0`. The symmetric cubic-spline
+    /// gradient of a linear field on the lattice is short by its lattice moment
+    /// (0.947 at h = 2 d), so the κ that holds water at rest is that much too
+    /// large; reported pressures are physical.
+    pub fn pressure_report_scale(&self) -> f32 {
+        let v = self.particle_mass() / self.rest_density / self.spacing.powi(3);
+        v * lattice_gradient_moment_of::<crate::sph::kernel::CubicSpline>(self.support_factor)
     }
 
     /// Runaway speed limit [m/s].
@@ -287,6 +336,18 @@ impl WaterParams {
         if let Some(v) = self.max_speed {
             pos("max_speed", v)?;
         }
+        if !(self.density_tolerance.is_finite() && self.density_tolerance > 0.0 && self.density_tolerance < 0.1) {
+            return Err(FloodcrowdError::invalid("water.density_tolerance", self.density_tolerance, "a fraction in (0, 0.1)"));
+        }
+        if !(self.divergence_tolerance.is_finite() && self.divergence_tolerance > 0.0 && self.divergence_tolerance < 1.0) {
+            return Err(FloodcrowdError::invalid("water.divergence_tolerance", self.divergence_tolerance, "a fraction in (0, 1)"));
+        }
+        if self.max_iterations == 0 || self.max_iterations > 10_000 {
+            return Err(FloodcrowdError::invalid("water.max_iterations", self.max_iterations, "an integer in [1, 10000]"));
+        }
+        if self.min_iterations > self.max_iterations {
+            return Err(FloodcrowdError::invalid("water.min_iterations", self.min_iterations, format!("an integer <= max_iterations ({})", self.max_iterations)));
+        }
         match self.time_step {
             TimeStepMode::Adaptive { cfl, max_dt, min_dt } => {
                 if !(cfl.is_finite() && cfl > 0.0 && cfl <= 1.0) {
@@ -321,17 +382,25 @@ fn lattice_sum(factor: f32, f: impl Fn(i32, i32, i32) -> f64) -> f32 {
 /// `Σ_k W_poly6(|k| d) d³` over the integer lattice `k ∈ Z³`, for `h = factor · d`
 /// (exactly 1 for a continuous integral; 1.0098 at factor 2).
 pub fn lattice_kernel_sum(factor: f32) -> f32 {
-    use crate::sph::kernel::{Kernel, Poly6};
-    let w = Poly6::new(factor);
-    lattice_sum(factor, |i, j, k| w.w_r2((i * i + j * j + k * k) as f32) as f64)
+    lattice_kernel_sum_of::<crate::sph::kernel::Poly6>(factor)
+}
+
+/// [`lattice_kernel_sum`] for any kernel `K` (1.0 for a continuous integral).
+pub fn lattice_kernel_sum_of<K: crate::sph::kernel::Kernel>(factor: f32) -> f32 {
+    let w = K::new(factor);
+    lattice_sum(factor, |i, j, k| w.w(((i * i + j * j + k * k) as f32).sqrt()) as f64)
 }
 
 /// `Σ_k (k_z d) ∂W_spiky/∂z (−k d) d³` over the lattice `k ∈ Z³` for
 /// `h = factor · d`: the discrete version of `∫ x_z ∂W/∂z dV = 1`
 /// (0.956 at factor 2).
 pub fn lattice_gradient_moment(factor: f32) -> f32 {
-    use crate::sph::kernel::{Kernel, Spiky};
-    let w = Spiky::new(factor);
+    lattice_gradient_moment_of::<crate::sph::kernel::Spiky>(factor)
+}
+
+/// [`lattice_gradient_moment`] for any kernel `K`.
+pub fn lattice_gradient_moment_of<K: crate::sph::kernel::Kernel>(factor: f32) -> f32 {
+    let w = K::new(factor);
     lattice_sum(factor, |i, j, k| {
         let r = ((i * i + j * j + k * k) as f32).sqrt();
         if r > 0.0 && r < factor {

@@ -19,6 +19,11 @@ pub struct WaterParticles {
     pub p: Vec<f32>,
     /// Stable ids, unique over the run (emitted particles get new ones).
     pub id: Vec<u32>,
+    /// DFSPH: the constant-density solver's pressure variable κ = p ρ0 / ρ² of
+    /// the last step [m²/s²], its warm start (0 for the other solvers).
+    pub kappa: Vec<f32>,
+    /// DFSPH: the divergence-free solver's κ of the last step [m²/s²].
+    pub kappa_v: Vec<f32>,
 }
 
 /// Scratch buffers for reordering.
@@ -48,6 +53,8 @@ impl WaterParticles {
         self.rho.push(rho0);
         self.p.push(0.0);
         self.id.push(id);
+        self.kappa.push(0.0);
+        self.kappa_v.push(0.0);
     }
 
     /// Reorder every array by `perm` (`new[k] = old[perm[k]]`).
@@ -58,6 +65,8 @@ impl WaterParticles {
         permute_in_place(perm, &mut self.rho, &mut s.f);
         permute_in_place(perm, &mut self.p, &mut s.f);
         permute_in_place(perm, &mut self.id, &mut s.u);
+        permute_in_place(perm, &mut self.kappa, &mut s.f);
+        permute_in_place(perm, &mut self.kappa_v, &mut s.f);
     }
 
     /// Remove the particles whose flag is set, keeping the order of the rest.
@@ -76,6 +85,8 @@ impl WaterParticles {
         keep(&mut self.rho, remove);
         keep(&mut self.p, remove);
         keep(&mut self.id, remove);
+        keep(&mut self.kappa, remove);
+        keep(&mut self.kappa_v, remove);
     }
 
     /// Total momentum Σ m v [kg·m/s], summed in f64.

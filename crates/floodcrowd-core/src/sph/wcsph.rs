@@ -30,12 +30,34 @@ pub struct NeighborChunk {
 }
 
 impl NeighborChunk {
+    /// Particles in this chunk.
     #[inline]
-    fn fluid_of(&self, k: usize) -> &[u32] {
+    pub fn len(&self) -> usize {
+        self.fluid_off.len().saturating_sub(1)
+    }
+    /// True when the chunk holds no particle.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Offset of particle `k`'s fluid neighbours in the chunk's flat list.
+    #[inline]
+    pub fn fluid_start(&self, k: usize) -> usize {
+        self.fluid_off[k] as usize
+    }
+    /// Length of the chunk's flat fluid-neighbour list.
+    #[inline]
+    pub fn fluid_pairs(&self) -> usize {
+        self.fluid.len()
+    }
+    /// Fluid neighbours of the chunk's particle `k` (itself included), sorted indices.
+    #[inline]
+    pub fn fluid_of(&self, k: usize) -> &[u32] {
         &self.fluid[self.fluid_off[k] as usize..self.fluid_off[k + 1] as usize]
     }
+    /// Boundary-sample neighbours of the chunk's particle `k`.
     #[inline]
-    fn bnd_of(&self, k: usize) -> &[u32] {
+    pub fn bnd_of(&self, k: usize) -> &[u32] {
         &self.bnd[self.bnd_off[k] as usize..self.bnd_off[k + 1] as usize]
     }
 }
@@ -151,6 +173,13 @@ impl Neighbors {
                 f(c * CHUNK + k, ch.fluid_of(k), ch.bnd_of(k));
             }
         });
+    }
+
+    /// The neighbour lists in their parallel chunks of [`CHUNK`] particles: chunk
+    /// `c` holds particles `c · CHUNK ..`, and `fluid_of(k)` / `bnd_of(k)` of its
+    /// particle `k` are the fluid (self included) and boundary neighbours.
+    pub fn chunks(&self) -> &[NeighborChunk] {
+        &self.chunks
     }
 
     /// Mean number of fluid neighbours per particle (self included).

@@ -44,11 +44,11 @@ fn snapshot(w: &floodcrowd_core::sim::World) -> (f64, f64, f64) {
 /// Settle a 0.3 m column for 1.2 s, then average 40 snapshots over 0.4 s (many
 /// acoustic periods, 2H/c ≈ 0.02 s, so standing sound waves average out).
 /// Returns (mid-depth pressure, ρ0 g d, dp/dz, 99th-percentile speed at the end).
-fn settle(solver: &str, support_factor: f32) -> (f64, f64, f64, f32) {
+fn settle(solver: &str, support_factor: f32, tol: f32) -> (f64, f64, f64, f32) {
     let mut w = world(box_scene(
         [0.3, 0.3, 0.5],
         json!([{"min": [0.0, 0.0, 0.0], "max": [0.3, 0.3, 0.3]}]),
-        json!({"spacing": 0.015, "stiffness": 1000.0, "solver": solver, "support_factor": support_factor}),
+        json!({"spacing": 0.015, "stiffness": 1000.0, "solver": solver, "support_factor": support_factor, "density_tolerance": tol}),
     ));
     w.advance_to(1.2, None).unwrap();
     let (mut pm, mut pe, mut sl) = (0.0, 0.0, 0.0);
@@ -73,7 +73,7 @@ fn settle(solver: &str, support_factor: f32) -> (f64, f64, f64, f32) {
 
 #[test]
 fn water_at_rest_is_hydrostatic_at_mid_depth() {
-    let (measured, expected, slope, vmax) = settle("wcsph", 2.0);
+    let (measured, expected, slope, vmax) = settle("wcsph", 2.0, 1e-3);
     assert!((slope + 9810.0).abs() / 9810.0 < 0.05, "dp/dz = {slope}");
     assert!((measured - expected).abs() / expected < 0.10, "{measured} vs {expected}");
     assert!(vmax < 0.1, "max speed {vmax}");
@@ -83,8 +83,20 @@ fn water_at_rest_is_hydrostatic_at_mid_depth() {
 fn paper_pressure_force_settles_at_twice_the_hydrostatic_pressure() {
     // Müller's (p_i + p_j) / (2 ρ_j) applies −½∇p/ρ in the interior, so the
     // equation-of-state pressure of water at rest is 2 ρ0 g d.
-    let (measured, expected, slope, vmax) = settle("paper", 2.0);
+    let (measured, expected, slope, vmax) = settle("paper", 2.0, 1e-3);
     assert!((slope + 2.0 * 9810.0).abs() / (2.0 * 9810.0) < 0.15, "dp/dz = {slope}");
     assert!((measured - 2.0 * expected).abs() / (2.0 * expected) < 0.20, "{measured} vs 2 × {expected}");
     assert!(vmax < 0.1, "max speed {vmax}");
+}
+
+/// DFSPH at SPlisHSPlasH's density tolerance (0.01 %). Measured 2026-12-16:
+/// mid-depth 1,319.9 Pa vs 1,304.7 Pa (+1.2 %), dp/dz −10,084 Pa/m (+2.8 %);
+/// at the default 0.1 % the column is 0.1 % compressed and the mid-depth
+/// pressure 2.8 % low (1,267 Pa), which the 2 % does not allow.
+#[test]
+fn dfsph_water_at_rest_is_hydrostatic_within_two_percent() {
+    let (measured, expected, slope, vmax) = settle("dfsph", 2.0, 1e-4);
+    assert!((slope + 9810.0).abs() / 9810.0 < 0.05, "dp/dz = {slope}");
+    assert!((measured - expected).abs() / expected < 0.02, "{measured} vs {expected}");
+    assert!(vmax < 0.05, "max speed {vmax}");
 }

@@ -5,10 +5,12 @@
 //! Kernels are small `Copy` structs with their constants precomputed for one
 //! support radius `h`, so the inner loops do no divisions by `h`.
 
+mod cubic;
 mod poly6;
 mod spiky;
 mod viscosity;
 
+pub use cubic::CubicSpline;
 pub use poly6::Poly6;
 pub use spiky::Spiky;
 pub use viscosity::Viscosity;
@@ -99,6 +101,11 @@ mod tests {
     #[test]
     fn poly6_properties() {
         battery::<Poly6>("poly6", true);
+    }
+
+    #[test]
+    fn cubic_spline_properties() {
+        battery::<CubicSpline>("cubic", true);
     }
 
     #[test]
