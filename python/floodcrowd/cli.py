@@ -50,8 +50,15 @@ def _print_summary(s: dict) -> None:
     b = s["water_budget"]
     print(f"status: {s['status']}; simulated {s['simulated_time_s']:.3f} s in {s['wall_time_s']:.1f} s wall "
           f"({s['steps']} steps, {s['steps_per_s']:.1f} steps/s); {s['frames']} frames")
-    print(f"water: {b['initial']} initial + {b['emitted']} emitted - {sum(b['removed_by_sink']) + b['removed_open']} removed "
+    print(f"water: {b['initial']} initial + {b['emitted']} emitted - {sum(b['removed_by_sink']) + b['removed_open'] + sum(b.get('removed_by_outlet', [])) + b.get('removed_by_bodies', 0)} removed "
           f"= {b['present']} present")
+    if s.get("spin_up"):
+        su = s["spin_up"]
+        print(f"spin-up: the water ran {su['duration_s']:.1f} s alone first ({su['steps']} steps, {su['wall_s']:.1f} s wall)")
+    if s.get("water_quality"):
+        from floodcrowd.quality import describe
+
+        print(describe(s["water_quality"]))
     a = s.get("agents") or {}
     if a:
         states = ", ".join(f"{n} {k}" for k, n in a["by_state"].items() if n)

@@ -61,7 +61,10 @@ class RunRecorder:
         self.dir = Path(run_dir)
         self.sim = sim
         water = sim.scenario.water
-        self.has_water = water is not None and bool(water.blocks or water.emitters)
+        self.has_water = water is not None and bool(water.blocks or water.emitters or water.inlets)
+        from floodcrowd.quality import Audit, bounds
+
+        self.audit = Audit(bounds(sim.scenario, sim.config)) if self.has_water else None
         self.dir.mkdir(parents=True, exist_ok=True)
         if self.has_water:
             (self.dir / "water").mkdir(exist_ok=True)
@@ -112,6 +115,7 @@ class RunRecorder:
             time=np.float64(w.time),
         )
         self.index.append({"frame": k, "time": w.time, "particles": w.num_particles})
+        self.audit.frame(w)
         _write_json(self.dir / "water" / "index.json", self.index)
         self._hazard(w.positions(), np.linalg.norm(vel[:, :2], axis=1))
 
@@ -192,10 +196,19 @@ class RunRecorder:
             "water_budget": w.budget(),
             "agents": self._write_agents(),
         }
+        if self.audit is not None:
+            summary["water_quality"] = self.audit.summary()
+        if self.sim.spin_up_info:
+            summary["spin_up"] = self.sim.spin_up_info
+        stats = w.solver_stats()
+        if stats["solves"]:
+            summary["dfsph_mean_iterations"] = {
+                "divergence": stats["divergence_iterations_total"] / stats["solves"],
+                "density": stats["density_iterations_total"] / stats["solves"]}
         if error:
             summary["error"] = error
         _write_json(self.dir / "summary.json", summary)
-        self.meta.update(status=status, finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), wall_time_s=wall,
+        self.meta.update(spin_up=self.sim.spin_up_info, status=status, finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), wall_time_s=wall,
                          stage_timings_s=w.timers(), error=error)
         _write_json(self.dir / "metadata.json", self.meta)
         return summary

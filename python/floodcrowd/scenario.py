@@ -73,6 +73,9 @@ class RunSettings(_Model):
     output_rate: float = Field(default=25.0, gt=0, description="frames per simulated second [1/s]")
     seed: int = Field(default=0, ge=0)
     threads: int = Field(default=0, ge=0, description="worker threads; 0 = one per core")
+    spin_up: float = Field(default=0.0, ge=0, description="the water runs this long alone before the people are placed and the clock starts [s]")
+
+    _fin_spin = field_validator("spin_up", "duration")(lambda cls, v: _finite(v))
 
 
 class DomainSpec(_Model):
@@ -170,6 +173,32 @@ class EmitterSpec(_Model):
         return self
 
 
+class InletSpec(_Model):
+    """``[[water.inlets]]``: an open-boundary inflow buffer. The box (at least one
+    support radius thick along the flow) is filled up to the water level
+    ``surface`` [m] with particles moving at ``velocity`` [m/s] (horizontal,
+    along x or y); water leaving its downstream face is ordinary water."""
+
+    min: Vec3
+    max: Vec3
+    velocity: Vec3
+    surface: float = Field(description="imposed water level (absolute z) [m]")
+
+    _fin = field_validator("min", "max", "velocity", "surface")(lambda cls, v: _finite(v))
+
+
+class OutletSpec(_Model):
+    """``[[water.outlets]]``: an open-boundary outflow buffer. Water in the box
+    leaves at the horizontal ``velocity`` [m/s] (along x or y) and is removed at
+    its downstream face; with the inlet's speed the level settles at the inlet's depth."""
+
+    min: Vec3
+    max: Vec3
+    velocity: Vec3
+
+    _fin = field_validator("min", "max", "velocity")(lambda cls, v: _finite(v))
+
+
 class SinkSpec(_Model):
     """``[[water.sinks]]``: particles entering the box are removed and counted."""
 
@@ -180,7 +209,7 @@ class SinkSpec(_Model):
 class WaterSpec(_Model):
     """``[water]``: the SPH solver (SPEC §S3); names and units as in the core."""
 
-    solver: Literal["paper", "wcsph"] = "wcsph"
+    solver: Literal["paper", "wcsph", "dfsph"] = "wcsph"
     eos: Literal["ideal_gas", "tait"] = "ideal_gas"
     spacing: float = Field(gt=0, description="particle spacing d [m]")
     support_factor: float = Field(default=2.0, ge=1.2, le=4.0)
@@ -198,9 +227,15 @@ class WaterSpec(_Model):
     boundary_spacing_factor: float = Field(default=0.7, ge=0.25, le=1.0)
     max_speed: Optional[float] = Field(default=None, gt=0)
     mass: Literal["lattice", "rho0_d3"] = "lattice"
+    density_tolerance: float = Field(default=1e-3, gt=0, lt=0.1, description="DFSPH: mean density error [-]")
+    divergence_tolerance: float = Field(default=1e-2, gt=0, lt=1.0, description="DFSPH: mean density change per step [-]")
+    max_iterations: int = Field(default=100, ge=1, le=10000, description="DFSPH: iterations per solve at most")
+    min_iterations: int = Field(default=2, ge=0, le=10000, description="DFSPH: iterations per solve at least")
     blocks: list[BlockSpec] = []
     emitters: list[EmitterSpec] = []
     sinks: list[SinkSpec] = []
+    inlets: list[InletSpec] = []
+    outlets: list[OutletSpec] = []
 
     _fin = field_validator(
         "spacing", "stiffness", "sound_speed", "viscosity", "gravity", "cfl", "max_dt", "rest_density"
@@ -475,6 +510,10 @@ class Scenario(_Model):
             "boundary_spacing_factor": w.boundary_spacing_factor,
             "max_speed": w.max_speed,
             "mass": w.mass,
+            "density_tolerance": w.density_tolerance,
+            "divergence_tolerance": w.divergence_tolerance,
+            "max_iterations": w.max_iterations,
+            "min_iterations": w.min_iterations,
         }
         return {
             "domain": {"bounds": {"min": list(self.domain.min), "max": list(self.domain.max)}, "closed": list(self.domain.closed)},
@@ -484,6 +523,8 @@ class Scenario(_Model):
             "blocks": [b.model_dump(mode="json") for b in w.blocks],
             "emitters": [e.model_dump(mode="json") for e in w.emitters],
             "sinks": [s.model_dump(mode="json") for s in w.sinks],
+            "inlets": [x.model_dump(mode="json") for x in w.inlets],
+            "outlets": [x.model_dump(mode="json") for x in w.outlets],
             "threads": self.run.threads if threads is None else threads,
             "agents": self.expand_agents(),
             "agent_model": self.agent_model.model_dump(mode="json"),

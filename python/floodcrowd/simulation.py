@@ -182,6 +182,21 @@ class Simulation:
         self.world = World(json.dumps(self.config))
         self.water = WaterView(self.world)
         self.agents = AgentView(self.world)
+        self.spin_up_info: Optional[dict] = None
+
+    def spin_up(self) -> Optional[dict]:
+        """Run the scenario's ``run.spin_up`` [s] of water alone (once, before the
+        clock starts): the people are put in place after it, water inside their
+        bodies removed, and the clock set to 0. Returns what it did (duration [s],
+        steps, wall [s], particles after), also kept as ``spin_up_info``."""
+        T = self.scenario.run.spin_up
+        if self.spin_up_info is not None or T <= 0 or self.world.step_count > 0:
+            return self.spin_up_info
+        t0 = time.perf_counter()
+        steps = self.world.spin_up(T)
+        self.spin_up_info = {"duration_s": T, "steps": steps, "wall_s": time.perf_counter() - t0,
+                             "particles": self.world.num_particles}
+        return self.spin_up_info
 
     @classmethod
     def from_scenario(cls, src: Union[str, Path, dict, Scenario], threads: Optional[int] = None) -> "Simulation":
@@ -218,6 +233,7 @@ class Simulation:
         (default: the scenario's rate); the step is shortened to land on each
         frame time. Native stepping happens in chunks of ``chunk_steps`` with the
         GIL released, so Ctrl-C interrupts between chunks (KeyboardInterrupt)."""
+        self.spin_up()
         until = self.scenario.run.duration if until is None else until
         rate = output_rate or self.scenario.run.output_rate
         period = 1.0 / rate

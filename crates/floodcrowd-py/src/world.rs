@@ -350,8 +350,47 @@ impl PyWorld {
         d.set_item("emitted", b.emitted)?;
         d.set_item("removed_by_sink", b.removed_by_sink.clone())?;
         d.set_item("removed_open", b.removed_open)?;
+        d.set_item("removed_by_outlet", b.removed_by_outlet.clone())?;
+        d.set_item("removed_by_bodies", b.removed_by_bodies)?;
         d.set_item("present", self.inner.water.len())?;
         Ok(d)
+    }
+
+    /// Run the water alone for `duration` [s] (people taken out), then put the
+    /// people back and set the clock to 0. Returns the steps taken.
+    fn spin_up(&mut self, py: Python<'_>, duration: f64) -> PyResult<u64> {
+        let inner = &mut self.inner;
+        py.detach(|| inner.spin_up(duration)).map_err(to_py)
+    }
+
+    /// Water-quality audit: dict of max_speed [m/s], above (particles above
+    /// `z_surface` [m]), spray (fewer than 5 neighbours at the last step), n.
+    fn water_audit<'py>(&self, py: Python<'py>, z_surface: f32) -> PyResult<Bound<'py, PyDict>> {
+        let (v, above, spray, n) = self.inner.water_audit(z_surface);
+        let d = PyDict::new(py);
+        d.set_item("max_speed", v)?;
+        d.set_item("above", above)?;
+        d.set_item("spray", spray)?;
+        d.set_item("n", n)?;
+        Ok(d)
+    }
+
+    /// DFSPH solver statistics: iterations of the last step (divergence,
+    /// density), their totals over the run and the number of solves.
+    fn solver_stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner.dfsph;
+        let d = PyDict::new(py);
+        d.set_item("divergence_iterations", s.iterations.0)?;
+        d.set_item("density_iterations", s.iterations.1)?;
+        d.set_item("divergence_iterations_total", s.totals.0)?;
+        d.set_item("density_iterations_total", s.totals.1)?;
+        d.set_item("solves", s.totals.2)?;
+        Ok(d)
+    }
+
+    /// Buffer membership of each particle: 0 free water, 1 + k inlet k's buffer.
+    fn kinds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
+        PyArray1::from_slice(py, &self.inner.water.kind)
     }
 
     /// Accumulated wall time per step stage [s].

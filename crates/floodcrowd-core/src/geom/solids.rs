@@ -162,6 +162,26 @@ impl Solids {
             || [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z].iter().any(|&a| self.is_inside(p + a * r))
     }
 
+    /// Is a solid within `r` of `p` sideways (±x, ±y) or above (+z), or `p` inside
+    /// one? The ground below is handled by the caller's column rule.
+    pub fn is_near_sideways(&self, p: Vec3, r: f32) -> bool {
+        self.is_inside(p) || [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z].iter().any(|&a| self.is_inside(p + a * r))
+    }
+
+    /// `sec θ = √(1 + |∇g|²)` of the ground at (x, y) (1 on flat ground), from
+    /// central differences over `dx` [m]: a point `c sec θ` above a slope is `c`
+    /// from it along the normal.
+    pub fn ground_secant(&self, x: f32, y: f32, dx: f32) -> f32 {
+        let gx = (self.ground_height(x + dx, y) - self.ground_height(x - dx, y)) / (2.0 * dx);
+        let gy = (self.ground_height(x, y + dx) - self.ground_height(x, y - dx)) / (2.0 * dx);
+        (1.0 + gx * gx + gy * gy).sqrt()
+    }
+
+    /// Does a column at (x, y) stand on a solid bed (terrain, or a closed floor)?
+    pub fn has_bed(&self) -> bool {
+        self.terrain.is_some() || self.domain.is_closed(Face::ZMin)
+    }
+
     /// The open face that `p` has crossed, if any.
     pub fn crossed_open_face(&self, p: Vec3) -> Option<Face> {
         let b = &self.domain.bounds;

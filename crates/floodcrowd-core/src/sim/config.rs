@@ -4,7 +4,7 @@
 use crate::agents::{AgentModel, AgentSpec, SafeZone};
 use crate::error::{FloodcrowdError, Result};
 use crate::geom::{Domain, Heightfield};
-use crate::sph::sources::{BlockConfig, EmitterConfig, SinkConfig};
+use crate::sph::sources::{BlockConfig, EmitterConfig, InletConfig, OutletConfig, SinkConfig};
 use crate::sph::WaterParams;
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +54,12 @@ pub struct WorldConfig {
     /// Outflow sinks.
     #[serde(default)]
     pub sinks: Vec<SinkConfig>,
+    /// Open-boundary inflow buffers (imposed depth and velocity).
+    #[serde(default)]
+    pub inlets: Vec<InletConfig>,
+    /// Open-boundary outflow buffers (imposed velocity).
+    #[serde(default)]
+    pub outlets: Vec<OutletConfig>,
     /// People (SPEC §S4), one entry per agent (the Python loader expands groups).
     #[serde(default)]
     pub agents: Vec<AgentSpec>,
@@ -144,6 +150,9 @@ impl WorldConfig {
                     return Err(FloodcrowdError::invalid(format!("agents[{i}].goal"), format!("{g:?}"), "finite (x, y) [m]"));
                 }
             }
+        }
+        for (i, o) in self.outlets.iter().enumerate() {
+            o.validate(i)?;
         }
         for (i, s) in self.sinks.iter().enumerate() {
             if !s.aabb().is_valid() {

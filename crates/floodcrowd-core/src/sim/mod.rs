@@ -24,7 +24,7 @@ use crate::nav::{NavMesh, QueryFilter};
 use crate::geom::{Aabb, Polygon2, Prism, Solids};
 use crate::grid::CellGrid;
 use crate::sph::particles::Scratch;
-use crate::sph::sources::{fill_block, Emitter};
+use crate::sph::sources::{fill_block, Emitter, Inlet, OutletConfig, Placer};
 use crate::sph::dfsph::{Dfsph, MovingWalls};
 use crate::sph::params::SolverKind;
 use crate::sph::wcsph::{self, Neighbors};
@@ -43,12 +43,16 @@ pub struct WaterBudget {
     pub removed_by_sink: Vec<u64>,
     /// Particles that left through an open face of the domain.
     pub removed_open: u64,
+    /// Particles removed by each outlet, in scenario order.
+    pub removed_by_outlet: Vec<u64>,
+    /// Particles removed where the people were put back after a spin-up.
+    pub removed_by_bodies: u64,
 }
 
 impl WaterBudget {
     /// All removed particles.
     pub fn removed(&self) -> u64 {
-        self.removed_by_sink.iter().sum::<u64>() + self.removed_open
+        self.removed_by_sink.iter().sum::<u64>() + self.removed_open + self.removed_by_outlet.iter().sum::<u64>() + self.removed_by_bodies
     }
 }
 
@@ -63,7 +67,13 @@ pub struct World {
     /// Boundary samples.
     pub boundary: Boundary,
     emitters: Vec<Emitter>,
+    inlets: Vec<Inlet>,
+    outlets: Vec<(OutletConfig, usize, f32)>,
     sinks: Vec<Aabb>,
+    /// Particles with fewer than [`SPRAY_NEIGHBOURS`] fluid neighbours at the last step.
+    pub last_spray: usize,
+    /// True while [`World::spin_up`] runs (emitters run as at t = 0).
+    spinning: bool,
     grid: CellGrid,
     neighbors: Neighbors,
     scratch: Scratch,
@@ -171,7 +181,8 @@ impl World {
             });
         }
 
-        let (boundary, water, emitters) = pool.install(|| -> Result<_> {
+        let clearance = params.rest_distance();
+        let (boundary, water, emitters, inlets) = pool.install(|| -> Result<_> {
             let samples = crate::sph::boundary::sample_solids(&solids, d * params.boundary_spacing_factor);
             let boundary = if params.solver == SolverKind::Dfsph {
                 Boundary::from_samples_with::<crate::sph::kernel::CubicSpline>(samples, h, params.rest_density)
@@ -180,8 +191,24 @@ impl World {
             };
             let mut water = WaterParticles::default();
             let mut id = 0u32;
+            // inlets own their buffers; blocks fill around them, never on existing water
+            let mut placer = Placer::new(PLACE_APART * d);
+            let mut inlets = Vec::with_capacity(config.inlets.len());
+            for (k, c) in config.inlets.iter().enumerate() {
+                let mut inlet = Inlet::new(c.clone(), k, d, h, clearance, &solids)?;
+                inlet.fill(d, |x, v| {
+                    placer.insert(x);
+                    water.push(x, v, id, params.rest_density);
+                    *water.kind.last_mut().unwrap() = 1 + k as u8;
+                    id += 1;
+                });
+                inlets.push(inlet);
+            }
             for b in &config.blocks {
-                for x in fill_block(b, d, &solids) {
+                for x in fill_block(b, d, clearance, &solids, &mut placer) {
+                    if config.inlets.iter().any(|c| Aabb::new(c.min, c.max).contains(x)) {
+                        continue;
+                    }
                     water.push(x, b.velocity_at(x), id, params.rest_density);
                     id += 1;
                 }
@@ -190,10 +217,14 @@ impl World {
                 .emitters
                 .iter()
                 .enumerate()
-                .map(|(i, e)| Emitter::new(e.clone(), i, d, &solids))
+                .map(|(i, e)| Emitter::new(e.clone(), i, d, clearance, &solids))
                 .collect::<Result<Vec<_>>>()?;
-            Ok((boundary, water, emitters))
+            Ok((boundary, water, emitters, inlets))
         })?;
+        if config.inlets.len() > 200 {
+            return Err(FloodcrowdError::invalid("water.inlets", config.inlets.len(), "at most 200 inlets"));
+        }
+        let outlets = config.outlets.iter().enumerate().map(|(i, o)| o.validate(i).map(|(a, s)| (o.clone(), a, s))).collect::<Result<Vec<_>>>()?;
         let model = config.agent_model.clone();
         let method: Method = model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
         let land = model.land_use()?;
@@ -229,7 +260,11 @@ impl World {
             land,
             seed: config.seed,
             next_id: n0 as u32,
-            budget: WaterBudget { initial: n0, removed_by_sink: vec![0; config.sinks.len()], ..Default::default() },
+            budget: WaterBudget { initial: n0, removed_by_sink: vec![0; config.sinks.len()], removed_by_outlet: vec![0; config.outlets.len()], ..Default::default() },
+            inlets,
+            outlets,
+            last_spray: 0,
+            spinning: false,
             sinks: config.sinks.iter().map(|s| s.aabb()).collect(),
             params,
             solids,
@@ -296,7 +331,7 @@ impl World {
     }
 
     fn step_inner(&mut self, max_dt: Option<f32>) -> Result<f32> {
-        let water_world = !self.water.is_empty() || !self.emitters.is_empty();
+        let water_world = !self.water.is_empty() || !self.emitters.is_empty() || !self.inlets.is_empty();
         let dt = if water_world {
             self.water_step(max_dt)?
         } else {
@@ -596,6 +631,7 @@ impl World {
         let w = &mut self.water;
         let dfsph = params.solver == SolverKind::Dfsph;
         self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
+        self.last_spray = self.neighbors.count_below(SPRAY_NEIGHBOURS);
         t.lap(&mut self.timers, "neighbours");
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
         if has_agents {
@@ -727,6 +763,7 @@ impl World {
         t.lap(&mut self.timers, "integrate");
         let deepest = wcsph::resolve_solids(&self.solids, &mut w.pos, &mut w.vel, 1e-3 * d);
         t.lap(&mut self.timers, "solids");
+        self.prescribe_open_boundaries(dt);
         if has_agents {
             self.agent_step(dt as f64, loads);
             let w = &mut self.water;
@@ -759,21 +796,32 @@ impl World {
             }
         }
 
-        // sinks and open faces, then emitters
+        // sinks, outlets and open faces, then inlets and emitters
         let w = &mut self.water;
-        // classify in parallel: 0 keeps, 1 + s leaves through sink s, u32::MAX through an open face
-        let (sinks, solids) = (&self.sinks, &self.solids);
+        // classify in parallel: 0 keeps, 1 + s leaves through sink s, OUTLET + o through
+        // outlet o, u32::MAX through an open face
+        const OUTLET: u32 = 1 << 30;
+        let (sinks, solids, outlets) = (&self.sinks, &self.solids, &self.outlets);
         self.leave.clear();
-        self.leave.par_extend(w.pos.par_iter().map(|x| match sinks.iter().position(|s| s.contains(*x)) {
-            Some(s) => 1 + s as u32,
-            None if solids.crossed_open_face(*x).is_some() => u32::MAX,
-            None => 0,
+        self.leave.par_extend(w.pos.par_iter().map(|x| {
+            if let Some(s) = sinks.iter().position(|s| s.contains(*x)) {
+                return 1 + s as u32;
+            }
+            if let Some(o) = outlets.iter().position(|(o, a, sg)| o.is_past(*x, *a, *sg) && {
+                let mut q = *x;
+                q[*a] = 0.5 * (o.min[*a] + o.max[*a]);
+                o.contains(q)
+            }) {
+                return OUTLET + o as u32;
+            }
+            if solids.crossed_open_face(*x).is_some() { u32::MAX } else { 0 }
         }));
         if self.leave.iter().any(|&c| c != 0) {
             for &c in &self.leave {
                 match c {
                     0 => {}
                     u32::MAX => self.budget.removed_open += 1,
+                    c if c >= OUTLET => self.budget.removed_by_outlet[(c - OUTLET) as usize] += 1,
                     s => self.budget.removed_by_sink[s as usize - 1] += 1,
                 }
             }
@@ -782,18 +830,125 @@ impl World {
             w.remove_flagged(&self.remove);
         }
         let rho0 = params.rest_density;
-        for e in &mut self.emitters {
-            let before = e.emitted;
+        for (k, inlet) in self.inlets.iter_mut().enumerate() {
+            let before = inlet.emitted;
             let next_id = &mut self.next_id;
-            e.step(self.time, dt, d, |x, v| {
+            inlet.step(dt, d, |x, v| {
                 w.push(x, v, *next_id, rho0);
+                *w.kind.last_mut().unwrap() = 1 + k as u8;
                 *next_id += 1;
             });
+            self.budget.emitted += inlet.emitted - before;
+        }
+        let clock = if self.spinning { 0.0 } else { self.time };
+        for e in &mut self.emitters {
+            let before = e.emitted;
+            let mut layer = Vec::new();
+            e.step(clock, dt, d, |x, v| layer.push((x, v)));
+            if layer.is_empty() {
+                continue;
+            }
+            // never on top of existing water: the particles near the new layer
+            let (lo, hi) = layer.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), (x, _)| (a.min(*x), b.max(*x)));
+            let (lo, hi) = (lo - Vec3::splat(d), hi + Vec3::splat(d));
+            let mut placer = Placer::new(PLACE_APART * d);
+            for x in w.pos.iter().filter(|x| x.cmpge(lo).all() && x.cmple(hi).all()) {
+                placer.insert(*x);
+            }
+            let mut skipped = 0u64;
+            for (x, v) in layer {
+                if placer.place(x) {
+                    w.push(x, v, self.next_id, rho0);
+                    self.next_id += 1;
+                } else {
+                    skipped += 1;
+                }
+            }
+            e.emitted -= skipped;
             self.budget.emitted += e.emitted - before;
         }
         t.lap(&mut self.timers, "sources");
         self.last_max_speed = vmax;
         Ok(dt)
+    }
+}
+
+/// Fewest fluid neighbours (self excluded) of a particle that is part of the
+/// water; fewer make it "spray" in the water-quality audit (a particle inside a
+/// lattice has 26 at h = 2 d, one on a flat free surface 17, a lone drop 0).
+pub const SPRAY_NEIGHBOURS: usize = 5;
+
+/// New water is never placed closer than this many spacings to existing water.
+pub const PLACE_APART: f32 = 0.9;
+
+impl World {
+    /// Inlet buffers move at their imposed velocity whatever the water did to
+    /// them this step (their position is corrected to `x_old + U dt`); a buffer
+    /// particle past its downstream face becomes free water. Water in an outlet
+    /// takes the outlet's horizontal velocity (vertical motion free).
+    fn prescribe_open_boundaries(&mut self, dt: f32) {
+        if self.inlets.is_empty() && self.outlets.is_empty() {
+            return;
+        }
+        let (inlets, outlets) = (&self.inlets, &self.outlets);
+        let w = &mut self.water;
+        w.pos.par_iter_mut().zip(w.vel.par_iter_mut()).zip(w.kind.par_iter_mut()).for_each(|((x, v), k)| {
+            if *k > 0 {
+                let inlet = &inlets[*k as usize - 1];
+                let u = inlet.velocity();
+                *x -= (*v - u) * dt;
+                *v = u;
+                if inlet.is_past(*x) {
+                    *k = 0;
+                }
+            } else if let Some((o, _, _)) = outlets.iter().find(|(o, _, _)| o.contains(*x)) {
+                let u = o.velocity;
+                let dv = Vec3::new(v.x - u.x, v.y - u.y, 0.0);
+                *x -= dv * dt;
+                *v -= dv;
+            }
+        });
+    }
+
+    /// Run the water alone for `duration` [s] before the scenario starts
+    /// (`run.spin_up`): the people are taken out, inlets and the emitters active
+    /// at t = 0 run, the water develops; then the people are put back, water
+    /// inside their bodies is removed, and the clock is set to 0. Returns the steps taken.
+    pub fn spin_up(&mut self, duration: f64) -> Result<u64> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(FloodcrowdError::invalid("run.spin_up", duration, "a duration >= 0 [s]"));
+        }
+        if duration == 0.0 {
+            return Ok(0);
+        }
+        let agents = std::mem::take(&mut self.agents);
+        self.spinning = true;
+        let r = self.advance_to(self.time + duration, None);
+        self.spinning = false;
+        self.agents = agents;
+        let steps = r?;
+        if !self.agents.is_empty() {
+            let d = self.params.spacing;
+            let cols = coupling::columns(&self.agents, self.params.h());
+            let inside: Vec<bool> = self.water.pos.par_iter().map(|&p| cols.iter().flatten().any(|c| c.sdf(p).0 < 0.5 * d)).collect();
+            let n = inside.iter().filter(|&&b| b).count() as u64;
+            self.water.remove_flagged(&inside);
+            self.budget.removed_by_bodies += n;
+        }
+        self.time = 0.0;
+        self.next_hazard = 0.0;
+        self.hazard = None;
+        Ok(steps)
+    }
+
+    /// The water-quality audit of the current state: (largest particle speed
+    /// [m/s], particles above `z_surface` [m], particles with fewer than
+    /// [`SPRAY_NEIGHBOURS`] neighbours at the last step, particles).
+    pub fn water_audit(&self, z_surface: f32) -> (f32, usize, usize, usize) {
+        let w = &self.water;
+        let vmax = w.vel.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, f32::max).sqrt();
+        let above = w.pos.par_iter().filter(|p| p.z > z_surface).count();
+        (vmax, above, self.last_spray.min(w.len()), w.len())
     }
 }
 

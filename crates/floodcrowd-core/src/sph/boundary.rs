@@ -204,3 +204,74 @@ mod tests {
         }
     }
 }
+
+/// The Akinci rest distance [in units of the spacing d]: the height above a flat
+/// wall, sampled at `boundary_factor · d` with the weights of kernel `K`, at which
+/// the bottom layer of a cubic fluid lattice has exactly the rest density. A
+/// single sample layer counts as full density at the wall itself, so the fluid
+/// rests this far from it (1.10 d for the cubic spline and 1.17 d for poly6 at
+/// h = 2 d, samples at 0.7 d): water placed closer starts compressed and is
+/// kicked off the wall, water placed farther falls onto it.
+pub fn rest_distance<K: Kernel>(support_factor: f32, boundary_factor: f32) -> f32 {
+    let h = support_factor as f64;
+    let w = K::new(support_factor);
+    let wf = |r: f64| w.w(r as f32) as f64;
+    let n = support_factor.ceil() as i32 + 1;
+    // fluid volume from the lattice sum (the `lattice` mass rule), sample volume from the plane sum
+    let mut lat = 0.0;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                lat += wf(((i * i + j * j + k * k) as f64).sqrt());
+            }
+        }
+    }
+    let vol = 1.0 / lat;
+    let sb = boundary_factor as f64;
+    let nb = (h / sb).ceil() as i32 + 1;
+    let mut plane = 0.0;
+    for i in -nb..=nb {
+        for j in -nb..=nb {
+            plane += wf(((i * i + j * j) as f64).sqrt() * sb);
+        }
+    }
+    let vb = 1.0 / plane;
+    let density = |q: f64| {
+        let mut s = 0.0;
+        for i in -n..=n {
+            for j in -n..=n {
+                for k in 0..=n {
+                    s += vol * wf(((i * i + j * j + k * k) as f64).sqrt());
+                }
+            }
+        }
+        for i in -nb..=nb {
+            for j in -nb..=nb {
+                let (x, y) = (i as f64 * sb, j as f64 * sb);
+                s += vb * wf((x * x + y * y + q * q).sqrt());
+            }
+        }
+        s
+    };
+    // the density falls with the distance: bisect for ρ̃(q) = 1
+    let (mut lo, mut hi) = (0.2f64, h);
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if density(mid) > 1.0 { lo = mid } else { hi = mid }
+    }
+    (0.5 * (lo + hi)) as f32
+}
+
+#[cfg(test)]
+mod rest_tests {
+    use super::*;
+    use crate::sph::kernel::{CubicSpline, Poly6};
+
+    #[test]
+    fn rest_distance_is_about_one_spacing() {
+        let c = rest_distance::<CubicSpline>(2.0, 0.7);
+        let p = rest_distance::<Poly6>(2.0, 0.7);
+        assert!((c - 1.10).abs() < 0.03, "cubic {c}");
+        assert!((p - 1.17).abs() < 0.03, "poly6 {p}");
+    }
+}

@@ -290,6 +290,19 @@ impl WaterParams {
         v * lattice_gradient_moment_of::<crate::sph::kernel::CubicSpline>(self.support_factor)
     }
 
+    /// The Akinci rest distance from a wall [m] for this solver's density kernel
+    /// ([`crate::sph::boundary::rest_distance`]): where blocks, inlets and
+    /// emitters place the water next to a solid.
+    pub fn rest_distance(&self) -> f32 {
+        use crate::sph::boundary::rest_distance;
+        use crate::sph::kernel::{CubicSpline, Poly6};
+        self.spacing
+            * match self.solver {
+                SolverKind::Dfsph => rest_distance::<CubicSpline>(self.support_factor, self.boundary_spacing_factor),
+                _ => rest_distance::<Poly6>(self.support_factor, self.boundary_spacing_factor),
+            }
+    }
+
     /// Runaway speed limit [m/s].
     pub fn speed_limit(&self) -> f32 {
         self.max_speed.unwrap_or(1.5 * self.sound_speed())

@@ -24,6 +24,9 @@ pub struct WaterParticles {
     pub kappa: Vec<f32>,
     /// DFSPH: the divergence-free solver's κ of the last step [m²/s²].
     pub kappa_v: Vec<f32>,
+    /// 0 for free water, `1 + k` for a particle of inlet `k`'s buffer (moved at
+    /// the imposed velocity).
+    pub kind: Vec<u8>,
 }
 
 /// Scratch buffers for reordering.
@@ -32,6 +35,7 @@ pub struct Scratch {
     v3: Vec<Vec3>,
     f: Vec<f32>,
     u: Vec<u32>,
+    b: Vec<u8>,
 }
 
 impl WaterParticles {
@@ -55,6 +59,7 @@ impl WaterParticles {
         self.id.push(id);
         self.kappa.push(0.0);
         self.kappa_v.push(0.0);
+        self.kind.push(0);
     }
 
     /// Reorder every array by `perm` (`new[k] = old[perm[k]]`).
@@ -67,6 +72,7 @@ impl WaterParticles {
         permute_in_place(perm, &mut self.id, &mut s.u);
         permute_in_place(perm, &mut self.kappa, &mut s.f);
         permute_in_place(perm, &mut self.kappa_v, &mut s.f);
+        permute_in_place(perm, &mut self.kind, &mut s.b);
     }
 
     /// Remove the particles whose flag is set, keeping the order of the rest.
@@ -87,6 +93,7 @@ impl WaterParticles {
         keep(&mut self.id, remove);
         keep(&mut self.kappa, remove);
         keep(&mut self.kappa_v, remove);
+        keep(&mut self.kind, remove);
     }
 
     /// Total momentum Σ m v [kg·m/s], summed in f64.

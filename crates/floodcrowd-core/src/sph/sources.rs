@@ -36,28 +36,116 @@ impl BlockConfig {
     }
 }
 
-/// Lattice points `min + (i + ½) d` inside the block that keep one spacing of
-/// clearance from every solid. A single layer of Akinci samples already counts
-/// as a full rest density at the wall, so fluid placed closer than about one
-/// spacing would start over-compressed and be kicked off the wall; with the
-/// clearance a block drawn flush with a wall starts 1.5 d from it, as
-/// SPlisHSPlasH's scenes do.
-pub fn fill_block(block: &BlockConfig, spacing: f32, solids: &Solids) -> Vec<Vec3> {
+/// Refuses points within `r` of points already placed (a hash grid of cell `r`):
+/// blocks, inlets and emitters never put a particle on top of existing water.
+#[derive(Debug, Default)]
+pub struct Placer {
+    r: f32,
+    cells: std::collections::HashMap<(i32, i32, i32), Vec<Vec3>>,
+}
+
+impl Placer {
+    /// An empty placer keeping points `r` [m] apart.
+    pub fn new(r: f32) -> Self {
+        Placer { r, cells: Default::default() }
+    }
+
+    fn key(&self, p: Vec3) -> (i32, i32, i32) {
+        ((p.x / self.r).floor() as i32, (p.y / self.r).floor() as i32, (p.z / self.r).floor() as i32)
+    }
+
+    /// Is a placed point closer than `r` to `p`?
+    pub fn is_taken(&self, p: Vec3) -> bool {
+        let (i, j, k) = self.key(p);
+        let r2 = self.r * self.r;
+        for di in -1..=1 {
+            for dj in -1..=1 {
+                for dk in -1..=1 {
+                    if let Some(v) = self.cells.get(&(i + di, j + dj, k + dk)) {
+                        if v.iter().any(|q| (*q - p).length_squared() < r2) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// Record `p` as placed.
+    pub fn insert(&mut self, p: Vec3) {
+        let k = self.key(p);
+        self.cells.entry(k).or_default().push(p);
+    }
+
+    /// Place `p` unless it is taken; returns whether it was placed.
+    pub fn place(&mut self, p: Vec3) -> bool {
+        if self.is_taken(p) {
+            return false;
+        }
+        self.insert(p);
+        true
+    }
+}
+
+/// The heights of one lattice column at (x, y) for water from `z_min` up to the
+/// level `z_top` [m]: on a bed (the ground at or above `z_min − d/2`, over
+/// terrain or a closed floor) the lowest particle sits at the Akinci rest
+/// distance `clearance` from the bed (measured along the slope's normal) and the
+/// column holds `round((z_top − bed) / d)` layers, so that its water volume is
+/// the nominal one; a column over no bed is the plain lattice `z_min + (k + ½) d`.
+pub fn column_heights(solids: &Solids, x: f32, y: f32, z_min: f32, z_top: f32, spacing: f32, clearance: f32) -> Vec<f32> {
+    let bed = solids.ground_height(x, y);
+    if solids.has_bed() && bed >= z_min - 0.5 * spacing {
+        let n = ((z_top - bed) / spacing).round().max(0.0) as usize;
+        let start = bed + clearance * solids.ground_secant(x, y, 0.5 * spacing);
+        (0..n).map(|k| start + k as f32 * spacing).collect()
+    } else {
+        let n = ((z_top - z_min) / spacing).floor().max(0.0) as usize;
+        (0..n).map(|k| z_min + (k as f32 + 0.5) * spacing).collect()
+    }
+}
+
+/// The particles of a block: lattice columns at `min + (i + ½) d` over its
+/// footprint ([`column_heights`]), without points inside a solid, within
+/// `clearance` of one sideways or above, or taken in `placer`. A block resting on
+/// the bed holds its nominal water volume (the part of the box above the
+/// ground) within a layer's rounding per column, as SPlisHSPlasH's scenes place
+/// fluid at the boundary's rest distance.
+pub fn fill_block(block: &BlockConfig, spacing: f32, clearance: f32, solids: &Solids, placer: &mut Placer) -> Vec<Vec3> {
     let size = block.max - block.min;
-    let n = (size / spacing).floor();
-    let (nx, ny, nz) = (n.x as usize, n.y as usize, n.z as usize);
-    let mut out = Vec::with_capacity(nx * ny * nz);
-    for iz in 0..nz {
-        for iy in 0..ny {
-            for ix in 0..nx {
-                let p = block.min + (Vec3::new(ix as f32, iy as f32, iz as f32) + 0.5) * spacing;
-                if !solids.is_near(p, spacing) {
+    let (nx, ny) = ((size.x / spacing).floor() as usize, (size.y / spacing).floor() as usize);
+    let mut out = Vec::new();
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let x = block.min.x + (ix as f32 + 0.5) * spacing;
+            let y = block.min.y + (iy as f32 + 0.5) * spacing;
+            for z in column_heights(solids, x, y, block.min.z, block.max.z, spacing, clearance) {
+                let p = Vec3::new(x, y, z);
+                if solids.domain.bounds.contains(p) && !solids.is_near_sideways(p, clearance) && placer.place(p) {
                     out.push(p);
                 }
             }
         }
     }
     out
+}
+
+/// The nominal water volume of a block [m³]: the part of its box above the
+/// ground (and inside the domain), integrated on the lattice columns.
+pub fn block_nominal_volume(block: &BlockConfig, spacing: f32, solids: &Solids) -> f64 {
+    let size = block.max - block.min;
+    let (nx, ny) = ((size.x / spacing).floor() as usize, (size.y / spacing).floor() as usize);
+    let mut v = 0.0f64;
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let x = block.min.x + (ix as f32 + 0.5) * spacing;
+            let y = block.min.y + (iy as f32 + 0.5) * spacing;
+            let bottom = if solids.has_bed() { solids.ground_height(x, y).max(block.min.z) } else { block.min.z };
+            v += (block.max.z - bottom).max(0.0) as f64;
+        }
+    }
+    v * (spacing as f64).powi(2)
 }
 
 /// An inflow patch (SPEC §S3): a `width × height` rectangle centred at
@@ -103,7 +191,7 @@ pub struct Emitter {
 
 impl Emitter {
     /// Check the configuration and lay out the emission slots.
-    pub fn new(config: EmitterConfig, index: usize, spacing: f32, solids: &Solids) -> Result<Self> {
+    pub fn new(config: EmitterConfig, index: usize, spacing: f32, clearance: f32, solids: &Solids) -> Result<Self> {
         let f = |name: &str| format!("water.emitters[{index}].{name}");
         let dir = config.direction.normalize_or_zero();
         if !config.direction.is_finite() || dir == Vec3::ZERO {
@@ -138,15 +226,22 @@ impl Emitter {
                 let u = (i as f32 + 0.5) * spacing - 0.5 * nw as f32 * spacing;
                 let v = (j as f32 + 0.5) * spacing - 0.5 * nh as f32 * spacing;
                 let p = config.center + t1 * u + t2 * v;
-                if solids.domain.bounds.contains(p) && !solids.is_inside(p) && p.z >= solids.ground_height(p.x, p.y) + 0.5 * spacing {
+                // no slot closer to a solid than the boundary's rest distance (slopes included)
+                let above = p.z >= solids.ground_height(p.x, p.y) + clearance * solids.ground_secant(p.x, p.y, 0.5 * spacing);
+                if solids.domain.bounds.contains(p) && above && !solids.is_near_sideways(p, clearance) {
                     slots.push(p);
                 }
             }
         }
-        if slots.is_empty() {
+        if 2 * slots.len() < nw * nh {
             return Err(FloodcrowdError::Geometry {
                 field: f("center"),
-                reason: "every emission slot of this patch lies inside a solid or outside the domain".into(),
+                reason: format!(
+                    "the patch lies mostly inside the terrain or a solid or outside the domain: {} of its {} emission slots are \
+                     clear (at least half must be, {clearance:.3} m from every solid); move it up or make it smaller",
+                    slots.len(),
+                    nw * nh
+                ),
             });
         }
         Ok(Emitter { config, dir, speed, slots, travelled: spacing, emitted: 0 })
@@ -190,5 +285,182 @@ impl SinkConfig {
     /// The sink's box.
     pub fn aabb(&self) -> Aabb {
         Aabb::new(self.min, self.max)
+    }
+}
+
+/// An inflow buffer (SPEC §S3 open boundaries), in the kinematic form of the
+/// buffer zones of Federico et al. 2012 (Eur. J. Mech. B 34) and Tafuni et al.
+/// 2018 (CMAME 342): a box, at least one support radius thick along the flow,
+/// filled up to the imposed water level `surface` with particles that move at
+/// the imposed `velocity` whatever the water does to them (they press on the
+/// water like fluid, the water cannot push them). A particle that crosses the
+/// box's downstream face becomes ordinary water; each time the buffer has moved
+/// one spacing a new layer enters at its upstream face. The inflow is then
+/// exactly `U · A(D)` and the water leaving the buffer is a layer of the
+/// imposed depth and speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InletConfig {
+    /// Lower corner of the buffer box [m].
+    pub min: Vec3,
+    /// Upper corner of the buffer box [m].
+    pub max: Vec3,
+    /// Imposed velocity [m/s], horizontal and along x or y.
+    pub velocity: Vec3,
+    /// Imposed water level (absolute height of the free surface) [m].
+    pub surface: f32,
+}
+
+/// An inlet with its running state.
+#[derive(Debug, Clone)]
+pub struct Inlet {
+    /// The configuration.
+    pub config: InletConfig,
+    axis: usize,
+    sign: f32,
+    speed: f32,
+    /// Upstream and downstream face coordinates along `axis` [m].
+    u0: f32,
+    u1: f32,
+    /// The cross-section lattice (the axis coordinate is set on emission).
+    slots: Vec<Vec3>,
+    travelled: f32,
+    /// Particles that entered the buffer so far (the initial fill included).
+    pub emitted: u64,
+}
+
+impl Inlet {
+    /// Check the configuration and lay out the cross-section.
+    pub fn new(config: InletConfig, index: usize, spacing: f32, h: f32, clearance: f32, solids: &Solids) -> Result<Self> {
+        let f = |name: &str| format!("water.inlets[{index}].{name}");
+        let v = config.velocity;
+        let speed = v.length();
+        if !(v.is_finite() && speed > 0.0) {
+            return Err(FloodcrowdError::invalid(f("velocity"), v, "a non-zero horizontal velocity along x or y [m/s]"));
+        }
+        let axis = if v.x.abs() >= 0.999 * speed { 0 } else if v.y.abs() >= 0.999 * speed { 1 } else {
+            return Err(FloodcrowdError::invalid(f("velocity"), v, "a velocity along x or y (e.g. [5, 0, 0]) [m/s]"));
+        };
+        let b = Aabb::new(config.min, config.max);
+        if !b.is_valid() || !solids.domain.bounds.contains(0.5 * (config.min + config.max)) {
+            return Err(FloodcrowdError::invalid(f("min"), format!("min {} max {}", config.min, config.max), "a box with positive size whose centre lies in the domain"));
+        }
+        let thick = config.max[axis] - config.min[axis];
+        if thick < h {
+            return Err(FloodcrowdError::invalid(f("max"), thick, format!("a buffer at least one support radius ({h:.3} m) thick along the flow")));
+        }
+        if !config.surface.is_finite() {
+            return Err(FloodcrowdError::invalid(f("surface"), config.surface, "a finite water level [m]"));
+        }
+        let sign = v[axis].signum();
+        let (u0, u1) = if sign > 0.0 { (config.min[axis], config.max[axis]) } else { (config.max[axis], config.min[axis]) };
+        let t = 1 - axis;
+        let nt = ((config.max[t] - config.min[t]) / spacing).floor() as usize;
+        let mid = 0.5 * (u0 + u1);
+        let mut slots = Vec::new();
+        for it in 0..nt {
+            let tc = config.min[t] + (it as f32 + 0.5) * spacing;
+            let (x, y) = if axis == 0 { (mid, tc) } else { (tc, mid) };
+            for z in column_heights(solids, x, y, config.min.z, config.surface, spacing, clearance) {
+                let mut p = Vec3::new(x, y, z);
+                p[axis] = mid;
+                if z < config.max.z && !solids.is_near_sideways(p, clearance) {
+                    slots.push(p);
+                }
+            }
+        }
+        if slots.is_empty() {
+            return Err(FloodcrowdError::Geometry {
+                field: f("surface"),
+                reason: format!("the buffer holds no water: its level {} m is less than a spacing above the bed everywhere in it", config.surface),
+            });
+        }
+        Ok(Inlet { config, axis, sign, speed, u0, u1, slots, travelled: 0.5 * spacing, emitted: 0 })
+    }
+
+    /// The imposed velocity [m/s].
+    pub fn velocity(&self) -> Vec3 {
+        self.config.velocity
+    }
+
+    /// Has `p` left the buffer through its downstream face?
+    pub fn is_past(&self, p: Vec3) -> bool {
+        self.sign * (p[self.axis] - self.u1) > 0.0
+    }
+
+    fn layer(&self, offset: f32, emit: &mut impl FnMut(Vec3, Vec3)) -> u64 {
+        let mut n = 0;
+        for &s in &self.slots {
+            let mut p = s;
+            p[self.axis] = self.u0 + self.sign * offset;
+            emit(p, self.config.velocity);
+            n += 1;
+        }
+        n
+    }
+
+    /// The initial fill: layers at `(k + ½) d` from the upstream face through the buffer.
+    pub fn fill(&mut self, spacing: f32, mut emit: impl FnMut(Vec3, Vec3)) {
+        let n = ((self.u1 - self.u0).abs() / spacing).floor() as usize;
+        for k in 0..n {
+            self.emitted += self.layer((k as f32 + 0.5) * spacing, &mut emit);
+        }
+        self.travelled = 0.5 * spacing;
+    }
+
+    /// Advance by `dt` [s]; a new layer enters whenever there is room for one.
+    pub fn step(&mut self, dt: f32, spacing: f32, mut emit: impl FnMut(Vec3, Vec3)) {
+        self.travelled += self.speed * dt;
+        while self.travelled >= 1.5 * spacing {
+            self.travelled -= spacing;
+            self.emitted += self.layer(self.travelled - 0.5 * spacing, &mut emit);
+        }
+    }
+}
+
+/// An outflow buffer: water inside the box leaves at the imposed horizontal
+/// `velocity` (its vertical motion stays free) and is removed when it crosses
+/// the box's downstream face. With the inlet's speed imposed here too, the
+/// level at the outlet settles where the outflow `U · A(D)` equals the inflow:
+/// at the inlet's depth, for slow (subcritical) rivers as for fast ones, where a
+/// free outfall would draw the level down to the critical depth.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutletConfig {
+    /// Lower corner of the buffer box [m].
+    pub min: Vec3,
+    /// Upper corner of the buffer box [m].
+    pub max: Vec3,
+    /// Imposed horizontal velocity [m/s], along x or y.
+    pub velocity: Vec3,
+}
+
+impl OutletConfig {
+    /// Check the configuration; errors name `water.outlets[index]`.
+    pub fn validate(&self, index: usize) -> Result<(usize, f32)> {
+        let f = |name: &str| format!("water.outlets[{index}].{name}");
+        let v = self.velocity;
+        let speed = v.length();
+        if !(v.is_finite() && speed > 0.0) {
+            return Err(FloodcrowdError::invalid(f("velocity"), v, "a non-zero horizontal velocity along x or y [m/s]"));
+        }
+        let axis = if v.x.abs() >= 0.999 * speed { 0 } else if v.y.abs() >= 0.999 * speed { 1 } else {
+            return Err(FloodcrowdError::invalid(f("velocity"), v, "a velocity along x or y (e.g. [5, 0, 0]) [m/s]"));
+        };
+        if !Aabb::new(self.min, self.max).is_valid() {
+            return Err(FloodcrowdError::invalid(f("min"), format!("min {} max {}", self.min, self.max), "a box with positive size"));
+        }
+        Ok((axis, v[axis].signum()))
+    }
+
+    /// Is `p` inside the buffer box?
+    pub fn contains(&self, p: Vec3) -> bool {
+        Aabb::new(self.min, self.max).contains(p)
+    }
+
+    /// Has `p` left the box through its downstream face (`axis`, `sign` from [`Self::validate`])?
+    pub fn is_past(&self, p: Vec3, axis: usize, sign: f32) -> bool {
+        let face = if sign > 0.0 { self.max[axis] } else { self.min[axis] };
+        sign * (p[axis] - face) > 0.0
     }
 }

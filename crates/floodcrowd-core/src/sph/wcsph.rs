@@ -182,6 +182,11 @@ impl Neighbors {
         &self.chunks
     }
 
+    /// Particles with fewer than `k` fluid neighbours (self excluded).
+    pub fn count_below(&self, k: usize) -> usize {
+        self.chunks.par_iter().map(|c| (0..c.len()).filter(|&i| c.fluid_of(i).len() < k + 1).count()).sum()
+    }
+
     /// Mean number of fluid neighbours per particle (self included).
     pub fn mean_fluid_neighbors(&self) -> f32 {
         let (s, n) = self.chunks.iter().fold((0usize, 0usize), |(s, n), c| (s + c.fluid.len(), n + c.fluid_off.len() - 1));

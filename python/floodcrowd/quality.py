@@ -1,0 +1,116 @@
+"""The water-quality audit of a run (issue 12): is the water the flow the
+scenario describes, or is it spraying and racing?
+
+Bounds, from the scenario alone (independent of the solver):
+
+- ``U``: the largest imposed speed: block velocities (with their spin at the
+  block's farthest corner), emitter speeds, inlet velocities [m/s];
+- ``z_top``: the highest initial water surface: block tops (inside the domain),
+  emitter patch tops, inlet levels [m]; ``H = z_top − z_bed`` with ``z_bed`` the
+  lowest bed (terrain or domain floor) [m];
+- plausible speed bound ``1.5 (U + √(2 g H))`` [m/s]: what water released from
+  rest at the highest surface can reach falling to the lowest bed, on top of the
+  imposed speed, with 50 % margin;
+- plausible surface ``z_top + U² / (2 g) + d`` [m]: the stagnation head of the
+  fastest water (what it can run up a body or a wall) plus one particle.
+
+Per frame the audit takes the share of particles above the plausible surface,
+faster than the bound, and the share of "spray": particles with fewer than 5
+fluid neighbours within the support radius (``floodcrowd_core``'s
+``SPRAY_NEIGHBOURS``). ``summary.json["water_quality"]`` keeps the worst of each
+over the frames.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+G = 9.81
+
+
+@dataclass
+class Bounds:
+    speed_scale: float   # U [m/s]
+    z_top: float         # highest initial surface [m]
+    z_bed: float         # lowest bed [m]
+    speed_bound: float   # [m/s]
+    surface_bound: float # [m]
+
+
+def bounds(scenario, config: dict) -> Bounds:
+    """The plausible bounds of a scenario (its resolved world config gives the terrain)."""
+    w = scenario.water_or_default
+    dom = scenario.domain
+    u, tops = 0.0, []
+    for b in w.blocks:
+        v = float(np.linalg.norm(b.velocity))
+        if b.spin:
+            c = np.array(b.spin_center)
+            corners = [np.array([x, y]) for x in (b.min[0], b.max[0]) for y in (b.min[1], b.max[1])]
+            v += abs(b.spin) * max(float(np.linalg.norm(p - c)) for p in corners)
+        u = max(u, v)
+        tops.append(min(b.max[2], dom.max[2]))
+    for e in w.emitters:
+        sp = e.speed if e.speed is not None else e.rate / (e.width * e.height)
+        u = max(u, float(sp))
+        tops.append(e.center[2] + 0.5 * e.height)
+    for i in w.inlets:
+        u = max(u, float(np.linalg.norm(i.velocity)))
+        tops.append(i.surface)
+    t = config.get("terrain")
+    z_bed = float(np.min(t["heights"])) if t else float(dom.min[2])
+    z_top = max(tops) if tops else z_bed
+    h = max(z_top - z_bed, 0.0)
+    return Bounds(u, z_top, z_bed, 1.5 * (u + math.sqrt(2 * G * h)), z_top + u * u / (2 * G) + w.spacing)
+
+
+class Audit:
+    """Folds frames into the worst shares over a run."""
+
+    def __init__(self, b: Bounds):
+        self.b = b
+        self.max_speed = 0.0
+        self.share_above = 0.0
+        self.share_faster = 0.0
+        self.share_spray = 0.0
+        self.worst_frame_time = None
+
+    def frame(self, world) -> None:
+        a = world.water_audit(self.b.surface_bound)
+        n = a["n"]
+        if n == 0:
+            return
+        speed = np.linalg.norm(world.velocities(), axis=1)
+        faster = float((speed > self.b.speed_bound).mean())
+        self.max_speed = max(self.max_speed, float(a["max_speed"]))
+        above = a["above"] / n
+        if above + faster > self.share_above + self.share_faster:
+            self.worst_frame_time = world.time
+        self.share_above = max(self.share_above, above)
+        self.share_faster = max(self.share_faster, faster)
+        self.share_spray = max(self.share_spray, a["spray"] / n)
+
+    def summary(self) -> dict:
+        return {
+            "max_speed": self.max_speed,
+            "speed_bound": self.b.speed_bound,
+            "share_faster_than_bound": self.share_faster,
+            "surface_bound": self.b.surface_bound,
+            "share_above_surface": self.share_above,
+            "share_spray": self.share_spray,
+            "imposed_speed": self.b.speed_scale,
+            "highest_initial_surface": self.b.z_top,
+            "lowest_bed": self.b.z_bed,
+        }
+
+
+def describe(q: dict) -> str:
+    """One line for the CLI summary."""
+    ok = q["max_speed"] <= q["speed_bound"] and q["share_above_surface"] <= 0.005 and q["share_faster_than_bound"] <= 0.005
+    return (f"water quality: fastest particle {q['max_speed']:.2f} m/s (plausible bound {q['speed_bound']:.2f}); "
+            f"worst frame {100 * q['share_above_surface']:.2f} % above the plausible surface z = {q['surface_bound']:.2f} m, "
+            f"{100 * q['share_faster_than_bound']:.2f} % faster than the bound; spray {100 * q['share_spray']:.2f} %"
+            f" -> {'plausible' if ok else 'SUSPECT'}")
