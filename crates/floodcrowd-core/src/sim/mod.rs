@@ -761,9 +761,10 @@ impl World {
             wcsph::integrate(&mut w.pos, &mut w.vel, &w.acc, dt);
         }
         t.lap(&mut self.timers, "integrate");
+        self.prescribe_open_boundaries(dt);
+        let w = &mut self.water;
         let deepest = wcsph::resolve_solids(&self.solids, &mut w.pos, &mut w.vel, 1e-3 * d);
         t.lap(&mut self.timers, "solids");
-        self.prescribe_open_boundaries(dt);
         if has_agents {
             self.agent_step(dt as f64, loads);
             let w = &mut self.water;

@@ -411,9 +411,10 @@ impl Inlet {
     /// Advance by `dt` [s]; a new layer enters whenever there is room for one.
     pub fn step(&mut self, dt: f32, spacing: f32, mut emit: impl FnMut(Vec3, Vec3)) {
         self.travelled += self.speed * dt;
+        // `travelled`: how far the newest layer is from the upstream face
         while self.travelled >= 1.5 * spacing {
             self.travelled -= spacing;
-            self.emitted += self.layer(self.travelled - 0.5 * spacing, &mut emit);
+            self.emitted += self.layer(self.travelled, &mut emit);
         }
     }
 }
