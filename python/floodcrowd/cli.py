@@ -81,13 +81,17 @@ def cmd_check(args) -> int:
 
 
 def cmd_validate(args) -> int:
+    if args.case == "river-flow":
+        return _validate_river_flow(args)
+    if args.case == "convergence":
+        return _validate_convergence(args)
     if args.case == "bottleneck":
         return _validate_bottleneck(args)
     if args.case == "river-crossing":
         return _validate_river(args)
     from floodcrowd.validate import dam_break
 
-    r = dam_break(spacing=args.spacing, threads=args.threads)
+    r = dam_break(spacing=args.spacing, threads=args.threads, solver=args.solver)
     out = Path(args.output)
     png = r.plot(out / "dam_break_front.png")
     (out / "dam_break_front.json").write_text(json.dumps(
@@ -96,6 +100,44 @@ def cmd_validate(args) -> int:
     print(f"dam break vs Martin & Moyce 1952 (n^2 = 2): RMS error in Z over T in [0, {r.table_T[-1]:.2f}] = {r.rms:.3f} "
           f"({r.particles} particles, d = {r.spacing} m, {r.steps} steps, {r.wall_s:.1f} s); plot: {png}")
     return 0 if r.rms <= (args.tolerance if args.tolerance is not None else 0.25) else 1
+
+
+def _validate_river_flow(args) -> int:
+    from floodcrowd.quality import describe
+    from floodcrowd.validate import river_flow
+
+    r = river_flow(args.scenario or "river_crossing", spacing=args.spacing, duration=args.duration or 8.0, threads=args.threads)
+    print(f"{r.scenario} at d = {r.spacing} m, reach {r.x_range[0]:.1f}-{r.x_range[1]:.1f} m, last half of {r.simulated_s:.0f} s "
+          f"({r.particles} particles, {r.wall_s:.0f} s wall, {r.simulated_s / r.wall_s:.3f}x real time):")
+    print(f"  cross-section {r.area:.3f} m² vs {r.nominal_area:.3f} m² at the stated depth ({100 * r.area_error:+.1f} %)")
+    print(f"  mean streamwise speed {r.speed:.2f} m/s vs {r.stated_speed:.2f} m/s stated ({100 * r.speed_error:+.1f} %)")
+    print("  " + describe(r.quality))
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(r.as_dict(), indent=2))
+    q = r.quality
+    ok = abs(r.area_error) <= 0.15 and abs(r.speed_error) <= 0.15 and q["share_above_surface"] <= 0.005 and q["share_faster_than_bound"] <= 0.005
+    return 0 if ok else 1
+
+
+def _validate_convergence(args) -> int:
+    from floodcrowd.validate import convergence
+
+    name = args.scenario or "river_crossing"
+    r = convergence(name, duration=args.duration, threads=args.threads)
+    f = lambda v, p=2: "-" if v is None else f"{v:.{p}f}"  # noqa: E731
+    print(f"{name}: verdicts by resolution (coarse to fine)")
+    print("| d [m] | particles | lost footing | mean first loss [s] | median highest HR | wall [s] |")
+    print("|---|---|---|---|---|---|")
+    for row in r["resolutions"]:
+        print(f"| {row['spacing_m']:.3f} | {row['particles']} | {f(row['share_lost_footing'])} | {f(row['mean_first_loss_s'])} | "
+              f"{f(row['median_max_hazard'])} | {row['wall_s']:.0f} |")
+    ch = ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["changes_finest"].items())
+    print(f"change between the two finest: {ch}; largest {100 * r['max_change_finest']:.0f} %")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(r, indent=2))
+    return 0 if r["max_change_finest"] < (args.tolerance if args.tolerance is not None else 0.10) else 1
 
 
 def _validate_bottleneck(args) -> int:
@@ -268,11 +310,15 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--print-resolved", action="store_true", help="print the scenario with defaults filled in")
     c.set_defaults(func=cmd_check)
     v = sub.add_parser("validate", help="compare with published data: the dam break (water), the bottleneck (crowd), a river crossing (people in water)")
-    v.add_argument("case", choices=["dam-break", "bottleneck", "river-crossing"])
+    v.add_argument("case", choices=["dam-break", "bottleneck", "river-crossing", "river-flow", "convergence"])
+    v.add_argument("scenario", nargs="?", default=None, help="river-flow, convergence: the scenario (default river_crossing)")
+    v.add_argument("--duration", type=float, default=None, help="river-flow (default 8 s), convergence (default the scenario's): simulated time [s]")
+    v.add_argument("--json", default=None, metavar="PATH", help="river-flow, convergence: write the figures as JSON")
     v.add_argument("-o", "--output", default="runs/validation", help="where the plot and figures go")
     v.add_argument("--spacing", type=float, default=None, help="override the particle spacing [m]")
     v.add_argument("--threads", type=int, default=None)
-    v.add_argument("--tolerance", type=float, default=None, help="dam break: exit 1 if the RMS error in Z is above this (0.25); bottleneck: widen 1.2–2.0 p/s by this")
+    v.add_argument("--tolerance", type=float, default=None, help="dam break: exit 1 if the RMS error in Z is above this (0.25); bottleneck: widen 1.2–2.0 p/s by this; convergence: the largest allowed change (0.10)")
+    v.add_argument("--solver", default=None, choices=["paper", "wcsph", "dfsph"], help="dam break: the water solver (default the scenario's, paper)")
     v.add_argument("--seeds", type=int, default=5, help="bottleneck: seeds to run")
     v.add_argument("--agents", type=int, default=10, help="river crossing: agents per river")
     v.set_defaults(func=cmd_validate)

@@ -137,31 +137,46 @@ class CrossingResult:
     def unstable(self) -> int:
         return sum(r["lost_footing_t"] is not None for r in self.rows)
 
+    def verdicts(self) -> dict:
+        """The run's verdicts: share of agents that lost footing, mean time of the
+        first loss [s] (None if nobody did), median of the agents' highest HR."""
+        t = [r["lost_footing_t"] for r in self.rows if r["lost_footing_t"] is not None]
+        return {
+            "share_lost_footing": self.unstable / max(len(self.rows), 1),
+            "mean_first_loss_s": float(np.mean(t)) if t else None,
+            "median_max_hazard": float(np.median([r["max_hazard"] for r in self.rows])) if self.rows else None,
+        }
+
 
 def river_crossing(depth: float, speed: float, agents: int = 10, spacing: float = 0.1, duration: float = 12.0,
-                   length: float = 12.0, seed: int = 0, name: Optional[str] = None, threads: Optional[int] = None) -> CrossingResult:
-    """The river-crossing scenario with the channel's water ``depth`` [m] flowing
-    at ``speed`` [m/s] (block and inflow), ``agents`` people, water ``spacing`` [m],
-    a channel ``length`` [m] (the agents spawn along its middle)."""
+                   length: float = 12.0, seed: int = 0, name: Optional[str] = None, threads: Optional[int] = None,
+                   spin_up: Optional[float] = None) -> CrossingResult:
+    """The river-crossing scenario with the river ``depth`` [m] flowing at
+    ``speed`` [m/s] (initial block, inlet and outlet buffers), ``agents`` people,
+    water ``spacing`` [m], a reach ``length`` [m] (the agents spawn along its
+    middle), ``spin_up`` [s] of water alone first (default: the scenario's)."""
     import time
 
-    sc = load_scenario(
-        SCENARIO_DIR / "river_crossing.toml",
-        overrides=[
-            f"water.spacing={spacing}",
-            f"water.blocks[0].max=[{length}, 7.5, {depth}]",
-            f"water.blocks[0].velocity=[{speed}, 0.0, 0.0]",
-            f"water.emitters[0].speed={speed}",
-            f"water.emitters[0].height={max(depth, spacing)}",
-            f"water.emitters[0].center=[{0.3 * spacing / 0.1}, 6.0, {max(depth, spacing) / 2}]",
-            f"domain.max=[{length}, 12.0, 3.0]",
-            f"agents[0].count={agents}",
-            f"agents[0].spawn=[[1.5, 2.0], [{length - 1.5}, 2.0], [{length - 1.5}, 3.3], [1.5, 3.3]]",
-            f"agents[0].goal_line=[[0.5, 10.0], [{length - 0.5}, 10.0]]",
-            f"run.seed={seed}",
-            f"run.duration={duration}",
-        ],
-    )
+    over = [
+        f"water.spacing={spacing}",
+        f"water.blocks[0].max=[{length}, 8.5, {depth}]",
+        f"water.blocks[0].velocity=[{speed}, 0.0, 0.0]",
+        f"water.inlets[0].velocity=[{speed}, 0.0, 0.0]",
+        f"water.inlets[0].surface={depth}",
+        f"water.inlets[0].max=[{max(0.6, 3 * spacing)}, 8.5, 1.0]",
+        f"water.outlets[0].velocity=[{speed}, 0.0, 0.0]",
+        f"water.outlets[0].min=[{length - max(0.6, 3 * spacing)}, 3.5, -0.1]",
+        f"water.outlets[0].max=[{length}, 8.5, 1.5]",
+        f"domain.max=[{length}, 12.0, 3.0]",
+        f"agents[0].count={agents}",
+        f"agents[0].spawn=[[1.5, 2.0], [{length - 1.5}, 2.0], [{length - 1.5}, 3.3], [1.5, 3.3]]",
+        f"agents[0].goal_line=[[0.5, 10.0], [{length - 0.5}, 10.0]]",
+        f"run.seed={seed}",
+        f"run.duration={duration}",
+    ]
+    if spin_up is not None:
+        over.append(f"run.spin_up={spin_up}")
+    sc = load_scenario(SCENARIO_DIR / "river_crossing.toml", overrides=over)
     sim = Simulation(sc, threads)
     t0 = time.perf_counter()
     sim.run(until=duration, progress=False)

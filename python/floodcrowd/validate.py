@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -88,7 +88,8 @@ class DamBreakResult:
 
 
 def dam_break(scenario: Optional[Path] = None, spacing: Optional[float] = None, k: int = 4,
-              samples_per_unit_T: int = 20, progress: bool = False, threads: Optional[int] = None) -> DamBreakResult:
+              samples_per_unit_T: int = 20, progress: bool = False, threads: Optional[int] = None,
+              solver: Optional[str] = None) -> DamBreakResult:
     """Run the dam break and compare its front with Martin & Moyce."""
     import time
 
@@ -96,6 +97,8 @@ def dam_break(scenario: Optional[Path] = None, spacing: Optional[float] = None, 
     sc = load_scenario(path)
     if spacing is not None:
         sc.water.spacing = spacing
+    if solver is not None:
+        sc.water.solver = solver
     block = sc.water.blocks[0]
     a = block.max[0] - block.min[0]
     table_T, table_Z = martin_moyce_table()
@@ -116,3 +119,161 @@ def dam_break(scenario: Optional[Path] = None, spacing: Optional[float] = None, 
     # the initial front is the column's face: start the comparison from the measured Z(0)
     rms = float(np.sqrt(np.mean((np.interp(table_T, T, Z) - table_Z) ** 2)))
     return DamBreakResult(a, T, Z, table_T, table_Z, rms, sim.world.num_particles, sc.water.spacing, wall, sim.step_count)
+
+
+# ------------------------------------------------------------------ river flow
+@dataclass
+class RiverFlowResult:
+    """Is the river the flow its scenario states? (issue 12)"""
+
+    scenario: str
+    spacing: float
+    x_range: tuple
+    nominal_area: float      # cross-section of water at the stated depth [m²]
+    stated_speed: float      # the inlet's speed [m/s]
+    area: float              # measured, mean over the last half [m²]
+    speed: float             # measured mean streamwise speed, same window [m/s]
+    quality: dict            # the water-quality audit (worst frames)
+    series: list             # (t [s], area [m²], speed [m/s]) per sample
+    particles: int
+    wall_s: float
+    simulated_s: float
+
+    @property
+    def area_error(self) -> float:
+        return self.area / self.nominal_area - 1.0
+
+    @property
+    def speed_error(self) -> float:
+        return self.speed / self.stated_speed - 1.0
+
+    def as_dict(self) -> dict:
+        return {"scenario": self.scenario, "spacing_m": self.spacing, "x_range_m": list(self.x_range),
+                "nominal_area_m2": self.nominal_area, "stated_speed_m_s": self.stated_speed,
+                "area_m2": self.area, "speed_m_s": self.speed, "area_error": self.area_error,
+                "speed_error": self.speed_error, "water_quality": self.quality,
+                "series": [list(r) for r in self.series], "particles": self.particles,
+                "wall_s": self.wall_s, "simulated_s": self.simulated_s,
+                "realtime_factor": self.simulated_s / self.wall_s if self.wall_s > 0 else None}
+
+
+def _ground_profile(config: dict, x: float, ys: np.ndarray) -> np.ndarray:
+    """The terrain height [m] at (x, ys), bilinear like the core's heightfield."""
+    t = config["terrain"]
+    if t is None:
+        return np.full_like(ys, config["domain"]["bounds"]["min"][2])
+    h = np.asarray(t["heights"], dtype=float).reshape(t["ny"], t["nx"])
+    fx = np.clip((x - t["origin"][0]) / t["cell"], 0, t["nx"] - 1.000001)
+    fy = np.clip((ys - t["origin"][1]) / t["cell"], 0, t["ny"] - 1.000001)
+    i, j = int(fx), fy.astype(int)
+    ax, ay = fx - i, fy - j
+    return ((1 - ax) * (1 - ay) * h[j, i] + ax * (1 - ay) * h[j, i + 1] + (1 - ax) * ay * h[j + 1, i] + ax * ay * h[j + 1, i + 1])
+
+
+def river_flow(scenario="river_crossing", spacing: Optional[float] = None, duration: float = 8.0,
+               x_range: Optional[tuple] = None, overrides: Sequence[str] = (), threads: Optional[int] = None,
+               samples_per_s: float = 4.0) -> RiverFlowResult:
+    """Run a river scenario (its first inlet states depth and speed) and measure,
+    in the reach ``x_range`` [m] (default: the middle third of the domain), the
+    water cross-section (particle volume over the reach length) and the mean
+    streamwise speed, averaged over the last half of the run (after its
+    spin-up), with the water-quality audit of every sample."""
+    import time
+
+    from floodcrowd.quality import Audit, bounds
+    from floodcrowd.scenario import scenario_path
+
+    over = list(overrides) + [f"run.duration={duration}"]
+    if spacing is not None:
+        over.append(f"water.spacing={spacing}")
+    path = scenario_path(scenario)
+    sc = load_scenario(path, overrides=over)
+    w = sc.water_or_default
+    if not w.inlets:
+        raise ValueError(f"{path}: river_flow needs a scenario with an inlet (its depth and speed are the stated ones)")
+    inlet = w.inlets[0]
+    u_axis = int(np.argmax(np.abs(inlet.velocity)))
+    stated = float(np.linalg.norm(inlet.velocity))
+    lo, hi = sc.domain.min[u_axis], sc.domain.max[u_axis]
+    x0, x1 = x_range or (lo + (hi - lo) / 3, lo + 2 * (hi - lo) / 3)
+    sim = Simulation(sc, threads)
+    # nominal section: the water standing at the inlet's level over the ground, across the inlet's width
+    t_axis = 1 - u_axis
+    ys = np.linspace(inlet.min[t_axis], inlet.max[t_axis], 2001)
+    ground = _ground_profile(sim.config, 0.5 * (x0 + x1), ys)  # x-directed rivers; y is the cross-section
+    nominal = float(np.trapezoid(np.maximum(inlet.surface - ground, 0.0), ys))
+    audit = Audit(bounds(sc, sim.config))
+    series = []
+    d = w.spacing
+
+    def sample(s, k):
+        audit.frame(s.world)
+        p, v = s.water.positions, s.water.velocities
+        m = (p[:, u_axis] > x0) & (p[:, u_axis] < x1)
+        area = float(m.sum()) * d ** 3 / (x1 - x0)
+        speed = float(np.sign(inlet.velocity[u_axis]) * v[m, u_axis].mean()) if m.any() else 0.0
+        series.append((s.time, area, speed))
+
+    t0 = time.perf_counter()
+    sim.run(until=duration, progress=False, on_frame=sample, output_rate=samples_per_s)
+    wall = time.perf_counter() - t0
+    arr = np.array(series)
+    late = arr[:, 0] >= duration / 2
+    return RiverFlowResult(str(scenario), d, (x0, x1), nominal, stated, float(arr[late, 1].mean()), float(arr[late, 2].mean()),
+                           audit.summary(), series, sim.world.num_particles, wall, duration)
+
+
+# ------------------------------------------------------------------ convergence
+VERDICT_FLOORS = {"share_lost_footing": 0.1, "mean_first_loss_s": 0.5, "median_max_hazard": 0.1}
+"""Denominator floors of the relative changes: a change is measured against the
+finer run's value, or against this floor when the value is smaller (one agent
+in ten for the share, half a second, an HR of 0.1), so that 0 vs 0.05 is a
+change of 0.5, not infinity."""
+
+
+def scenario_verdicts(sim: Simulation) -> dict:
+    """Share of agents that lost footing, mean time of the first loss [s] (None
+    if nobody did), median of the agents' highest hazard rating."""
+    inst = sim.agents.instabilities()
+    t = [i["time"] for i in inst if i is not None]
+    hr = np.asarray(sim.agents.max_hazard)
+    return {"share_lost_footing": len(t) / max(len(inst), 1),
+            "mean_first_loss_s": float(np.mean(t)) if t else None,
+            "median_max_hazard": float(np.median(hr)) if len(hr) else None}
+
+
+def relative_change(a, b, floor: float) -> float:
+    """|a − b| / max(|b|, floor); None on either side counts as a change of 1 unless both are None."""
+    if a is None and b is None:
+        return 0.0
+    if a is None or b is None:
+        return 1.0
+    return abs(a - b) / max(abs(b), floor)
+
+
+def convergence(scenario="river_crossing", spacings: Optional[Sequence[float]] = None, duration: Optional[float] = None,
+                threads: Optional[int] = None, overrides: Sequence[str] = ()) -> dict:
+    """The same scenario at several spacings (default: its own d, d √2 and 2 d,
+    run coarse to fine), with the verdicts per resolution and the largest
+    relative change of a verdict between the two finest (``max_change_finest``)."""
+    import time
+
+    from floodcrowd.scenario import scenario_path
+
+    path = scenario_path(scenario)
+    base = load_scenario(path, overrides=list(overrides))
+    d0 = base.water_or_default.spacing
+    spacings = sorted(spacings or [2 * d0, math.sqrt(2) * d0, d0], reverse=True)
+    rows = []
+    for d in spacings:
+        over = list(overrides) + [f"water.spacing={d:.6g}"] + ([f"run.duration={duration}"] if duration else [])
+        sc = load_scenario(path, overrides=over)
+        sim = Simulation(sc, threads)
+        t0 = time.perf_counter()
+        sim.run(progress=False)
+        rows.append({"spacing_m": d, "particles": sim.world.num_particles, "wall_s": time.perf_counter() - t0,
+                     **scenario_verdicts(sim)})
+    fine, finer = rows[-2], rows[-1]
+    changes = {k: relative_change(fine[k], finer[k], f) for k, f in VERDICT_FLOORS.items()}
+    return {"scenario": str(scenario), "resolutions": rows, "changes_finest": changes,
+            "max_change_finest": max(changes.values())}

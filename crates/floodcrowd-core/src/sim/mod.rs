@@ -400,7 +400,15 @@ impl World {
         step_agents(&mut self.agents, &dirs, &lift, &inp);
         self.last_overlap = separate_bodies(&mut self.agents, model.max_overlap, 4);
         let b = solids.domain.bounds;
-        let inside = |p: DVec3| p.x >= b.min.x as f64 && p.x <= b.max.x as f64 && p.y >= b.min.y as f64 && p.y <= b.max.y as f64;
+        // a body carried into an outlet buffer leaves the simulated reach with the water
+        let outlets = &self.outlets;
+        let inside = |p: DVec3| {
+            p.x >= b.min.x as f64
+                && p.x <= b.max.x as f64
+                && p.y >= b.min.y as f64
+                && p.y <= b.max.y as f64
+                && !outlets.iter().any(|(o, _, _)| p.x >= o.min.x as f64 && p.x <= o.max.x as f64 && p.y >= o.min.y as f64 && p.y <= o.max.y as f64)
+        };
         let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.safe_zones, &mut self.events);
         if let (Some(mesh), false) = (&self.navmesh, recovered.is_empty()) {
             let f = self.route_filter(mesh);

@@ -57,3 +57,37 @@ fn dam_break_stays_in_the_box_for_two_seconds() {
     let front = w.water.pos.iter().map(|p| p.x).fold(0.0f32, f32::max);
     assert!(front > 0.9, "front at {front}");
 }
+
+/// Total mechanical energy `Σ m (½ v² + g z)` of the water [J].
+fn mechanical_energy(w: &floodcrowd_core::sim::World) -> f64 {
+    let m = w.params.particle_mass() as f64;
+    let g = -w.params.gravity.z as f64;
+    w.water.pos.iter().zip(&w.water.vel).map(|(x, v)| m * (0.5 * v.length_squared() as f64 + g * x.z as f64)).sum()
+}
+
+/// A dam break in a closed box loses energy to viscosity and impact and never
+/// gains any: the total never rises above its initial value by more than 1 %
+/// of the potential energy released by the collapse (issue 12), for both solvers.
+#[test]
+fn dam_break_never_gains_energy() {
+    for solver in ["dfsph", "wcsph"] {
+        let mut w = world(box_scene(
+            [1.0, 0.12, 0.6],
+            json!([{"min": [0.0, 0.0, 0.0], "max": [0.25, 0.12, 0.5]}]),
+            json!({"spacing": 0.02, "stiffness": 2500.0, "solver": solver}),
+        ));
+        let e0 = mechanical_energy(&w);
+        // the energy available: the column's potential energy above the box floor
+        let m = w.params.particle_mass() as f64;
+        let released: f64 = w.water.pos.iter().map(|x| m * 9.81 * x.z as f64).sum();
+        let mut worst = f64::MIN;
+        for k in 1..=40 {
+            w.advance_to(0.03 * k as f64, None).unwrap();
+            worst = worst.max(mechanical_energy(&w) - e0);
+        }
+        let e1 = mechanical_energy(&w);
+        eprintln!("{solver}: E0 {e0:.3} J, largest rise {worst:.4} J ({:.3} % of {released:.3} J), E(1.2 s) − E0 = {:.3} J", 100.0 * worst / released, e1 - e0);
+        assert!(worst <= 0.01 * released, "{solver}: energy rose by {worst} J");
+        assert!(e1 < e0, "{solver}: the collapse must dissipate energy");
+    }
+}
