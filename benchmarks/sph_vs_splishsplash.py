@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""floodcrowd's WCSPH against pySPlisHSPlasH's WCSPH on the same dam break.
+"""floodcrowd's WCSPH and DFSPH against pySPlisHSPlasH's on the same dam break.
 
 The scenes are the anchor's (``../shared/anchors/sph/``): a 1 x 2 x 1 m block of
 water in a 4 x 3 x 1 m closed box, particle radius r = 0.0202 m (24,288 fluid
@@ -17,6 +17,15 @@ Usage:
         in benchmarks/.venv-anchor with pysplishsplash==2.19.0 from PyPI)
 
 Prints one row per engine and size and the ratio of particle-steps/s.
+
+DFSPH (issue 12): the anchor's ``dambreak_dfsph_cfl_*`` scenes, both engines
+from rest to t = 0.5 s with CFL-limited steps (SPlisHSPlasH: cflMethod 1,
+cflFactor 1, dt in [1e-4, 5e-3] s, i.e. dt = 0.4 · 2r / max|v|; floodcrowd:
+``cfl = 0.2`` on h = 4r, the same step, max_dt 5e-3 s), the same solver
+tolerances (mean density error 0.01 %, divergence 0.1 %), the same lattice.
+It prints simulated seconds per wall second of both, their ratio and the
+front positions at the end. ``--json PATH`` writes, per size, ``wcsph_ratio``
+(particle-steps/s, ours over theirs) and ``dfsph_sim_per_wall_ratio``.
 """
 
 from __future__ import annotations
@@ -34,19 +43,25 @@ ANCHOR_DIR = ROOT.parent / "shared" / "anchors" / "sph"
 SIZES = {"25k": (0.0202, (23, 48, 22)), "100k": (0.013, (37, 75, 36))}
 
 
-def ours(size: str, steps: int, threads: int) -> dict:
+def _front(pos) -> float | None:
+    low = pos[:, 2] < 0.15
+    return float(sorted(pos[low][:, 0])[int(0.995 * low.sum())]) if low.any() else None
+
+
+def _world(size: str, threads: int, water: dict):
     import floodcrowd
 
     r, (nx, nh, nd) = SIZES[size]
     d = 2 * r
-    # lattice points at min + (i + 1/2) d; sizes of (n + 1/2) d give exactly n per axis
+    # columns at min + (i + 1/2) d (the first 1.5 d from the back wall, as the
+    # anchor's); in z the block rests on the floor and holds round(H / d) layers
     block = {
-        "min": [-2.0 + d, -(nd / 2) * d, d],
-        "max": [-2.0 + d + (nx + 0.5) * d, -(nd / 2) * d + (nd + 0.5) * d, d + (nh + 0.5) * d],
+        "min": [-2.0 + d, -(nd / 2) * d, 0.0],
+        "max": [-2.0 + d + (nx + 0.5) * d, -(nd / 2) * d + (nd + 0.5) * d, nh * d],
     }
     cfg = {
         "domain": {"bounds": {"min": [-2.0, -0.5, 0.0], "max": [2.0, 0.5, 3.0]}, "closed": ["x-", "x+", "y-", "y+", "z-", "z+"]},
-        "water": {"spacing": d, "support_factor": 2.0, "stiffness": 400.0, "time_step": {"mode": "fixed", "dt": 0.0005}},
+        "water": {"spacing": d, "support_factor": 2.0, **water},
         "blocks": [block],
         "threads": threads,
     }
@@ -55,6 +70,43 @@ def ours(size: str, steps: int, threads: int) -> dict:
     load = time.perf_counter() - t0
     n = w.num_particles
     assert n == nx * nh * nd, f"lattice has {n} particles, expected {nx * nh * nd}"
+    return w, load
+
+
+def ours_dfsph(size: str, until: float, threads: int) -> dict:
+    w, load = _world(size, threads, {"solver": "dfsph", "density_tolerance": 1e-4, "divergence_tolerance": 1e-3,
+                                     "viscosity": 10.0, "time_step": {"mode": "adaptive", "cfl": 0.2, "max_dt": 0.005, "min_dt": 1e-4}})
+    w.step()  # warm-up, as the anchor's first step
+    t_start, s0 = w.time, w.step_count
+    t0 = time.perf_counter()
+    w.advance_to(until)
+    wall = time.perf_counter() - t0
+    st = w.solver_stats()
+    steps = w.step_count - s0
+    return {"engine": "floodcrowd DFSPH", "size": size, "fluid": w.num_particles, "boundary": w.num_boundary, "steps": steps,
+            "wall_s": wall, "load_s": load, "sim_s": w.time - t_start, "sim_per_wall": (w.time - t_start) / wall,
+            "dt_mean": (w.time - t_start) / steps, "front_x": _front(w.positions()),
+            "pressure_iters_mean": st["density_iterations_total"] / st["solves"],
+            "divergence_iters_mean": st["divergence_iterations_total"] / st["solves"], "stages_s": w.timers()}
+
+
+def anchor_dfsph(py: str, size: str, until: float, threads: int) -> dict:
+    scene = ANCHOR_DIR / "scenes" / f"dambreak_dfsph_cfl_{size}.json"
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    res = subprocess.run([py, "bench_sph.py", str(scene), "--until", str(until)], cwd=ANCHOR_DIR, env=env, capture_output=True, text=True)
+    line = next((l for l in res.stdout.splitlines() if l.startswith("RESULT ")), None)
+    if line is None:
+        raise RuntimeError(f"pySPlisHSPlasH run failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
+    r = json.loads(line[len("RESULT "):])
+    return {"engine": "pySPlisHSPlasH 2.19.0 DFSPH", "size": size, "fluid": r["n_fluid"], "boundary": r["n_boundary"], "steps": r["steps"],
+            "wall_s": r["stepping_wall_s"], "sim_s": r["sim_time_end"] - r["sim_time_start"], "sim_per_wall": r["sim_seconds_per_wall_second"],
+            "dt_mean": r["dt_mean"], "front_x": r["front_x"], "pressure_iters_mean": r["pressure_iters_mean"],
+            "divergence_iters_mean": r["divergence_iters_mean"]}
+
+
+def ours(size: str, steps: int, threads: int) -> dict:
+    w, load = _world(size, threads, {"stiffness": 400.0, "time_step": {"mode": "fixed", "dt": 0.0005}})
+    n = w.num_particles
     w.step()  # warm-up, as the anchor's first step
     t0 = time.perf_counter()
     w.advance_to(1e9, steps)
@@ -70,7 +122,7 @@ def ours(size: str, steps: int, threads: int) -> dict:
         "load_s": load,
         "steps_per_s": steps / wall,
         "particle_steps_per_s": n * steps / wall,
-        "front_x": float(sorted(pos[pos[:, 2] < 0.15][:, 0])[int(0.995 * (pos[:, 2] < 0.15).sum())]) if (pos[:, 2] < 0.15).any() else None,
+        "front_x": _front(pos),
         "stages_s": w.timers(),
     }
 
@@ -115,17 +167,31 @@ def main() -> int:
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--anchor-python", default=None)
     ap.add_argument("--skip-anchor", action="store_true")
+    ap.add_argument("--until", type=float, default=0.5, help="DFSPH: simulated time of both runs [s]")
+    ap.add_argument("--only", choices=["wcsph", "dfsph"], default=None, help="run one comparison only")
     ap.add_argument("--json", default=None, help="also write the rows to this file")
     args = ap.parse_args()
     rows = []
     py = None if args.skip_anchor else anchor_python(args.anchor_python)
+    drows = []
+    figures = {}
     for size in args.sizes.split(","):
-        o = ours(size, args.steps, args.threads)
-        rows.append(o)
-        if py:
-            a = anchor(py, size, args.steps, args.threads)
-            rows.append(a)
-            o["ratio"] = o["particle_steps_per_s"] / a["particle_steps_per_s"]
+        fig = figures.setdefault(size, {})
+        if args.only != "dfsph":
+            o = ours(size, args.steps, args.threads)
+            rows.append(o)
+            if py:
+                a = anchor(py, size, args.steps, args.threads)
+                rows.append(a)
+                o["ratio"] = fig["wcsph_ratio"] = o["particle_steps_per_s"] / a["particle_steps_per_s"]
+        if args.only != "wcsph":
+            o = ours_dfsph(size, args.until, args.threads)
+            drows.append(o)
+            if py:
+                a = anchor_dfsph(py, size, args.until, args.threads)
+                drows.append(a)
+                o["ratio"] = fig["dfsph_sim_per_wall_ratio"] = o["sim_per_wall"] / a["sim_per_wall"]
+                fig["dfsph_front_diff"] = o["front_x"] / a["front_x"] - 1 if a["front_x"] and o["front_x"] else None
     print(f"\nWCSPH dam break, {args.steps} steps, dt 0.0005 s, {args.threads} threads ({time.strftime('%Y-%m-%d')}, {os.uname().nodename})")
     print(f"| engine | size | fluid particles | boundary particles | steps/s | particle-steps/s | ratio ours/anchor | front x at end [m] |")
     print("|---|---|---|---|---|---|---|---|")
@@ -134,12 +200,21 @@ def main() -> int:
         fx = f"{r['front_x']:.2f}" if r.get("front_x") is not None else ""
         print(f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['boundary']:,} | {r['steps_per_s']:.2f} | "
               f"{r['particle_steps_per_s']:.3g} | {ratio} | {fx} |")
-    for r in rows:
+    if drows:
+        print(f"\nDFSPH dam break to t = {args.until} s, CFL steps, tolerances 0.01 % / 0.1 %, {args.threads} threads")
+        print("| engine | size | fluid particles | steps | mean dt [ms] | iterations density / divergence | simulated s per wall s | ratio ours/anchor | front x at end [m] |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for r in drows:
+            ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
+            fx = f"{r['front_x']:.3f}" if r.get("front_x") is not None else ""
+            print(f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['steps']} | {1000 * r['dt_mean']:.2f} | "
+                  f"{r['pressure_iters_mean']:.1f} / {r['divergence_iters_mean']:.1f} | {r['sim_per_wall']:.4f} | {ratio} | {fx} |")
+    for r in rows + drows:
         if "stages_s" in r:
             tot = sum(r["stages_s"].values())
-            print(f"floodcrowd {r['size']} stage shares: " + ", ".join(f"{k} {v / tot:.0%}" for k, v in r["stages_s"].items()))
+            print(f"{r['engine']} {r['size']} stage shares: " + ", ".join(f"{k} {v / tot:.0%}" for k, v in r["stages_s"].items()))
     if args.json:
-        Path(args.json).write_text(json.dumps(rows, indent=2))
+        Path(args.json).write_text(json.dumps({**figures, "rows": rows + drows}, indent=2))
     return 0
 
 

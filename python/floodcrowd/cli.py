@@ -70,6 +70,7 @@ def cmd_check(args) -> int:
 
     sc = load_scenario(_builtin(args.scenario))
     sc.world_config()  # resolves the terrain too, so an unreadable file fails here
+    sc.check_world()   # and the core's geometry checks (emitters, inlets, agents on the walkable area)
     w = sc.water_or_default
     n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
     print(f"{args.scenario}: OK ({sc.meta.name}: {len(w.blocks)} water blocks, {len(w.emitters)} emitters, "

@@ -183,8 +183,9 @@ class InletSpec(_Model):
     max: Vec3
     velocity: Vec3
     surface: float = Field(description="imposed water level (absolute z) [m]")
+    start: float = Field(default=0.0, ge=0, description="the inflow starts (the buffer fills) at this time [s]")
 
-    _fin = field_validator("min", "max", "velocity", "surface")(lambda cls, v: _finite(v))
+    _fin = field_validator("min", "max", "velocity", "surface", "start")(lambda cls, v: _finite(v))
 
 
 class OutletSpec(_Model):
@@ -451,6 +452,24 @@ class Scenario(_Model):
     def water_or_default(self) -> "WaterSpec":
         """The ``[water]`` table, or the solver defaults when the scenario has no water."""
         return self.water if self.water is not None else WaterSpec(spacing=0.1)
+
+    def check_world(self, threads: Optional[int] = 1) -> None:
+        """Build the core's world from this scenario once, as a run would, so that
+        what only the geometry can tell (an emitter patch mostly inside the
+        terrain, an inlet holding no water, an agent outside the walkable area)
+        is a :class:`ScenarioError` naming the file and the field."""
+        import json as _json
+
+        from floodcrowd._floodcrowd import ScenarioError as _Native
+        from floodcrowd._floodcrowd import World
+
+        try:
+            World(_json.dumps(self.world_config(threads)))
+        except ScenarioError:
+            raise
+        except _Native as e:
+            where = f"{self._source}" if self._source else "<scenario>"
+            raise ScenarioError(f"{where}: {e}", file=str(self._source) if self._source else None) from None
 
     def heightfield(self) -> Optional[dict]:
         """The terrain as the core's heightfield dict, or None for flat ground."""

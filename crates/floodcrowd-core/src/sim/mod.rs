@@ -196,6 +196,10 @@ impl World {
             let mut inlets = Vec::with_capacity(config.inlets.len());
             for (k, c) in config.inlets.iter().enumerate() {
                 let mut inlet = Inlet::new(c.clone(), k, d, h, clearance, &solids)?;
+                if c.start > 0.0 {
+                    inlets.push(inlet);
+                    continue;
+                }
                 inlet.fill(d, |x, v| {
                     placer.insert(x);
                     water.push(x, v, id, params.rest_density);
@@ -839,17 +843,17 @@ impl World {
             w.remove_flagged(&self.remove);
         }
         let rho0 = params.rest_density;
+        let clock = if self.spinning { 0.0 } else { self.time };
         for (k, inlet) in self.inlets.iter_mut().enumerate() {
             let before = inlet.emitted;
             let next_id = &mut self.next_id;
-            inlet.step(dt, d, |x, v| {
+            inlet.step(clock, dt, d, |x, v| {
                 w.push(x, v, *next_id, rho0);
                 *w.kind.last_mut().unwrap() = 1 + k as u8;
                 *next_id += 1;
             });
             self.budget.emitted += inlet.emitted - before;
         }
-        let clock = if self.spinning { 0.0 } else { self.time };
         for e in &mut self.emitters {
             let before = e.emitted;
             let mut layer = Vec::new();

@@ -113,13 +113,11 @@ pub fn column_heights(solids: &Solids, x: f32, y: f32, z_min: f32, z_top: f32, s
 /// ground) within a layer's rounding per column, as SPlisHSPlasH's scenes place
 /// fluid at the boundary's rest distance.
 pub fn fill_block(block: &BlockConfig, spacing: f32, clearance: f32, solids: &Solids, placer: &mut Placer) -> Vec<Vec3> {
-    let size = block.max - block.min;
-    let (nx, ny) = ((size.x / spacing).floor() as usize, (size.y / spacing).floor() as usize);
+    let xs = axis_lattice(block, 0, spacing, clearance, solids);
+    let ys = axis_lattice(block, 1, spacing, clearance, solids);
     let mut out = Vec::new();
-    for iy in 0..ny {
-        for ix in 0..nx {
-            let x = block.min.x + (ix as f32 + 0.5) * spacing;
-            let y = block.min.y + (iy as f32 + 0.5) * spacing;
+    for &y in &ys {
+        for &x in &xs {
             for z in column_heights(solids, x, y, block.min.z, block.max.z, spacing, clearance) {
                 let p = Vec3::new(x, y, z);
                 if solids.domain.bounds.contains(p) && !solids.is_near_sideways(p, clearance) && placer.place(p) {
@@ -129,6 +127,32 @@ pub fn fill_block(block: &BlockConfig, spacing: f32, clearance: f32, solids: &So
         }
     }
     out
+}
+
+/// The lattice coordinates of a block along horizontal `axis`: `min + (i + ½) d`,
+/// or, where the block is flush with a closed domain face, starting at the rest
+/// distance from that face with the block's `round(L / d)` columns (so a block
+/// drawn against a wall keeps its volume; against walls on both sides only the
+/// columns that fit between the two rest distances remain).
+fn axis_lattice(block: &BlockConfig, axis: usize, d: f32, c: f32, solids: &Solids) -> Vec<f32> {
+    use crate::geom::Face;
+    let b = solids.domain.bounds;
+    let (lo_face, hi_face) = if axis == 0 { (Face::XMin, Face::XMax) } else { (Face::YMin, Face::YMax) };
+    let lo_wall = solids.domain.is_closed(lo_face) && block.min[axis] <= b.min[axis] + 0.5 * d;
+    let hi_wall = solids.domain.is_closed(hi_face) && block.max[axis] >= b.max[axis] - 0.5 * d;
+    let len = block.max[axis] - block.min[axis];
+    let n = (len / d).round().max(0.0) as usize;
+    match (lo_wall, hi_wall) {
+        (true, false) => (0..n).map(|i| b.min[axis] + c + i as f32 * d).collect(),
+        (false, true) => (0..n).map(|i| b.max[axis] - c - i as f32 * d).rev().collect(),
+        (true, true) => {
+            let start = b.min[axis] + c;
+            let end = b.max[axis] - c;
+            let m = (((end - start) / d).floor().max(0.0) as usize + 1).min(n);
+            (0..m).map(|i| start + i as f32 * d).collect()
+        }
+        (false, false) => (0..(len / d).floor().max(0.0) as usize).map(|i| block.min[axis] + (i as f32 + 0.5) * d).collect(),
+    }
 }
 
 /// The nominal water volume of a block [m³]: the part of its box above the
@@ -309,6 +333,9 @@ pub struct InletConfig {
     pub velocity: Vec3,
     /// Imposed water level (absolute height of the free surface) [m].
     pub surface: f32,
+    /// The inflow starts at this time [s]: the buffer fills then. Default 0.
+    #[serde(default)]
+    pub start: f32,
 }
 
 /// An inlet with its running state.
@@ -327,6 +354,8 @@ pub struct Inlet {
     travelled: f32,
     /// Particles that entered the buffer so far (the initial fill included).
     pub emitted: u64,
+    /// Whether the buffer has been filled (at `start`).
+    pub filled: bool,
 }
 
 impl Inlet {
@@ -348,6 +377,9 @@ impl Inlet {
         let thick = config.max[axis] - config.min[axis];
         if thick < h {
             return Err(FloodcrowdError::invalid(f("max"), thick, format!("a buffer at least one support radius ({h:.3} m) thick along the flow")));
+        }
+        if !(config.start.is_finite() && config.start >= 0.0) {
+            return Err(FloodcrowdError::invalid(f("start"), config.start, "a time >= 0 [s]"));
         }
         if !config.surface.is_finite() {
             return Err(FloodcrowdError::invalid(f("surface"), config.surface, "a finite water level [m]"));
@@ -375,7 +407,7 @@ impl Inlet {
                 reason: format!("the buffer holds no water: its level {} m is less than a spacing above the bed everywhere in it", config.surface),
             });
         }
-        Ok(Inlet { config, axis, sign, speed, u0, u1, slots, travelled: 0.5 * spacing, emitted: 0 })
+        Ok(Inlet { config, axis, sign, speed, u0, u1, slots, travelled: 0.5 * spacing, emitted: 0, filled: false })
     }
 
     /// The imposed velocity [m/s].
@@ -406,10 +438,18 @@ impl Inlet {
             self.emitted += self.layer((k as f32 + 0.5) * spacing, &mut emit);
         }
         self.travelled = 0.5 * spacing;
+        self.filled = true;
     }
 
-    /// Advance by `dt` [s]; a new layer enters whenever there is room for one.
-    pub fn step(&mut self, dt: f32, spacing: f32, mut emit: impl FnMut(Vec3, Vec3)) {
+    /// Advance by `dt` [s] from time `t` [s]: the buffer fills at `start`, then a
+    /// new layer enters whenever there is room for one.
+    pub fn step(&mut self, t: f64, dt: f32, spacing: f32, mut emit: impl FnMut(Vec3, Vec3)) {
+        if !self.filled {
+            if t + dt as f64 >= self.config.start as f64 {
+                self.fill(spacing, emit);
+            }
+            return;
+        }
         self.travelled += self.speed * dt;
         // `travelled`: how far the newest layer is from the upstream face
         while self.travelled >= 1.5 * spacing {

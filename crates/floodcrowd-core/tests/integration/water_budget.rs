@@ -27,3 +27,37 @@ fn emitter_and_sink_balance() {
     assert!(b.emitted <= slots * layers + slots, "emitted {}", b.emitted);
     assert!(b.emitted as f64 >= 0.8 * (slots * layers) as f64, "emitted {}", b.emitted);
 }
+
+/// A block resting on a channel bed (slopes included) holds its nominal water
+/// volume, the part of its box above the ground, within 5 % (issue 12: no bed
+/// layer silently dropped; its upstream end against a wall), for both density kernels; no particle lies closer to
+/// the bed than the Akinci rest distance.
+#[test]
+fn blocks_hold_their_nominal_volume() {
+    use floodcrowd_core::sph::sources::block_nominal_volume;
+    // a channel: bed 3 m wide at z = 0, 1 m slopes up to banks 1 m high
+    let (nx, ny, cell) = (41usize, 91usize, 0.1f32);
+    let heights: Vec<f32> = (0..ny)
+        .flat_map(|j| {
+            let y = j as f32 * cell;
+            (0..nx).map(move |_| ((y - 4.5).abs() - 1.5).clamp(0.0, 1.0))
+        })
+        .collect();
+    for solver in ["dfsph", "wcsph"] {
+        let v = json!({
+            "domain": {"bounds": {"min": [0.0, 0.0, -0.5], "max": [4.0, 9.0, 2.0]}, "closed": ["x-", "y-", "y+", "z-"]},
+            "terrain": {"origin": [0.0, 0.0], "cell": cell, "nx": nx, "ny": ny, "heights": heights},
+            "water": {"spacing": 0.1, "solver": solver},
+            "blocks": [{"min": [0.0, 2.5, 0.0], "max": [4.0, 6.5, 0.5]}],
+        });
+        let w = world(v);
+        let d = w.params.spacing;
+        let nominal = block_nominal_volume(&serde_json::from_value(json!({"min": [0.0, 2.5, 0.0], "max": [4.0, 6.5, 0.5]})).unwrap(), d, &w.solids);
+        let volume = w.water.len() as f64 * (d as f64).powi(3);
+        eprintln!("{solver}: {} particles, {volume:.3} m³ vs nominal {nominal:.3} m³ ({:+.1} %)", w.water.len(), 100.0 * (volume / nominal - 1.0));
+        assert!((volume / nominal - 1.0).abs() < 0.05, "{solver}: {volume} vs {nominal}");
+        let c = w.params.rest_distance();
+        let closest = w.water.pos.iter().map(|p| p.z - w.solids.ground_height(p.x, p.y)).fold(f32::MAX, f32::min);
+        assert!(closest >= 0.99 * c, "{solver}: a particle {closest} m above the ground, rest distance {c} m");
+    }
+}
