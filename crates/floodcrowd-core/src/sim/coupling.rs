@@ -238,27 +238,34 @@ pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: 
 }
 
 /// DFSPH stage 2: the bodies as moving continuum walls of the DFSPH solvers
-/// (cubic tables): each touching particle gets the body's share `Φ(q)` of its
-/// relative density, the gradient `∇Φ = −A(q) n` and the body's motion term
-/// `v_body · ∇Φ`. Shares of several bodies add (each is the part of the
-/// particle's kernel inside that body).
+/// (cubic tables): each touching particle gets the bodies' share `Φ` of its
+/// relative density, its gradient `∇Φ` and the bodies' motion term
+/// `Σ v_body · ∇Φ_body`. Shares of several bodies combine as a union,
+/// `Φ = 1 − Π_k (1 − Φ_k)`: the sum for walls on opposite sides of a particle
+/// (exact while `Φ_k` are small), never more than the whole kernel where
+/// bodies overlap (floating bodies piling up in the 5 m/s river doubled the
+/// density of the water trapped between them with a plain sum: a blow-up at
+/// t = 2.8 s with 100 agents, measured).
 pub fn moving_walls(cols: &[Option<Column>], touches: &[Vec<Touch>], tables: &WallTables, n: usize, out: &mut crate::sph::dfsph::MovingWalls) {
     out.reset(n);
     for (c, ts) in cols.iter().zip(touches) {
         let Some(c) = c else { continue };
         for t in ts {
             let j = t.j as usize;
-            let g = -t.n * tables.grad(t.q.abs());
-            out.phi[j] += tables.phi(t.q);
-            out.grad[j] += g;
-            out.vdot[j] += c.v.dot(g);
+            let (phi, g) = (tables.phi(t.q), -t.n * tables.grad(t.q.abs()));
+            let u = out.phi[j];
+            // d(u + φ − uφ) = du (1 − φ) + dφ (1 − u)
+            out.grad[j] = out.grad[j] * (1.0 - phi) + g * (1.0 - u);
+            out.vdot[j] = out.vdot[j] * (1.0 - phi) + c.v.dot(g) * (1.0 - u);
+            out.phi[j] = u + phi - u * phi;
         }
     }
 }
 
 /// DFSPH stage 8, after both pressure solves: the impulse the bodies' walls gave
-/// their water through the solvers, `J = Σ_j m (dt_v κ_v,j + dt κ_j) A(q) n`
-/// [N·s], balanced so that momentum stays exact: with `physical` loads the body
+/// their water through the solvers, `J = Σ_j m (dt_v κ_v,j + dt κ_j) A(q) n w_j`
+/// [N·s] (`w_j = Π_{l≠k} (1 − Φ_l)`, body k's part of the union gradient of
+/// [`moving_walls`], so the bodies' impulses add up to what the water got), balanced so that momentum stays exact: with `physical` loads the body
 /// feels its prescribed load, already in `loads` (the water's total is −load), so
 /// −J is spread back over the touching particles as a velocity change; with
 /// `paper` loads the body takes −J / dt on top of eq. 11.
@@ -266,6 +273,7 @@ pub fn moving_walls(cols: &[Option<Column>], touches: &[Vec<Touch>], tables: &Wa
 pub fn settle_dfsph_contacts(
     touches: &[Vec<Touch>],
     tables: &WallTables,
+    union_phi: &[f32],
     model: &AgentModel,
     kappa: &[f32],
     kappa_v: &[f32],
@@ -283,7 +291,9 @@ pub fn settle_dfsph_contacts(
         for t in ts {
             let j = t.j as usize;
             let k = dt_v * kappa_v[j] + dt * kappa[j];
-            jimp += (t.n * (mass * k * tables.grad(t.q.abs()))).as_dvec3();
+            let own = 1.0 - tables.phi(t.q);
+            let w = if own > 1e-6 { ((1.0 - union_phi[j]) / own).min(1.0) } else { 1.0 };
+            jimp += (t.n * (mass * k * tables.grad(t.q.abs()) * w)).as_dvec3();
         }
         match model.buoyancy {
             BuoyancyModel::Physical => {

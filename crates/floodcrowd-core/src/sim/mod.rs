@@ -659,6 +659,7 @@ impl World {
                 None
             };
             self.dfsph.prepare(&self.neighbors, &w.pos, &self.boundary, params, walls, &mut w.rho);
+            self.dfsph.set_fixed(&w.kind);
             t.lap(&mut self.timers, "density_pressure");
             self.dfsph.divergence_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa_v, dt_v);
             // the contact terms of stage 3 come from the solvers here, not from p
@@ -764,7 +765,7 @@ impl World {
             w.vel.par_iter_mut().zip(w.acc.par_iter()).for_each(|(v, a)| *v += *a * dt);
             self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, dt);
             if let Some(l) = loads.as_mut() {
-                coupling::settle_dfsph_contacts(&self.touches, &self.dfsph_tables, &self.agent_model, &w.kappa, &w.kappa_v, dt_v, dt, mass, &mut w.vel, l);
+                coupling::settle_dfsph_contacts(&self.touches, &self.dfsph_tables, &self.moving_walls.phi, &self.agent_model, &w.kappa, &w.kappa_v, dt_v, dt, mass, &mut w.vel, l);
             }
             Dfsph::pressures(params, &w.rho, &w.kappa, &w.kappa_v, dt_v, dt, &mut w.p);
             t.lap(&mut self.timers, "density_solve");

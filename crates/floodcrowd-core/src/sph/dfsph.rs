@@ -94,6 +94,9 @@ pub struct Dfsph {
     pub totals: (u64, u64, u64),
     /// The step of the last divergence solve [s] (its κ scales as 1 / dt).
     last_div_dt: f32,
+    /// Particles whose velocity is prescribed (inlet buffers): they press on
+    /// their neighbours with their κ but the solvers do not move them.
+    fixed: Vec<bool>,
 }
 
 impl Dfsph {
@@ -203,13 +206,24 @@ impl Dfsph {
         });
     }
 
-    /// `v_i −= dt (Σ_j g_ij (δ_i + δ_j) + δ_i G^b_i)` for the increments in `delta`.
+    /// Mark the particles whose velocity is prescribed (`kind > 0`: inlet
+    /// buffers); call after [`Dfsph::prepare`], before the solves.
+    pub fn set_fixed(&mut self, kind: &[u8]) {
+        self.fixed.clear();
+        self.fixed.extend(kind.iter().map(|&k| k > 0));
+    }
+
+    /// `v_i −= dt (Σ_j g_ij (δ_i + δ_j) + δ_i G^b_i)` for the increments in `delta`
+    /// (prescribed particles keep their velocity).
     fn apply(&self, nb: &Neighbors, vel: &mut [Vec3], dt: f32) {
-        let (g, gb, delta) = (&self.g, &self.gb, &self.delta);
+        let (g, gb, delta, fixed) = (&self.g, &self.gb, &self.delta, &self.fixed);
         vel.par_chunks_mut(CHUNK).zip(nb.chunks().par_iter()).enumerate().for_each(|(c, (v, ch))| {
             let gc = &g[c];
             for (k, vk) in v.iter_mut().enumerate() {
                 let i = c * CHUNK + k;
+                if fixed.get(i).copied().unwrap_or(false) {
+                    continue;
+                }
                 let di = delta[i];
                 let start = ch.fluid_start(k);
                 let mut a = gb[i] * di;
