@@ -759,7 +759,7 @@ pub fn update_states(
     land: LandUse,
     time: f64,
     dt: f64,
-    inside: &dyn Fn(DVec3) -> bool,
+    leaves: &dyn Fn(DVec3, AgentState) -> Option<&'static str>,
     zones: &mut [SafeZone],
     events: &mut Vec<Event>,
 ) -> Vec<usize> {
@@ -783,8 +783,8 @@ pub fn update_states(
                 agents.state[i] = to;
             }
         };
-        if !inside(agents.pos[i]) {
-            change(agents, AgentState::Exited, "left the domain".into());
+        if let Some(why) = leaves(agents.pos[i], st) {
+            change(agents, AgentState::Exited, why.into());
             agents.arrival_time[i] = Some(time);
             continue;
         }

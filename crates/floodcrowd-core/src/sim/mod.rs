@@ -404,16 +404,17 @@ impl World {
         step_agents(&mut self.agents, &dirs, &lift, &inp);
         self.last_overlap = separate_bodies(&mut self.agents, model.max_overlap, 4);
         let b = solids.domain.bounds;
-        // a body carried into an outlet buffer leaves the simulated reach with the water
+        // out of the domain, or carried (not walking) into an outlet buffer: out of the simulated reach
         let outlets = &self.outlets;
-        let inside = |p: DVec3| {
-            p.x >= b.min.x as f64
-                && p.x <= b.max.x as f64
-                && p.y >= b.min.y as f64
-                && p.y <= b.max.y as f64
-                && !outlets.iter().any(|(o, _, _)| p.x >= o.min.x as f64 && p.x <= o.max.x as f64 && p.y >= o.min.y as f64 && p.y <= o.max.y as f64)
+        let leaves = |p: DVec3, st: crate::agents::AgentState| -> Option<&'static str> {
+            let (x, y) = (p.x as f32, p.y as f32);
+            if x < b.min.x || x > b.max.x || y < b.min.y || y > b.max.y {
+                return Some("left the domain");
+            }
+            let in_outlet = outlets.iter().any(|(o, _, _)| x >= o.min.x && x <= o.max.x && y >= o.min.y && y <= o.max.y);
+            (in_outlet && !st.is_upright()).then_some("carried out of the reach through an outlet")
         };
-        let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &inside, &mut self.safe_zones, &mut self.events);
+        let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &leaves, &mut self.safe_zones, &mut self.events);
         if let (Some(mesh), false) = (&self.navmesh, recovered.is_empty()) {
             let f = self.route_filter(mesh);
             for i in recovered {
