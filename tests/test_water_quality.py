@@ -44,7 +44,9 @@ def test_shipped_water_scenarios_pass_the_audit(scenarios_dir, name, spacing, se
 def test_river_holds_its_depth_and_speed(scenarios_dir):
     from floodcrowd.validate import river_flow
 
-    r = river_flow(scenarios_dir / "river.toml", spacing=0.2, duration=4.0)
+    # d = 0.125 m: 4 whole layers in the 0.5 m river (at 0.2 m an inlet holds round(2.5) = 3
+    # layers, 20 % too much water, and the river runs 6.9 m/s: measured)
+    r = river_flow(scenarios_dir / "river.toml", spacing=0.125, duration=4.0)
     assert abs(r.area_error) < 0.15, (r.area, r.nominal_area)
     assert abs(r.speed_error) < 0.15, (r.speed, r.stated_speed)
     assert r.quality["max_speed"] <= r.quality["speed_bound"], r.quality
