@@ -252,8 +252,9 @@ def cmd_scenarios(args) -> int:
     return 0
 
 
-DEMO_OVERRIDES = ["water.spacing=0.15", "run.duration=8.0"]
-"""The flagship scenario at demo resolution (d = 0.15 m, 8 s: about a minute on 2 cores)."""
+DEMO_OVERRIDES = ["water.spacing=0.125", "run.duration=8.0"]
+"""The flagship scenario at demo resolution (d = 0.125 m, 4 whole layers in the 0.5 m river;
+8 s after a 2 s spin-up: about 50 s on 2 cores)."""
 
 
 def cmd_demo(args) -> int:
