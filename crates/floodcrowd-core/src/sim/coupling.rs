@@ -429,24 +429,24 @@ pub fn exchange(
     loads
 }
 
-/// Spread a force `f` [N] over the particles touching a body (weighted by the
-/// density kernel share), or over its sensing ring when none touches it.
-fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], tables: &WallTables, f: DVec3, mass: f32) {
+/// Spread a force `f` [N] evenly over the water round a body: the particles
+/// touching it and those of its sensing ring (the water whose depth and flow
+/// made the load). A first version weighted the touching particles by their
+/// kernel share only: a wading body whose ring held the river but whose wall
+/// touched one spray particle put the whole drag reaction (about 1 kN) on that
+/// particle, 33 m/s in one step (measured: 100 agents, d = 0.125 m, t = 2.7 s).
+fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], _tables: &WallTables, f: DVec3, mass: f32) {
     if f == DVec3::ZERO {
         return;
     }
-    let ws: Vec<f32> = ts.iter().map(|t| tables.phi(t.q.max(0.0)) + 1e-6).collect();
-    let sum: f32 = ws.iter().sum();
-    if !ts.is_empty() && sum > 0.0 {
-        for (t, w) in ts.iter().zip(&ws) {
-            out.push((t.j, (f * (*w / sum) as f64 / mass as f64).as_vec3()));
-        }
-    } else if !ring.is_empty() {
-        let a = (f / (ring.len() as f64 * mass as f64)).as_vec3();
-        for &j in ring {
-            out.push((j, a));
-        }
+    let mut all: Vec<u32> = ts.iter().map(|t| t.j).chain(ring.iter().copied()).collect();
+    all.sort_unstable();
+    all.dedup();
+    if all.is_empty() {
+        return;
     }
+    let a = (f / (all.len() as f64 * mass as f64)).as_vec3();
+    out.extend(all.into_iter().map(|j| (j, a)));
 }
 
 /// Depth [m], mean flow [m/s] and the particles of the sensing ring of one body.
