@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 G = 9.81
+SHARE_LIMIT = 0.005
+"""Largest share of particles above the plausible surface or faster than the bound in any frame."""
 
 
 @dataclass
@@ -109,8 +111,11 @@ class Audit:
 
 def describe(q: dict) -> str:
     """One line for the CLI summary."""
-    ok = q["max_speed"] <= q["speed_bound"] and q["share_above_surface"] <= 0.005 and q["share_faster_than_bound"] <= 0.005
+    # the verdict of issue 12: no frame with more than 0.5 % of the particles above
+    # the plausible surface or faster than the bound
+    ok = q["share_above_surface"] <= SHARE_LIMIT and q["share_faster_than_bound"] <= SHARE_LIMIT
+    lone = " (a few particles exceed the bound)" if ok and q["max_speed"] > q["speed_bound"] else ""
     return (f"water quality: fastest particle {q['max_speed']:.2f} m/s (plausible bound {q['speed_bound']:.2f}); "
             f"worst frame {100 * q['share_above_surface']:.2f} % above the plausible surface z = {q['surface_bound']:.2f} m, "
             f"{100 * q['share_faster_than_bound']:.2f} % faster than the bound; spray {100 * q['share_spray']:.2f} %"
-            f" -> {'plausible' if ok else 'SUSPECT'}")
+            f" -> {'plausible' if ok else 'SUSPECT (over 0.5 % of the particles in a frame)'}{lone}")
