@@ -74,7 +74,7 @@ def cmd_check(args) -> int:
     w = sc.water_or_default
     n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
     print(f"{args.scenario}: OK ({sc.meta.name}: {len(w.blocks)} water blocks, {len(w.emitters)} emitters, "
-          f"{len(w.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
+          f"{len(w.inlets)} inlets, {len(w.outlets)} outlets, {len(w.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
           f"spacing {w.spacing} m, {n_agents} agents in {len(sc.agents)} groups)")
     if args.print_resolved:
         print(json.dumps(sc.resolved(), indent=2))
@@ -109,7 +109,7 @@ def _validate_river_flow(args) -> int:
 
     r = river_flow(args.scenario or "river_crossing", spacing=args.spacing, duration=args.duration or 8.0, threads=args.threads)
     print(f"{r.scenario} at d = {r.spacing} m, reach {r.x_range[0]:.1f}-{r.x_range[1]:.1f} m, last half of {r.simulated_s:.0f} s "
-          f"({r.particles} particles, {r.wall_s:.0f} s wall, {r.simulated_s / r.wall_s:.3f}x real time):")
+          f"({r.particles} particles, {r.wall_s:.0f} s wall with the spin-up, {r.simulated_s / r.wall_s:.3f}x real time):")
     print(f"  cross-section {r.area:.3f} m² vs {r.nominal_area:.3f} m² at the stated depth ({100 * r.area_error:+.1f} %)")
     print(f"  mean streamwise speed {r.speed:.2f} m/s vs {r.stated_speed:.2f} m/s stated ({100 * r.speed_error:+.1f} %)")
     print("  " + describe(r.quality))

@@ -151,6 +151,10 @@ impl WorldConfig {
                 }
             }
         }
+        if self.inlets.len() > 200 {
+            // a particle's buffer membership is a u8 (0 = free water)
+            return Err(FloodcrowdError::invalid("water.inlets", self.inlets.len(), "at most 200 inlets"));
+        }
         for (i, o) in self.outlets.iter().enumerate() {
             o.validate(i)?;
         }

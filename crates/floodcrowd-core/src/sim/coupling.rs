@@ -20,8 +20,8 @@
 //! - `physical`: the body's total load from the water is prescribed, Archimedes
 //!   `ρ g V_f(d)` (Xia body law) upward plus drag `½ ρ C_d A_wet |u − v|(u − v)`;
 //!   the water gets the opposite of that total, so the difference between it and
-//!   the contact forces above is spread over the particles touching the body
-//!   (weighted by the kernel). Momentum stays exact; the contact forces shape
+//!   the contact forces above is spread evenly over the water round the body
+//!   (the particles touching it and those of its sensing ring). Momentum stays exact; the contact forces shape
 //!   the flow around the body, the prescribed load is what the body feels.
 //! - `paper`: the contact forces plus eq. 11 read as
 //!   `m_i ν_b Σ_j (m_j/ρ_j)(v_j − v_i) 45/(π h⁶)(h − q_j)`, with the opposite on each `j`.
@@ -298,7 +298,7 @@ pub fn settle_dfsph_contacts(
         match model.buoyancy {
             BuoyancyModel::Physical => {
                 let mut out = Vec::with_capacity(ts.len());
-                spread(&mut out, ts, &[], tables, -jimp, mass);
+                spread(&mut out, ts, &[], -jimp, mass);
                 for (j, dv) in out {
                     vel[j as usize] += dv;
                 }
@@ -396,7 +396,7 @@ pub fn exchange(
                     let target = drag + DVec3::Z * lift;
                     // the water gets −target in all: −f_c is already on the body, spread the rest
                     let corr = target + f_c;
-                    spread(&mut out, ts, ring, tables, -corr, w.mass);
+                    spread(&mut out, ts, ring, -corr, w.mass);
                     (out, target, lift)
                 }
                 BuoyancyModel::Paper => {
@@ -435,7 +435,7 @@ pub fn exchange(
 /// kernel share only: a wading body whose ring held the river but whose wall
 /// touched one spray particle put the whole drag reaction (about 1 kN) on that
 /// particle, 33 m/s in one step (measured: 100 agents, d = 0.125 m, t = 2.7 s).
-fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], _tables: &WallTables, f: DVec3, mass: f32) {
+fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], f: DVec3, mass: f32) {
     if f == DVec3::ZERO {
         return;
     }

@@ -225,9 +225,6 @@ impl World {
                 .collect::<Result<Vec<_>>>()?;
             Ok((boundary, water, emitters, inlets))
         })?;
-        if config.inlets.len() > 200 {
-            return Err(FloodcrowdError::invalid("water.inlets", config.inlets.len(), "at most 200 inlets"));
-        }
         let outlets = config.outlets.iter().enumerate().map(|(i, o)| o.validate(i).map(|(a, s)| (o.clone(), a, s))).collect::<Result<Vec<_>>>()?;
         let model = config.agent_model.clone();
         let method: Method = model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
