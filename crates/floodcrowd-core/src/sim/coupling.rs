@@ -202,14 +202,22 @@ pub fn columns(agents: &Agents, h: f32) -> Vec<Option<Column>> {
         .collect()
 }
 
-/// The water particles within `h` of each body's surface (or inside it).
-pub fn touches(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], h: f32, out: &mut Vec<Vec<Touch>>) {
+/// The water particles within `h` of each body's surface (or inside it),
+/// without the particles of inlet buffers (`kind > 0`): those move at their
+/// imposed velocity whatever a body does, so a body may not push them (a
+/// person walking into a flood's inlet compressed the buffer water against it
+/// and shot its neighbours out at 100 m/s, measured in flood_path_planning on
+/// DFSPH); the body still senses them as water.
+pub fn touches(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], kind: &[u8], h: f32, out: &mut Vec<Vec<Touch>>) {
     out.resize_with(cols.len(), Vec::new);
     out.par_iter_mut().zip(cols.par_iter()).for_each(|(t, c)| {
         t.clear();
         let Some(c) = c else { return };
         let e = c.r + h;
         grid.for_each_in_box(Vec3::new(c.cx - e, c.cy - e, c.z0 - h), Vec3::new(c.cx + e, c.cy + e, c.z1 + h), |j| {
+            if kind.get(j).is_some_and(|&k| k > 0) {
+                return;
+            }
             let (q, n) = c.sdf(pos[j]);
             if q < h {
                 t.push(Touch { j: j as u32, q, n });
@@ -500,7 +508,8 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
 /// Stage 8: put water found inside a body back on its surface and remove its
 /// inward velocity relative to the body; the momentum removed goes to the body
 /// (horizontal part; the ground takes the vertical). Returns the number moved.
-pub fn project_out(agents: &mut Agents, grid: &CellGrid, pos: &mut [Vec3], vel: &mut [Vec3], mass: f32, h: f32) -> usize {
+/// Inlet buffer particles (`kind > 0`) are left where they are (see [`touches`]).
+pub fn project_out(agents: &mut Agents, grid: &CellGrid, pos: &mut [Vec3], vel: &mut [Vec3], kind: &[u8], mass: f32, h: f32) -> usize {
     let cols = columns(agents, h);
     let eps = 1e-4 * h;
     let mut moved = 0;
@@ -509,7 +518,11 @@ pub fn project_out(agents: &mut Agents, grid: &CellGrid, pos: &mut [Vec3], vel: 
         let e = c.r + h;
         let mut dp = DVec3::ZERO;
         let mut hits = Vec::new();
-        grid.for_each_in_box(Vec3::new(c.cx - e, c.cy - e, c.z0 - h), Vec3::new(c.cx + e, c.cy + e, c.z1 + h), |j| hits.push(j));
+        grid.for_each_in_box(Vec3::new(c.cx - e, c.cy - e, c.z0 - h), Vec3::new(c.cx + e, c.cy + e, c.z1 + h), |j| {
+            if kind.get(j).is_none_or(|&k| k == 0) {
+                hits.push(j)
+            }
+        });
         for j in hits {
             let (q, n) = c.sdf(pos[j]);
             if q < 0.0 {

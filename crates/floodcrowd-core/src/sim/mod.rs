@@ -645,7 +645,7 @@ impl World {
         t.lap(&mut self.timers, "neighbours");
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
         if has_agents {
-            coupling::touches(&cols, &self.grid, &w.pos, h, &mut self.touches);
+            coupling::touches(&cols, &self.grid, &w.pos, &w.kind, h, &mut self.touches);
         }
         // the step of the divergence solve: the one that moved the particles here
         let dt_v = if self.last_dt > 0.0 { self.last_dt } else { Dfsph::cfl_dt(params, self.last_max_speed) };
@@ -779,7 +779,7 @@ impl World {
         if has_agents {
             self.agent_step(dt as f64, loads);
             let w = &mut self.water;
-            self.last_projected = coupling::project_out(&mut self.agents, &self.grid, &mut w.pos, &mut w.vel, mass, h);
+            self.last_projected = coupling::project_out(&mut self.agents, &self.grid, &mut w.pos, &mut w.vel, &w.kind, mass, h);
             t.lap(&mut self.timers, "agents");
         }
         let params = &self.params;
