@@ -193,6 +193,8 @@ def river_flow(scenario="river_crossing", spacing: Optional[float] = None, durat
         raise ValueError(f"{path}: river_flow needs a scenario with an inlet (its depth and speed are the stated ones)")
     inlet = w.inlets[0]
     u_axis = int(np.argmax(np.abs(inlet.velocity)))
+    if u_axis != 0:
+        raise ValueError(f"{path}: river_flow measures rivers that flow along x; water.inlets[0].velocity = {list(inlet.velocity)}")
     stated = float(np.linalg.norm(inlet.velocity))
     lo, hi = sc.domain.min[u_axis], sc.domain.max[u_axis]
     x0, x1 = x_range or (lo + (hi - lo) / 3, lo + 2 * (hi - lo) / 3)
@@ -200,7 +202,7 @@ def river_flow(scenario="river_crossing", spacing: Optional[float] = None, durat
     # nominal section: the water standing at the inlet's level over the ground, across the inlet's width
     t_axis = 1 - u_axis
     ys = np.linspace(inlet.min[t_axis], inlet.max[t_axis], 2001)
-    ground = _ground_profile(sim.config, 0.5 * (x0 + x1), ys)  # x-directed rivers; y is the cross-section
+    ground = _ground_profile(sim.config, 0.5 * (x0 + x1), ys)  # y is the cross-section
     nominal = float(np.trapezoid(np.maximum(inlet.surface - ground, 0.0), ys))
     audit = Audit(bounds(sc, sim.config))
     series = []
