@@ -207,7 +207,8 @@ pub fn columns(agents: &Agents, h: f32) -> Vec<Option<Column>> {
 /// imposed velocity whatever a body does, so a body may not push them (a
 /// person walking into a flood's inlet compressed the buffer water against it
 /// and shot its neighbours out at 100 m/s, measured in flood_path_planning on
-/// DFSPH); the body still senses them as water.
+/// DFSPH); the body still senses them as water. (With
+/// [`release_near_bodies`] first, no buffer particle is this close anyway.)
 pub fn touches(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], kind: &[u8], h: f32, out: &mut Vec<Vec<Touch>>) {
     out.resize_with(cols.len(), Vec::new);
     out.par_iter_mut().zip(cols.par_iter()).for_each(|(t, c)| {
@@ -224,6 +225,19 @@ pub fn touches(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], kind: &[u
             }
         });
     });
+}
+
+/// Set `kind = 0` (free water) for inlet-buffer particles within `reach` [m] of a
+/// body's surface: next to a person the inlet's water flows freely.
+pub fn release_near_bodies(cols: &[Option<Column>], grid: &CellGrid, pos: &[Vec3], reach: f32, kind: &mut [u8]) {
+    for c in cols.iter().flatten() {
+        let e = c.r + reach;
+        grid.for_each_in_box(Vec3::new(c.cx - e, c.cy - e, c.z0 - reach), Vec3::new(c.cx + e, c.cy + e, c.z1 + reach), |j| {
+            if kind[j] > 0 && c.sdf(pos[j]).0 < reach {
+                kind[j] = 0;
+            }
+        });
+    }
 }
 
 /// Stage 2: add the bodies' share to the water density.

@@ -645,6 +645,12 @@ impl World {
         t.lap(&mut self.timers, "neighbours");
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
         if has_agents {
+            if !self.inlets.is_empty() {
+                // buffer water within 2 h of a body is released as free water: a
+                // body and a buffer that cannot yield squeeze the water between
+                // them (DFSPH shot it up at 67 m/s in flood_path_planning)
+                coupling::release_near_bodies(&cols, &self.grid, &w.pos, 2.0 * h, &mut w.kind);
+            }
             coupling::touches(&cols, &self.grid, &w.pos, &w.kind, h, &mut self.touches);
         }
         // the step of the divergence solve: the one that moved the particles here
@@ -843,14 +849,23 @@ impl World {
         }
         let rho0 = params.rest_density;
         let clock = if self.spinning { 0.0 } else { self.time };
+        let bodies = if self.agents.is_empty() { Vec::new() } else { coupling::columns(&self.agents, h) };
+        let in_body = |x: Vec3| bodies.iter().flatten().any(|c| c.sdf(x).0 < 0.5 * d);
         for (k, inlet) in self.inlets.iter_mut().enumerate() {
             let before = inlet.emitted;
             let next_id = &mut self.next_id;
+            let mut skipped = 0u64;
             inlet.step(clock, dt, d, |x, v| {
+                // never inside a person (a flood that fills its inlet where someone stands)
+                if in_body(x) {
+                    skipped += 1;
+                    return;
+                }
                 w.push(x, v, *next_id, rho0);
                 *w.kind.last_mut().unwrap() = 1 + k as u8;
                 *next_id += 1;
             });
+            inlet.emitted -= skipped;
             self.budget.emitted += inlet.emitted - before;
         }
         for e in &mut self.emitters {
@@ -869,7 +884,7 @@ impl World {
             }
             let mut skipped = 0u64;
             for (x, v) in layer {
-                if placer.place(x) {
+                if !in_body(x) && placer.place(x) {
                     w.push(x, v, self.next_id, rho0);
                     self.next_id += 1;
                 } else {
