@@ -90,20 +90,6 @@ def ours_dfsph(size: str, until: float, threads: int) -> dict:
             "divergence_iters_mean": st["divergence_iterations_total"] / st["solves"], "stages_s": w.timers()}
 
 
-def anchor_dfsph(py: str, size: str, until: float, threads: int) -> dict:
-    scene = ANCHOR_DIR / "scenes" / f"dambreak_dfsph_cfl_{size}.json"
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    res = subprocess.run([py, "bench_sph.py", str(scene), "--until", str(until)], cwd=ANCHOR_DIR, env=env, capture_output=True, text=True)
-    line = next((l for l in res.stdout.splitlines() if l.startswith("RESULT ")), None)
-    if line is None:
-        raise RuntimeError(f"pySPlisHSPlasH run failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
-    r = json.loads(line[len("RESULT "):])
-    return {"engine": "pySPlisHSPlasH 2.19.0 DFSPH", "size": size, "fluid": r["n_fluid"], "boundary": r["n_boundary"], "steps": r["steps"],
-            "wall_s": r["stepping_wall_s"], "sim_s": r["sim_time_end"] - r["sim_time_start"], "sim_per_wall": r["sim_seconds_per_wall_second"],
-            "dt_mean": r["dt_mean"], "front_x": r["front_x"], "pressure_iters_mean": r["pressure_iters_mean"],
-            "divergence_iters_mean": r["divergence_iters_mean"]}
-
-
 def ours(size: str, steps: int, threads: int) -> dict:
     w, load = _world(size, threads, {"stiffness": 400.0, "time_step": {"mode": "fixed", "dt": 0.0005}})
     n = w.num_particles
@@ -138,15 +124,19 @@ def anchor_python(explicit: str | None) -> str:
     return str(py)
 
 
-def anchor(py: str, size: str, steps: int, threads: int) -> dict:
-    scene = ANCHOR_DIR / "scenes" / f"dambreak_wcsph_{size}.json"
+def _run_anchor(py: str, scene: str, args: list[str], threads: int) -> dict:
+    """One pySPlisHSPlasH run through the anchor's bench_sph.py; its RESULT line."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    res = subprocess.run([py, "bench_sph.py", str(scene), "--steps", str(steps)], cwd=ANCHOR_DIR, env=env,
+    res = subprocess.run([py, "bench_sph.py", str(ANCHOR_DIR / "scenes" / scene), *args], cwd=ANCHOR_DIR, env=env,
                          capture_output=True, text=True)
     line = next((l for l in res.stdout.splitlines() if l.startswith("RESULT ")), None)
     if line is None:
         raise RuntimeError(f"pySPlisHSPlasH run failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
-    r = json.loads(line[len("RESULT "):])
+    return json.loads(line[len("RESULT "):])
+
+
+def anchor(py: str, size: str, steps: int, threads: int) -> dict:
+    r = _run_anchor(py, f"dambreak_wcsph_{size}.json", ["--steps", str(steps)], threads)
     return {
         "engine": "pySPlisHSPlasH 2.19.0 WCSPH",
         "size": size,
@@ -158,6 +148,14 @@ def anchor(py: str, size: str, steps: int, threads: int) -> dict:
         "particle_steps_per_s": r["particle_steps_per_s"],
         "front_x": r["front_x"],
     }
+
+
+def anchor_dfsph(py: str, size: str, until: float, threads: int) -> dict:
+    r = _run_anchor(py, f"dambreak_dfsph_cfl_{size}.json", ["--until", str(until)], threads)
+    return {"engine": "pySPlisHSPlasH 2.19.0 DFSPH", "size": size, "fluid": r["n_fluid"], "boundary": r["n_boundary"], "steps": r["steps"],
+            "wall_s": r["stepping_wall_s"], "sim_s": r["sim_time_end"] - r["sim_time_start"], "sim_per_wall": r["sim_seconds_per_wall_second"],
+            "dt_mean": r["dt_mean"], "front_x": r["front_x"], "pressure_iters_mean": r["pressure_iters_mean"],
+            "divergence_iters_mean": r["divergence_iters_mean"]}
 
 
 def main() -> int:
@@ -177,21 +175,24 @@ def main() -> int:
     figures = {}
     for size in args.sizes.split(","):
         fig = figures.setdefault(size, {})
-        if args.only != "dfsph":
-            o = ours(size, args.steps, args.threads)
-            rows.append(o)
+        # (comparison, our run, the anchor's, the figure compared, its JSON key, rows)
+        runs = [
+            ("wcsph", lambda: ours(size, args.steps, args.threads), lambda: anchor(py, size, args.steps, args.threads),
+             "particle_steps_per_s", "wcsph_ratio", rows),
+            ("dfsph", lambda: ours_dfsph(size, args.until, args.threads), lambda: anchor_dfsph(py, size, args.until, args.threads),
+             "sim_per_wall", "dfsph_sim_per_wall_ratio", drows),
+        ]
+        for name, run_ours, run_anchor, metric, key, out in runs:
+            if args.only not in (None, name):
+                continue
+            o = run_ours()
+            out.append(o)
             if py:
-                a = anchor(py, size, args.steps, args.threads)
-                rows.append(a)
-                o["ratio"] = fig["wcsph_ratio"] = o["particle_steps_per_s"] / a["particle_steps_per_s"]
-        if args.only != "wcsph":
-            o = ours_dfsph(size, args.until, args.threads)
-            drows.append(o)
-            if py:
-                a = anchor_dfsph(py, size, args.until, args.threads)
-                drows.append(a)
-                o["ratio"] = fig["dfsph_sim_per_wall_ratio"] = o["sim_per_wall"] / a["sim_per_wall"]
-                fig["dfsph_front_diff"] = o["front_x"] / a["front_x"] - 1 if a["front_x"] and o["front_x"] else None
+                a = run_anchor()
+                out.append(a)
+                o["ratio"] = fig[key] = o[metric] / a[metric]
+                if name == "dfsph":
+                    fig["dfsph_front_diff"] = o["front_x"] / a["front_x"] - 1 if a["front_x"] and o["front_x"] else None
     print(f"\nWCSPH dam break, {args.steps} steps, dt 0.0005 s, {args.threads} threads ({time.strftime('%Y-%m-%d')}, {os.uname().nodename})")
     print(f"| engine | size | fluid particles | boundary particles | steps/s | particle-steps/s | ratio ours/anchor | front x at end [m] |")
     print("|---|---|---|---|---|---|---|---|")

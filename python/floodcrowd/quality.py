@@ -81,12 +81,11 @@ class Audit:
         self.worst_frame_time = None
 
     def frame(self, world) -> None:
-        a = world.water_audit(self.b.surface_bound)
+        a = world.water_audit(self.b.surface_bound, self.b.speed_bound)
         n = a["n"]
         if n == 0:
             return
-        speed = np.linalg.norm(world.velocities(), axis=1)
-        faster = float((speed > self.b.speed_bound).mean())
+        faster = a["faster"] / n
         self.max_speed = max(self.max_speed, float(a["max_speed"]))
         above = a["above"] / n
         if above + faster > self.share_above + self.share_faster:

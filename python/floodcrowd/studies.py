@@ -137,16 +137,6 @@ class CrossingResult:
     def unstable(self) -> int:
         return sum(r["lost_footing_t"] is not None for r in self.rows)
 
-    def verdicts(self) -> dict:
-        """The run's verdicts: share of agents that lost footing, mean time of the
-        first loss [s] (None if nobody did), median of the agents' highest HR."""
-        t = [r["lost_footing_t"] for r in self.rows if r["lost_footing_t"] is not None]
-        return {
-            "share_lost_footing": self.unstable / max(len(self.rows), 1),
-            "mean_first_loss_s": float(np.mean(t)) if t else None,
-            "median_max_hazard": float(np.median([r["max_hazard"] for r in self.rows])) if self.rows else None,
-        }
-
 
 def river_crossing(depth: float, speed: float, agents: int = 10, spacing: float = 0.1, duration: float = 12.0,
                    length: float = 12.0, seed: int = 0, name: Optional[str] = None, threads: Optional[int] = None,

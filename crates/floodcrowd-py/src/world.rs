@@ -364,12 +364,14 @@ impl PyWorld {
     }
 
     /// Water-quality audit: dict of max_speed [m/s], above (particles above
-    /// `z_surface` [m]), spray (fewer than 5 neighbours at the last step), n.
-    fn water_audit<'py>(&self, py: Python<'py>, z_surface: f32) -> PyResult<Bound<'py, PyDict>> {
-        let (v, above, spray, n) = self.inner.water_audit(z_surface);
+    /// `z_surface` [m]), faster (particles faster than `speed_bound` [m/s]),
+    /// spray (fewer than 5 neighbours at the last step), n.
+    fn water_audit<'py>(&self, py: Python<'py>, z_surface: f32, speed_bound: f32) -> PyResult<Bound<'py, PyDict>> {
+        let (v, above, faster, spray, n) = self.inner.water_audit(z_surface, speed_bound);
         let d = PyDict::new(py);
         d.set_item("max_speed", v)?;
         d.set_item("above", above)?;
+        d.set_item("faster", faster)?;
         d.set_item("spray", spray)?;
         d.set_item("n", n)?;
         Ok(d)

@@ -156,12 +156,6 @@ impl Solids {
         self.contact(p).is_some()
     }
 
-    /// Is a solid within `r` of `p` along any axis direction (or `p` inside one)?
-    pub fn is_near(&self, p: Vec3, r: f32) -> bool {
-        self.is_inside(p)
-            || [Vec3::X, Vec3::NEG_X, Vec3::Y, Vec3::NEG_Y, Vec3::Z, Vec3::NEG_Z].iter().any(|&a| self.is_inside(p + a * r))
-    }
-
     /// Is a solid within `r` of `p` sideways (±x, ±y) or above (+z), or `p` inside
     /// one? The ground below is handled by the caller's column rule.
     pub fn is_near_sideways(&self, p: Vec3, r: f32) -> bool {

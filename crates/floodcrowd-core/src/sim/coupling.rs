@@ -202,6 +202,25 @@ pub fn columns(agents: &Agents, h: f32) -> Vec<Option<Column>> {
         .collect()
 }
 
+/// Is `p` inside a body, or within half a spacing `d` [m] of its surface (where
+/// no water may be placed)?
+pub fn in_a_body(cols: &[Option<Column>], p: Vec3, d: f32) -> bool {
+    cols.iter().flatten().any(|c| c.sdf(p).0 < 0.5 * d)
+}
+
+/// Remove the water inside the bodies ([`in_a_body`]), as when the people are
+/// placed; returns how many particles went.
+pub fn remove_water_in_bodies(agents: &Agents, water: &mut crate::sph::WaterParticles, h: f32, d: f32) -> u64 {
+    if agents.is_empty() {
+        return 0;
+    }
+    let cols = columns(agents, h);
+    let inside: Vec<bool> = water.pos.par_iter().map(|&p| in_a_body(&cols, p, d)).collect();
+    let n = inside.iter().filter(|&&b| b).count() as u64;
+    water.remove_flagged(&inside);
+    n
+}
+
 /// The water particles within `h` of each body's surface (or inside it),
 /// without the particles of inlet buffers (`kind > 0`): those move at their
 /// imposed velocity whatever a body does, so a body may not push them (a

@@ -70,8 +70,6 @@ pub struct World {
     inlets: Vec<Inlet>,
     outlets: Vec<(OutletConfig, usize, f32)>,
     sinks: Vec<Aabb>,
-    /// Particles with fewer than [`SPRAY_NEIGHBOURS`] fluid neighbours at the last step.
-    pub last_spray: usize,
     /// True while [`World::spin_up`] runs (emitters run as at t = 0).
     spinning: bool,
     grid: CellGrid,
@@ -231,12 +229,8 @@ impl World {
         let land = model.land_use()?;
         let (agents, navmesh, walls) = build_agents(&config, &solids, &model, method)?;
         let mut water = water;
-        if !agents.is_empty() {
-            // the bodies are where the people stand: no water starts inside them
-            let cols = coupling::columns(&agents, h);
-            let inside: Vec<bool> = water.pos.par_iter().map(|&p| cols.iter().flatten().any(|c| c.sdf(p).0 < 0.5 * d)).collect();
-            water.remove_flagged(&inside);
-        }
+        // the bodies are where the people stand: no water starts inside them
+        coupling::remove_water_in_bodies(&agents, &mut water, h, d);
         let n0 = water.len() as u64;
         Ok(World {
             agents,
@@ -264,7 +258,6 @@ impl World {
             budget: WaterBudget { initial: n0, removed_by_sink: vec![0; config.sinks.len()], removed_by_outlet: vec![0; config.outlets.len()], ..Default::default() },
             inlets,
             outlets,
-            last_spray: 0,
             spinning: false,
             sinks: config.sinks.iter().map(|s| s.aabb()).collect(),
             params,
@@ -641,7 +634,6 @@ impl World {
         let w = &mut self.water;
         let dfsph = params.solver == SolverKind::Dfsph;
         self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
-        self.last_spray = self.neighbors.count_below(SPRAY_NEIGHBOURS);
         t.lap(&mut self.timers, "neighbours");
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
         if has_agents {
@@ -663,9 +655,8 @@ impl World {
                 None
             };
             self.dfsph.prepare(&self.neighbors, &w.pos, &self.boundary, params, walls, &mut w.rho);
-            self.dfsph.set_fixed(&w.kind);
             t.lap(&mut self.timers, "density_pressure");
-            self.dfsph.divergence_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa_v, dt_v);
+            self.dfsph.divergence_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa_v, &w.kind, dt_v);
             // the contact terms of stage 3 come from the solvers here, not from p
             w.p.iter_mut().for_each(|p| *p = 0.0);
             t.lap(&mut self.timers, "divergence_solve");
@@ -731,17 +722,7 @@ impl World {
         }
 
         // 9 (chosen before integrating, from the current v and a): the time step
-        let (mut dt, vmax) = if dfsph {
-            let vmax = w.vel.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, f32::max).sqrt();
-            let amax = w.acc.par_iter().map(|a| a.length_squared()).reduce(|| 0.0, f32::max).sqrt();
-            let mut dt = Dfsph::cfl_dt(params, vmax);
-            if amax > 0.0 && matches!(params.time_step, TimeStepMode::Adaptive { .. }) {
-                dt = dt.min(Dfsph::FORCE_DT * (h / amax).sqrt());
-            }
-            (dt, vmax)
-        } else {
-            wcsph::choose_dt(params, &w.vel, &w.acc)
-        };
+        let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
         if let TimeStepMode::Adaptive { min_dt, .. } = params.time_step {
             if dt < min_dt {
                 let i = argmax(&w.acc);
@@ -767,7 +748,7 @@ impl World {
         //    keep water out of solids and bodies
         if dfsph {
             w.vel.par_iter_mut().zip(w.acc.par_iter()).for_each(|(v, a)| *v += *a * dt);
-            self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, dt);
+            self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, &w.kind, dt);
             if let Some(l) = loads.as_mut() {
                 coupling::settle_dfsph_contacts(&self.touches, &self.dfsph_tables, &self.moving_walls.phi, &self.agent_model, &w.kappa, &w.kappa_v, dt_v, dt, mass, &mut w.vel, l);
             }
@@ -850,7 +831,7 @@ impl World {
         let rho0 = params.rest_density;
         let clock = if self.spinning { 0.0 } else { self.time };
         let bodies = if self.agents.is_empty() { Vec::new() } else { coupling::columns(&self.agents, h) };
-        let in_body = |x: Vec3| bodies.iter().flatten().any(|c| c.sdf(x).0 < 0.5 * d);
+        let in_body = |x: Vec3| coupling::in_a_body(&bodies, x, d);
         for (k, inlet) in self.inlets.iter_mut().enumerate() {
             let before = inlet.emitted;
             let next_id = &mut self.next_id;
@@ -954,14 +935,7 @@ impl World {
         self.spinning = false;
         self.agents = agents;
         let steps = r?;
-        if !self.agents.is_empty() {
-            let d = self.params.spacing;
-            let cols = coupling::columns(&self.agents, self.params.h());
-            let inside: Vec<bool> = self.water.pos.par_iter().map(|&p| cols.iter().flatten().any(|c| c.sdf(p).0 < 0.5 * d)).collect();
-            let n = inside.iter().filter(|&&b| b).count() as u64;
-            self.water.remove_flagged(&inside);
-            self.budget.removed_by_bodies += n;
-        }
+        self.budget.removed_by_bodies += coupling::remove_water_in_bodies(&self.agents, &mut self.water, self.params.h(), self.params.spacing);
         self.time = 0.0;
         self.next_hazard = 0.0;
         self.hazard = None;
@@ -969,13 +943,17 @@ impl World {
     }
 
     /// The water-quality audit of the current state: (largest particle speed
-    /// [m/s], particles above `z_surface` [m], particles with fewer than
-    /// [`SPRAY_NEIGHBOURS`] neighbours at the last step, particles).
-    pub fn water_audit(&self, z_surface: f32) -> (f32, usize, usize, usize) {
+    /// [m/s], particles above `z_surface` [m], particles faster than
+    /// `speed_bound` [m/s], particles with fewer than [`SPRAY_NEIGHBOURS`]
+    /// neighbours in the last step's lists, particles).
+    pub fn water_audit(&self, z_surface: f32, speed_bound: f32) -> (f32, usize, usize, usize, usize) {
         let w = &self.water;
         let vmax = w.vel.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, f32::max).sqrt();
         let above = w.pos.par_iter().filter(|p| p.z > z_surface).count();
-        (vmax, above, self.last_spray.min(w.len()), w.len())
+        let b2 = speed_bound * speed_bound;
+        let faster = w.vel.par_iter().filter(|v| v.length_squared() > b2).count();
+        let spray = self.pool.install(|| self.neighbors.count_below(SPRAY_NEIGHBOURS));
+        (vmax, above, faster, spray.min(w.len()), w.len())
     }
 }
 

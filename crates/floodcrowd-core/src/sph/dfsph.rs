@@ -94,9 +94,6 @@ pub struct Dfsph {
     pub totals: (u64, u64, u64),
     /// The step of the last divergence solve [s] (its κ scales as 1 / dt).
     last_div_dt: f32,
-    /// Particles whose velocity is prescribed (inlet buffers): they press on
-    /// their neighbours with their κ but the solvers do not move them.
-    fixed: Vec<bool>,
 }
 
 impl Dfsph {
@@ -206,22 +203,16 @@ impl Dfsph {
         });
     }
 
-    /// Mark the particles whose velocity is prescribed (`kind > 0`: inlet
-    /// buffers); call after [`Dfsph::prepare`], before the solves.
-    pub fn set_fixed(&mut self, kind: &[u8]) {
-        self.fixed.clear();
-        self.fixed.extend(kind.iter().map(|&k| k > 0));
-    }
-
-    /// `v_i −= dt (Σ_j g_ij (δ_i + δ_j) + δ_i G^b_i)` for the increments in `delta`
-    /// (prescribed particles keep their velocity).
-    fn apply(&self, nb: &Neighbors, vel: &mut [Vec3], dt: f32) {
-        let (g, gb, delta, fixed) = (&self.g, &self.gb, &self.delta, &self.fixed);
+    /// `v_i −= dt (Σ_j g_ij (δ_i + δ_j) + δ_i G^b_i)` for the increments in
+    /// `delta`. Particles whose velocity is prescribed (`kind > 0`: inlet
+    /// buffers) press on their neighbours with their κ but keep their velocity.
+    fn apply(&self, nb: &Neighbors, vel: &mut [Vec3], kind: &[u8], dt: f32) {
+        let (g, gb, delta) = (&self.g, &self.gb, &self.delta);
         vel.par_chunks_mut(CHUNK).zip(nb.chunks().par_iter()).enumerate().for_each(|(c, (v, ch))| {
             let gc = &g[c];
             for (k, vk) in v.iter_mut().enumerate() {
                 let i = c * CHUNK + k;
-                if fixed.get(i).copied().unwrap_or(false) {
+                if kind.get(i).is_some_and(|&k| k > 0) {
                     continue;
                 }
                 let di = delta[i];
@@ -240,7 +231,7 @@ impl Dfsph {
     /// solver (error `Dρ̃/Dt`, update `e α / dt`, measured as `dt · e`).
     /// Returns (iterations, final mean compression).
     #[allow(clippy::too_many_arguments)]
-    fn solve(&mut self, nb: &Neighbors, vel: &mut [Vec3], kappa: &mut [f32], dt: f32, tol: f32, min_it: u32, max_it: u32, density: bool, warm: f32) -> (u32, f32) {
+    fn solve(&mut self, nb: &Neighbors, vel: &mut [Vec3], kappa: &mut [f32], kind: &[u8], dt: f32, tol: f32, min_it: u32, max_it: u32, density: bool, warm: f32) -> (u32, f32) {
         let n = vel.len();
         if n == 0 {
             return (0, 0.0);
@@ -253,7 +244,7 @@ impl Dfsph {
             self.delta[i] = k0;
         }
         if self.delta.iter().any(|&d| d != 0.0) {
-            self.apply(nb, vel, dt);
+            self.apply(nb, vel, kind, dt);
         }
         let scale = if density { 1.0 / (dt * dt) } else { 1.0 / dt };
         let mut it = 0u32;
@@ -294,7 +285,7 @@ impl Dfsph {
                 *d = err[i].max(0.0) * alpha[i] * scale;
                 *k += *d;
             });
-            self.apply(nb, vel, dt);
+            self.apply(nb, vel, kind, dt);
             it += 1;
         }
         (it, mean)
@@ -302,11 +293,11 @@ impl Dfsph {
 
     /// Divergence-free solver (Bender & Koschier 2017, Alg. 2): make the velocity
     /// field divergence-free; `kappa_v` is its κ, warm start and result.
-    pub fn divergence_solve(&mut self, nb: &Neighbors, params: &WaterParams, vel: &mut [Vec3], kappa_v: &mut [f32], dt: f32) {
+    pub fn divergence_solve(&mut self, nb: &Neighbors, params: &WaterParams, vel: &mut [Vec3], kappa_v: &mut [f32], kind: &[u8], dt: f32) {
         // warm start with the same velocity change as last time: κ_v dt is what carries over
         let warm = if self.last_div_dt > 0.0 { 0.5 * self.last_div_dt / dt } else { 0.0 };
         self.last_div_dt = dt;
-        let r = self.solve(nb, vel, kappa_v, dt, params.divergence_tolerance, params.min_iterations, params.max_iterations, false, warm);
+        let r = self.solve(nb, vel, kappa_v, kind, dt, params.divergence_tolerance, params.min_iterations, params.max_iterations, false, warm);
         self.iterations.0 = r.0;
         self.residuals.0 = r.1;
         self.totals.0 += r.0 as u64;
@@ -314,8 +305,8 @@ impl Dfsph {
 
     /// Constant-density solver (Alg. 3): correct the predicted velocities so that
     /// the density after the step is ρ0; `kappa` is its κ, warm start and result.
-    pub fn density_solve(&mut self, nb: &Neighbors, params: &WaterParams, vel: &mut [Vec3], kappa: &mut [f32], dt: f32) {
-        let r = self.solve(nb, vel, kappa, dt, params.density_tolerance, params.min_iterations, params.max_iterations, true, 0.5);
+    pub fn density_solve(&mut self, nb: &Neighbors, params: &WaterParams, vel: &mut [Vec3], kappa: &mut [f32], kind: &[u8], dt: f32) {
+        let r = self.solve(nb, vel, kappa, kind, dt, params.density_tolerance, params.min_iterations, params.max_iterations, true, 0.5);
         self.iterations.1 = r.0;
         self.residuals.1 = r.1;
         self.totals.1 += r.0 as u64;

@@ -312,6 +312,23 @@ impl SinkConfig {
     }
 }
 
+/// The axis (0 = x, 1 = y) and sign of an open boundary's velocity [m/s], which
+/// must be non-zero, horizontal and along x or y; errors name `field`.
+fn horizontal_axis(v: Vec3, field: &str) -> Result<(usize, f32)> {
+    let speed = v.length();
+    if !(v.is_finite() && speed > 0.0) {
+        return Err(FloodcrowdError::invalid(field, v, "a non-zero horizontal velocity along x or y [m/s]"));
+    }
+    let axis = if v.x.abs() >= 0.999 * speed {
+        0
+    } else if v.y.abs() >= 0.999 * speed {
+        1
+    } else {
+        return Err(FloodcrowdError::invalid(field, v, "a velocity along x or y (e.g. [5, 0, 0]) [m/s]"));
+    };
+    Ok((axis, v[axis].signum()))
+}
+
 /// An inflow buffer (SPEC §S3 open boundaries), in the kinematic form of the
 /// buffer zones of Federico et al. 2012 (Eur. J. Mech. B 34) and Tafuni et al.
 /// 2018 (CMAME 342): a box, at least one support radius thick along the flow,
@@ -363,13 +380,8 @@ impl Inlet {
     pub fn new(config: InletConfig, index: usize, spacing: f32, h: f32, clearance: f32, solids: &Solids) -> Result<Self> {
         let f = |name: &str| format!("water.inlets[{index}].{name}");
         let v = config.velocity;
+        let (axis, sign) = horizontal_axis(v, &f("velocity"))?;
         let speed = v.length();
-        if !(v.is_finite() && speed > 0.0) {
-            return Err(FloodcrowdError::invalid(f("velocity"), v, "a non-zero horizontal velocity along x or y [m/s]"));
-        }
-        let axis = if v.x.abs() >= 0.999 * speed { 0 } else if v.y.abs() >= 0.999 * speed { 1 } else {
-            return Err(FloodcrowdError::invalid(f("velocity"), v, "a velocity along x or y (e.g. [5, 0, 0]) [m/s]"));
-        };
         let b = Aabb::new(config.min, config.max);
         if !b.is_valid() || !solids.domain.bounds.contains(0.5 * (config.min + config.max)) {
             return Err(FloodcrowdError::invalid(f("min"), format!("min {} max {}", config.min, config.max), "a box with positive size whose centre lies in the domain"));
@@ -384,7 +396,6 @@ impl Inlet {
         if !config.surface.is_finite() {
             return Err(FloodcrowdError::invalid(f("surface"), config.surface, "a finite water level [m]"));
         }
-        let sign = v[axis].signum();
         let (u0, u1) = if sign > 0.0 { (config.min[axis], config.max[axis]) } else { (config.max[axis], config.min[axis]) };
         let t = 1 - axis;
         let nt = ((config.max[t] - config.min[t]) / spacing).floor() as usize;
@@ -394,8 +405,7 @@ impl Inlet {
             let tc = config.min[t] + (it as f32 + 0.5) * spacing;
             let (x, y) = if axis == 0 { (mid, tc) } else { (tc, mid) };
             for z in column_heights(solids, x, y, config.min.z, config.surface, spacing, clearance) {
-                let mut p = Vec3::new(x, y, z);
-                p[axis] = mid;
+                let p = Vec3::new(x, y, z);
                 if z < config.max.z && !solids.is_near_sideways(p, clearance) {
                     slots.push(p);
                 }
@@ -480,18 +490,11 @@ impl OutletConfig {
     /// Check the configuration; errors name `water.outlets[index]`.
     pub fn validate(&self, index: usize) -> Result<(usize, f32)> {
         let f = |name: &str| format!("water.outlets[{index}].{name}");
-        let v = self.velocity;
-        let speed = v.length();
-        if !(v.is_finite() && speed > 0.0) {
-            return Err(FloodcrowdError::invalid(f("velocity"), v, "a non-zero horizontal velocity along x or y [m/s]"));
-        }
-        let axis = if v.x.abs() >= 0.999 * speed { 0 } else if v.y.abs() >= 0.999 * speed { 1 } else {
-            return Err(FloodcrowdError::invalid(f("velocity"), v, "a velocity along x or y (e.g. [5, 0, 0]) [m/s]"));
-        };
+        let axis_sign = horizontal_axis(self.velocity, &f("velocity"))?;
         if !Aabb::new(self.min, self.max).is_valid() {
             return Err(FloodcrowdError::invalid(f("min"), format!("min {} max {}", self.min, self.max), "a box with positive size"));
         }
-        Ok((axis, v[axis].signum()))
+        Ok(axis_sign)
     }
 
     /// Is `p` inside the buffer box?

@@ -316,8 +316,12 @@ pub fn forces(
 }
 
 /// The next time step [s] and the largest speed [m/s] (SPEC §S3):
-/// `dt = min(λ h / (c + max|v|), 0.25 √(h / max|a|), max_dt)`, or the fixed step.
+/// `dt = min(λ h / (c + max|v|), 0.25 √(h / max|a|), max_dt)`, or the fixed
+/// step; for DFSPH `dt = min(λ h / max|v|, FORCE_DT √(h / max|a|), max_dt)`
+/// ([`crate::sph::dfsph::Dfsph::cfl_dt`], [`crate::sph::dfsph::Dfsph::FORCE_DT`]):
+/// the flow speed limits it, not a sound speed.
 pub fn choose_dt(params: &WaterParams, vel: &[Vec3], acc: &[Vec3]) -> (f32, f32) {
+    use crate::sph::dfsph::Dfsph;
     let vmax2 = vel.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, f32::max);
     let vmax = vmax2.sqrt();
     match params.time_step {
@@ -325,9 +329,13 @@ pub fn choose_dt(params: &WaterParams, vel: &[Vec3], acc: &[Vec3]) -> (f32, f32)
         TimeStepMode::Adaptive { cfl, max_dt, .. } => {
             let h = params.h();
             let amax = acc.par_iter().map(|a| a.length_squared()).reduce(|| 0.0, f32::max).sqrt();
-            let mut dt = cfl * h / (params.sound_speed() + vmax);
+            let (mut dt, force) = if params.solver == SolverKind::Dfsph {
+                (Dfsph::cfl_dt(params, vmax), Dfsph::FORCE_DT)
+            } else {
+                (cfl * h / (params.sound_speed() + vmax), 0.25)
+            };
             if amax > 0.0 {
-                dt = dt.min(0.25 * (h / amax).sqrt());
+                dt = dt.min(force * (h / amax).sqrt());
             }
             (dt.min(max_dt), vmax)
         }
