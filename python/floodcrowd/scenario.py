@@ -50,6 +50,36 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=False)
 
 
+SAFE_NAME = re.compile(r"^\w[\w.-]{0,99}$")
+"""A name that can be a file name in any folder: letters, digits, ``_``, ``-``
+and ``.`` (not first), at most 100 characters, no ``..``."""
+
+
+def safe_name(v: str) -> str:
+    """``v`` if it is a safe file name (see :data:`SAFE_NAME`), else a ValueError
+    saying what would be valid (run and study directories are made from it)."""
+    if not SAFE_NAME.match(v) or ".." in v:
+        raise ValueError("a plain file name (letters, digits, '_', '-', '.'; no '/', no '..', not absolute, "
+                         "at most 100 characters): run and study directories are named after it")
+    return v
+
+
+def read_toml_text(path: Path, what: str = "scenario") -> str:
+    """The text of a TOML file as UTF-8 (a UTF-8 byte-order mark is dropped);
+    a :class:`ScenarioError` naming the file when it cannot be read or is not
+    UTF-8 (TOML files are UTF-8 by definition)."""
+    try:
+        raw = path.read_bytes()
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read the {what} file ({e.strerror}).", file=str(path))
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        kind = "it starts with a UTF-16 byte-order mark" if raw[:2] in (b"\xff\xfe", b"\xfe\xff") else f"byte {e.start} is not UTF-8"
+        raise ScenarioError(f"{path}: not a UTF-8 text file ({kind}); TOML files must be UTF-8: save the {what} as UTF-8.",
+                            file=str(path)) from None
+
+
 def _finite(v):
     if isinstance(v, (int, float)) and not math.isfinite(v):
         raise ValueError("must be a finite number (got NaN or infinity)")
@@ -62,8 +92,10 @@ def _finite(v):
 class Meta(_Model):
     """``[meta]``: what the scenario is."""
 
-    name: str = "scenario"
+    name: str = Field(default="scenario", description="names the run directory (runs/NAME): a plain file name")
     description: str = ""
+
+    _safe = field_validator("name")(lambda cls, v: safe_name(v))
 
 
 class RunSettings(_Model):
@@ -71,8 +103,8 @@ class RunSettings(_Model):
 
     duration: float = Field(gt=0, description="simulated time [s]")
     output_rate: float = Field(default=25.0, gt=0, description="frames per simulated second [1/s]")
-    seed: int = Field(default=0, ge=0)
-    threads: int = Field(default=0, ge=0, description="worker threads; 0 = one per core")
+    seed: int = Field(default=0, ge=0, le=2**64 - 1, description="random seed (0 to 2^64 - 1)")
+    threads: int = Field(default=0, ge=0, le=4096, description="worker threads; 0 = one per core")
     spin_up: float = Field(default=0.0, ge=0, description="the water runs this long alone before the people are placed and the clock starts [s]")
 
     _fin_spin = field_validator("spin_up", "duration")(lambda cls, v: _finite(v))
@@ -267,7 +299,10 @@ class Dist(_Model):
         if self.distribution == "uniform" and (self.min is None or self.max is None):
             raise ValueError("a uniform distribution needs 'min' and 'max'")
         if self.min is not None and self.max is not None and self.max < self.min:
-            raise ValueError(f"max {self.max} is below min {self.min}")
+            raise ValueError(f"max = {self.max} is below min = {self.min}")
+        if self.distribution == "normal" and self.min is not None and self.max is not None and self.mean is not None \
+                and not self.min <= self.mean <= self.max:
+            raise ValueError(f"mean = {self.mean} outside [min, max] = [{self.min}, {self.max}]")
         return self
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
@@ -312,6 +347,21 @@ class AgentGroup(_Model):
     wall_distance: float = Field(default=0.3, ge=0, description="from the spawn polygon's edges [m]")
 
     _fin = field_validator("spawn", "positions", "goal", "goal_line")(lambda cls, v: _finite(v) if v is not None else v)
+
+    @field_validator("radius", "height", "mass", "speed", "age", mode="before")
+    @classmethod
+    def _dist(cls, v):
+        # a table is a distribution: validate it as one, so that its own fault
+        # (min > max, sd < 0, a missing mean) is the message, not the union's
+        if isinstance(v, dict):
+            try:
+                return Dist.model_validate(v)
+            except ValidationError as e:
+                first = e.errors()[0]
+                where = ".".join(str(k) for k in first["loc"])
+                what = first["msg"].removeprefix("Value error, ")
+                raise ValueError(f"a valid distribution ({where + ' = ' + repr(first.get('input')) + ': ' if where else ''}{what})") from None
+        return v
 
     @model_validator(mode="after")
     def _where(self):
@@ -747,7 +797,7 @@ def validation_error(e: ValidationError, source, text, root=None) -> ScenarioErr
         return err
     if isinstance(value, dict):
         value = "{...}"
-    return _err(source, field, value, first["msg"].removeprefix("Value error, "), line)
+    return _err(source, field, value, first["msg"].removeprefix("Value error, ").removeprefix("Input should be "), line)
 
 
 def apply_override(data: dict, assignment: str, source=None) -> None:
@@ -788,11 +838,7 @@ def load_scenario(src: Union[str, Path, dict], overrides: Optional[list[str]] = 
     if isinstance(src, dict):
         return _validate(src, overrides, None, None)
     source = Path(src)
-    try:
-        text = source.read_text()
-    except OSError as e:
-        raise ScenarioError(f"{source}: cannot read the scenario file ({e.strerror}).", file=str(source))
-    return loads_scenario(text, overrides, source)
+    return loads_scenario(read_toml_text(source), overrides, source)
 
 
 def loads_scenario(text: str, overrides: Optional[list[str]] = None, source: Optional[Union[str, Path]] = None) -> Scenario:
@@ -902,6 +948,95 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
         p = ring_problem(sc.navigation.outer)
         if p:
             raise _err(src, "navigation.outer", [list(v) for v in sc.navigation.outer], f"a simple polygon ({p})", _line_of(text, ("navigation", "outer")))
+    h = sc.hazard
+    if h.divergence_low >= h.divergence_high:
+        raise _err(src, "hazard.divergence_low", h.divergence_low,
+                   f"a value below hazard.divergence_high = {h.divergence_high} [1/s] (the window DivergenceL < ∇·v < DivergenceH)",
+                   _line_of(text, ("hazard", "divergence_low")))
+    _check_places(sc, text)
+
+
+def _check_places(sc: Scenario, text: Optional[str]) -> None:
+    """Every place a scenario names lies where people can be: navigation holes
+    inside the outer ring; spawn areas, positions and goals inside the walkable
+    area (the navigation area, or the domain's footprint, minus the buildings);
+    safe zones on walkable ground and reachable on foot from the agents; known
+    zones that exist. Geometry by shapely (SPEC §S5: the walkable area is the
+    navigation mesh's domain)."""
+    import shapely
+    from shapely.geometry import Point, Polygon, box
+
+    src = sc._source
+    lo, hi = sc.domain.min, sc.domain.max
+    if sc.navigation is not None:
+        outer = Polygon(sc.navigation.outer)
+        area = outer
+        for i, hole in enumerate(sc.navigation.holes):
+            hp = Polygon(hole) if len(hole) >= 3 else None
+            if hp is None or not hp.is_valid or not outer.contains(hp):
+                raise _err(src, f"navigation.holes[{i}]", [list(v) for v in hole],
+                           "a simple polygon of at least 3 points inside navigation.outer", _line_of(text, ("navigation", "holes")))
+            area = area.difference(hp)
+    else:
+        area = box(lo[0], lo[1], hi[0], hi[1])
+    blds = [Polygon(b.polygon) for b in sc.buildings]
+    walk = area.difference(shapely.union_all(blds)) if blds else area
+    parts = list(getattr(walk, "geoms", [walk]))
+
+    def where(q) -> Optional[str]:
+        """Why the point q is not walkable, or None."""
+        pt = Point(q)
+        for bi, bp in enumerate(blds):
+            if bp.contains(pt):
+                return f"it lies inside buildings[{bi}]"
+        if not (lo[0] <= q[0] <= hi[0] and lo[1] <= q[1] <= hi[1]):
+            return f"it lies outside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]"
+        if walk.distance(pt) > 1e-9:
+            return "it lies outside the navigation area"
+        return None
+
+    starts = []  # (group, the walkable part its people start in)
+    for gi, g in enumerate(sc.agents):
+        if g.spawn is not None:
+            sp = Polygon(g.spawn)
+            for k, q in enumerate(g.spawn):
+                if not (lo[0] <= q[0] <= hi[0] and lo[1] <= q[1] <= hi[1]):
+                    raise _err(src, f"agents[{gi}].spawn[{k}]", list(q), f"a point inside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]",
+                               _line_of(text, ("agents", "spawn")))
+            if sp.intersection(walk).area < 1e-6 * max(sp.area, 1e-12):
+                raise _err(src, f"agents[{gi}].spawn", [list(v) for v in g.spawn], "a polygon that overlaps the walkable area (it lies inside buildings or navigation holes)",
+                           _line_of(text, ("agents", "spawn")))
+            starts += [(gi, j) for j, pp in enumerate(parts) if pp.intersection(sp).area > 0]
+        else:
+            for k, q in enumerate(g.positions or []):
+                why = where(q)
+                if why:
+                    raise _err(src, f"agents[{gi}].positions[{k}]", list(q), f"a point on the walkable area ({why})", _line_of(text, ("agents", "positions")))
+                starts += [(gi, j) for j, pp in enumerate(parts) if pp.distance(Point(q)) <= 1e-9]
+        goals = [("goal", g.goal)] if g.goal is not None else []
+        if g.goal_line is not None:
+            goals += [(f"goal_line[{k}]", q) for k, q in enumerate(g.goal_line)]
+        for name, q in goals:
+            why = where(q)
+            if why:
+                raise _err(src, f"agents[{gi}].{name}", list(q), f"a point on the walkable area ({why})", _line_of(text, ("agents", name.split("[")[0])))
+        for k, z in enumerate(g.known_zones):
+            if not 0 <= z < len(sc.safe_zones):
+                raise _err(src, f"agents[{gi}].known_zones[{k}]", z, f"the index of a safe zone (0..{len(sc.safe_zones) - 1})" if sc.safe_zones else "an index of a safe zone (the scenario has none)",
+                           _line_of(text, ("agents", "known_zones")))
+    reached = {j for _, j in starts}
+    for i, z in enumerate(sc.safe_zones):
+        zp = Polygon(z.polygon)
+        on = [j for j, pp in enumerate(parts) if pp.intersection(zp).area > 1e-6 * zp.area]
+        if not on:
+            bi = next((bi for bi, bp in enumerate(blds) if bp.intersection(zp).area > 0.5 * zp.area), None)
+            why = f"it lies inside buildings[{bi}]" if bi is not None else "it has no walkable ground"
+            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon], f"a polygon with walkable ground in it ({why})",
+                       _line_of(text, ("safe_zones", "polygon")))
+        if sc.agents and not reached.intersection(on):
+            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon],
+                       "a zone reachable on foot from the agents (the walkable ground it lies on is cut off from every agent's start by buildings or navigation holes)",
+                       _line_of(text, ("safe_zones", "polygon")))
 
 
 def _available_memory() -> Optional[float]:

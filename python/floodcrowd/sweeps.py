@@ -33,10 +33,10 @@ from pathlib import Path
 from typing import Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from floodcrowd.errors import FloodcrowdError, ScenarioError
-from floodcrowd.scenario import loads_scenario, scenario_path, validation_error
+from floodcrowd.scenario import loads_scenario, read_toml_text, safe_name, scenario_path, validation_error
 
 METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "casualties")
 """The summary figures the study report plots against each varied parameter."""
@@ -73,7 +73,7 @@ class ParameterSpec(_Model):
 class SweepTable(_Model):
     """``[sweep]``: the base scenario, the design and the replicates."""
 
-    name: str = ""
+    name: str = Field(default="", description="names the study directory (studies/NAME): a plain file name; default the sweep file's stem")
     scenario: str = Field(min_length=1, description="a built-in scenario name or a TOML path (relative to the sweep file)")
     design: Literal["grid", "zip", "random"] = "grid"
     samples: Optional[int] = Field(default=None, ge=1, description="random: number of points drawn")
@@ -83,6 +83,8 @@ class SweepTable(_Model):
     seeds: Optional[list[int]] = Field(default=None, min_length=1, description="explicit seeds per point (instead of replicates)")
     set: list[str] = Field(default=[], description="overrides applied to every member, as --set KEY=VALUE")
     threads: int = Field(default=1, ge=1, description="threads per member run")
+
+    _safe = field_validator("name")(lambda cls, v: safe_name(v) if v else v)
 
 
 class SweepSpec(_Model):
@@ -174,11 +176,9 @@ def load_sweep(src: Union[str, Path, dict]) -> tuple[SweepSpec, Optional[Path]]:
         data = src
     else:
         path = Path(src)
+        text = read_toml_text(path, "sweep")
         try:
-            text = path.read_text()
             data = tomllib.loads(text)
-        except OSError as e:
-            raise ScenarioError(f"{path}: cannot read the sweep file ({e.strerror}).", file=str(path))
         except tomllib.TOMLDecodeError as e:
             raise ScenarioError(f"{path}: not valid TOML: {e}.", file=str(path))
     try:
