@@ -1,4 +1,6 @@
-"""A run stopped with SIGINT half-way keeps what it wrote and is marked incomplete."""
+"""A run stopped half-way keeps what it wrote: SIGINT, SIGTERM and SIGHUP mark
+it interrupted and exit non-zero; a run killed outright (SIGKILL) keeps every
+block of trajectories it wrote, and `load_run` says it is incomplete."""
 
 import json
 import signal
@@ -7,47 +9,95 @@ import sys
 import time
 
 import numpy as np
+import pytest
 
 import floodcrowd
-from floodcrowd.runs import load_water_frames
+from floodcrowd.runs import IncompleteRunWarning, load_water_frames
+
+SCENE = (
+    "[run]\nduration = 30.0\noutput_rate = 50.0\nblock_frames = 5\n"
+    "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [0.6, 0.1, 0.4]\n"
+    "[water]\nspacing = 0.01\nstiffness = 2500.0\n"
+    "[[water.blocks]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.1, 0.3]\n"
+    "[[agents]]\npositions = [[0.45, 0.05]]\nradius = 0.04\nheight = 0.3\nmass = 2.0\n"
+)
 
 
-def test_sigint_leaves_a_loadable_run_marked_interrupted(tmp_path):
+def _start(tmp_path):
     scen = tmp_path / "long.toml"
-    scen.write_text(
-        "[run]\nduration = 30.0\noutput_rate = 50.0\n"
-        "[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [0.6, 0.1, 0.4]\n"
-        "[water]\nspacing = 0.01\nstiffness = 2500.0\n"
-        "[[water.blocks]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.2, 0.1, 0.3]\n"
-        "[[agents]]\npositions = [[0.45, 0.05]]\nradius = 0.04\nheight = 0.3\nmass = 2.0\n"
-    )
+    scen.write_text(SCENE)
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    index = out / "water" / "index.json"
+    return proc, out
+
+
+def _wait(proc, ready, what):
     deadline = time.time() + 120
     while time.time() < deadline:
-        if index.exists() and len(json.loads(index.read_text() or "[]")) >= 3:
-            break
+        if ready():
+            return
+        if proc.poll() is not None:
+            raise AssertionError(f"the run ended before {what}: {proc.communicate()}")
         time.sleep(0.2)
-    else:
-        proc.kill()
-        raise AssertionError("the run wrote no frames")
-    proc.send_signal(signal.SIGINT)
+    proc.kill()
+    raise AssertionError(f"the run wrote no {what}")
+
+
+def _frames_written(out):
+    index = out / "water" / "index.json"
+    try:
+        return len(json.loads(index.read_text() or "[]")) if index.exists() else 0
+    except json.JSONDecodeError:
+        return 0
+
+
+@pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
+                         ids=["SIGINT", "SIGTERM", "SIGHUP"])
+def test_stop_signal_leaves_a_loadable_run_marked_interrupted(tmp_path, sig, status):
+    proc, out = _start(tmp_path)
+    _wait(proc, lambda: _frames_written(out) >= 12, "frames")
+    t_sig = time.time()
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
+    assert time.time() - t_sig < 20, "exits within seconds of the signal"
+    assert proc.returncode == status, err
     assert "Traceback" not in err and "interrupted" in err
     meta = json.loads((out / "metadata.json").read_text())
     summary = json.loads((out / "summary.json").read_text())
     assert meta["status"] == summary["status"] == "interrupted"
     assert 0 < summary["simulated_time_s"] < 30.0
     frames = list(load_water_frames(out))
-    assert len(frames) >= 3
+    assert len(frames) >= 12
     times = [f[0] for f in frames]
     assert np.all(np.diff(times) > 0)
     assert all(np.isfinite(f[1]).all() for f in frames)
     # the whole directory loads, with the agents written up to the interruption
-    run = floodcrowd.load_run(out)
-    assert run.status == "interrupted" and not run.complete
+    with pytest.warns(IncompleteRunWarning):
+        run = floodcrowd.load_run(out)
+    assert run.status == "interrupted" and run.incomplete
     traj = run.agents()
-    assert traj["frame"].nunique() >= 3 and traj["time"].max() <= summary["simulated_time_s"] + 1e-9
+    assert traj["frame"].nunique() >= 12 and traj["time"].max() <= summary["simulated_time_s"] + 1e-9
+    # every frame up to the stop, the last partial block included
+    assert traj["frame"].max() == len(frames) - 1
+    assert not (out / "agents.parts").exists()
+    td = run.to_pedpy()
+    assert len(td.data) == len(traj)
+
+
+def test_sigkill_keeps_every_block_written(tmp_path):
+    proc, out = _start(tmp_path)
+    parts = out / "agents.parts"
+    _wait(proc, lambda: parts.is_dir() and len(list(parts.glob("part-*.parquet"))) >= 3, "blocks")
+    proc.kill()
+    proc.communicate(timeout=30)
+    n_parts = len(list(parts.glob("part-*.parquet")))
+    with pytest.warns(IncompleteRunWarning, match="incomplete"):
+        run = floodcrowd.load_run(out)
+    assert run.status == "running" and run.incomplete and run.summary is None
+    traj = run.agents()
+    # whole blocks of 5 frames, in order, from frame 0
+    frames = np.sort(traj["frame"].unique())
+    assert len(frames) == 5 * n_parts and np.array_equal(frames, np.arange(5 * n_parts))
+    assert np.isfinite(traj[["x", "y"]].to_numpy()).all()
+    assert run.events() is not None

@@ -40,9 +40,11 @@ def cmd_run(args) -> int:
           f"h = {sim.world.support_radius:.4f} m, {sim.world.num_agents} agents, {sim.world.threads} threads -> {out}", file=sys.stderr)
     try:
         summary = run_to_dir(sim, out, progress=not args.quiet)
-    except KeyboardInterrupt:
-        print(f"interrupted at t = {sim.time:.3f} s; what was written is in {out} (marked incomplete)", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        from floodcrowd.errors import exit_status
+
+        print(f"interrupted ({e or 'SIGINT'}) at t = {sim.time:.3f} s; what was written is in {out} (marked incomplete)", file=sys.stderr)
+        return exit_status(e)
     _print_summary(summary)
     return 0
 
@@ -228,9 +230,11 @@ def cmd_sweep(args) -> int:
     out = Path(args.output or f"studies/{spec.sweep.name or path.stem}")
     try:
         df = sweep(path, out, scheduler=args.scheduler, workers=args.workers, progress=not args.quiet)
-    except KeyboardInterrupt:
-        print(f"interrupted; finished members are in {out}/study.parquet (rerun the same command to resume)", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        from floodcrowd.errors import exit_status
+
+        print(f"interrupted ({e or 'SIGINT'}); finished members are in {out}/study.parquet (rerun the same command to resume)", file=sys.stderr)
+        return exit_status(e)
     print(f"study: {out}/study.parquet ({df.attrs['ran']} members run, {df.attrs['skipped']} already complete, {df.attrs['wall_s']:.1f} s)")
     print(format_table(df))
     print(f"report: floodcrowd report {out}")
@@ -402,9 +406,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from floodcrowd.errors import BlowUpError, FloodcrowdError, ScenarioError
+    from floodcrowd.errors import BlowUpError, FloodcrowdError, ScenarioError, exit_status, handle_stop_signals
 
     args = build_parser().parse_args(argv)
+    handle_stop_signals()  # SIGTERM and SIGHUP stop a run as Ctrl-C does
     try:
         return args.func(args)
     except ScenarioError as e:
@@ -416,9 +421,9 @@ def main(argv=None) -> int:
     except (FloodcrowdError, FileNotFoundError) as e:  # a missing run directory or file: the message names it
         print(f"error: {e}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        print(f"interrupted ({e or 'SIGINT'})", file=sys.stderr)
+        return exit_status(e)
 
 
 if __name__ == "__main__":

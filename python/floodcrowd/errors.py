@@ -26,3 +26,36 @@ class ScenarioError(_NativeScenarioError):
         self.value = value
         self.expected = expected
         self.line = line
+
+
+class Terminated(KeyboardInterrupt):
+    """The process was asked to stop by SIGTERM or SIGHUP (a batch scheduler's
+    time limit, ``docker stop``, a closed terminal): handled as Ctrl-C is, so a
+    run keeps what it wrote and is marked interrupted. ``signum`` is the signal."""
+
+    def __init__(self, signum: int):
+        import signal
+
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def exit_status(e: KeyboardInterrupt) -> int:
+    """The shell's status for a stop by signal: 128 + the signal (130 for Ctrl-C)."""
+    return 128 + getattr(e, "signum", 2)
+
+
+def handle_stop_signals() -> None:
+    """Turn SIGTERM and SIGHUP into :class:`Terminated` in the main thread (the
+    core releases the GIL between chunks of steps, so they land within a chunk)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def raise_terminated(signum, frame):
+        raise Terminated(signum)
+
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, raise_terminated)

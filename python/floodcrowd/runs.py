@@ -8,6 +8,13 @@ Layout (issue 5 settles the final form; this is the water-only version):
       water/frame_00000.npz    one file per output frame: positions [(N,3) f32],
                                speed [(N,) f16] [m/s], ids [(N,) u32], time [s]
       water/index.json         frame number -> time [s], particle count
+      agents.parts/, events.parts/
+                               while the run goes on: one Parquet file per block of
+                               `run.block_frames` frames (and the events of that
+                               block), written whole and renamed into place; merged
+                               into agents.parquet and events.parquet when the run
+                               ends (also when interrupted), so a run killed outright
+                               (SIGKILL, power cut) loses at most its last block
       agents.parquet           one row per agent per frame: id, frame, time [s],
                                x, y, z [m], vx, vy [m/s], state, depth [m],
                                flow_speed [m/s], hazard (PedPy reads id/frame/x/y)
@@ -21,17 +28,21 @@ Layout (issue 5 settles the final form; this is the water-only version):
                                their planned paths at the start [m]
       summary.json             water budget, agents by state, steps, wall time
 
-``metadata.json`` has ``status``: ``running`` while the run goes on, then
-``complete``, ``interrupted`` (Ctrl-C) or ``failed`` (with the error). Frames
-already written stay readable in every case.
+``metadata.json`` has ``status``: ``running`` while the run goes on (or when it
+was killed outright), then ``complete``, ``interrupted`` (Ctrl-C, SIGTERM,
+SIGHUP) or ``failed`` (with the error). Frames already written stay readable
+in every case; :func:`load_run` of a run that is not ``complete`` warns that it
+is incomplete and reads the blocks written.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import time
+import warnings
 from pathlib import Path
 from typing import Optional
 
@@ -71,7 +82,10 @@ class RunRecorder:
         if self.has_water:
             (self.dir / "water").mkdir(exist_ok=True)
         self.index: list[dict] = []
-        self.agent_rows: list[dict] = []
+        self.agent_rows: list[dict] = []  # the frames of the block being filled
+        self.block_frames = int(sim.scenario.run.block_frames)
+        self.blocks = 0  # blocks written to agents.parts/
+        self.events_written = 0  # events written to events.parts/
         self.hazard: Optional[dict] = None
         self.t_start = time.time()
         self.meta = {
@@ -148,20 +162,63 @@ class RunRecorder:
             "vx": v[alive, 0], "vy": v[alive, 1], "state": st[alive], "depth": a.depth[alive],
             "flow_speed": a.flow_speed[alive], "hazard": a.hazard[alive],
         })
+        if len(self.agent_rows) >= self.block_frames:
+            self._flush_block()
 
-    def _write_agents(self) -> dict:
+    def _agent_table(self, rows: list[dict]):
         import pandas as pd
 
+        from floodcrowd.simulation import STATES
+
+        df = pd.DataFrame({k: np.concatenate([r[k] for r in rows]) for k in rows[0]})
+        df["state"] = pd.Categorical.from_codes(df["state"].astype(int), categories=list(STATES))
+        return df
+
+    def _flush_block(self) -> None:
+        """Write the buffered frames (and the events since the last block) as one
+        block: each file written whole, then renamed into place."""
+        if not self.agent_rows:
+            return
+        for sub in ("agents.parts", "events.parts"):
+            (self.dir / sub).mkdir(exist_ok=True)
+        name = f"part-{self.blocks:05d}.parquet"
+        ev = self.sim.agents.events(self.events_written)
+        tmp = self.dir / "events.parts" / (name + ".tmp")
+        ev.to_parquet(tmp, index=False)
+        os.replace(tmp, self.dir / "events.parts" / name)
+        tmp = self.dir / "agents.parts" / (name + ".tmp")
+        self._agent_table(self.agent_rows).to_parquet(tmp, index=False)
+        os.replace(tmp, self.dir / "agents.parts" / name)
+        self.events_written += len(ev)
+        self.blocks += 1
+        self.agent_rows = []
+        if self.hazard is not None:  # the maxima so far, for a run killed before its end
+            self._write_hazard()
+
+    def _write_hazard(self) -> None:
+        tmp = self.dir / "hazard.tmp.npz"
+        np.savez(tmp, **self.hazard)
+        os.replace(tmp, self.dir / "hazard.npz")
+
+    def _write_agents(self) -> dict:
+        """Merge the blocks into agents.parquet and events.parquet (atomically)
+        and drop the parts."""
         from floodcrowd.simulation import STATES
 
         w = self.sim.world
         if not w.num_agents:
             return {}
-        if self.agent_rows:
-            df = pd.DataFrame({k: np.concatenate([r[k] for r in self.agent_rows]) for k in self.agent_rows[0]})
-            df["state"] = pd.Categorical.from_codes(df["state"].astype(int), categories=list(STATES))
-            df.to_parquet(self.dir / "agents.parquet", index=False)
-        self.sim.agents.events().to_parquet(self.dir / "events.parquet", index=False)
+        self._flush_block()
+        parts = self.dir / "agents.parts"
+        if parts.is_dir():
+            tmp = self.dir / "agents.parquet.tmp"
+            _read_parts(parts).to_parquet(tmp, index=False)
+            os.replace(tmp, self.dir / "agents.parquet")
+        tmp = self.dir / "events.parquet.tmp"  # every event, from the core (also those after the last block)
+        self.sim.agents.events().to_parquet(tmp, index=False)
+        os.replace(tmp, self.dir / "events.parquet")
+        for sub in ("agents.parts", "events.parts"):
+            shutil.rmtree(self.dir / sub, ignore_errors=True)
         st = self.sim.agents.states
         return {"agents": int(w.num_agents), "by_state": {s: int((st == s).sum()) for s in STATES},
                 "events": int(w.num_events), "max_hazard_met": float(np.max(self.sim.agents.max_hazard))}
@@ -170,7 +227,7 @@ class RunRecorder:
         """Write the summary and the final status; returns the summary."""
         w = self.sim.world
         if self.hazard is not None:
-            np.savez(self.dir / "hazard.npz", **self.hazard)
+            self._write_hazard()
         wall = time.time() - self.t_start
         summary = {
             "status": status,
@@ -216,6 +273,17 @@ def run_to_dir(sim: Simulation, run_dir: Path, progress: bool = True, until: Opt
     return rec.finish("complete")
 
 
+def _read_parts(parts: Path):
+    """The blocks in ``parts`` (``part-NNNNN.parquet``, in order) as one
+    DataFrame; a half-written ``.tmp`` file is ignored."""
+    import pandas as pd
+
+    files = sorted(parts.glob("part-*.parquet"))
+    if not files:
+        return None
+    return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+
+
 def load_water_frames(run_dir: Path):
     """Iterate ``(time [s], positions [(N,3) f32], speed [(N,) f16], ids)`` over a run's frames."""
     run_dir = Path(run_dir)
@@ -247,23 +315,33 @@ class Run:
         return self.status == "complete"
 
     @property
+    def incomplete(self) -> bool:
+        """True unless the run ended normally: interrupted, failed, or killed
+        outright (status still ``running``; what it wrote up to its last block
+        is read back)."""
+        return not self.complete
+
+    @property
     def frame_rate(self) -> float:
         """Output frames per simulated second [1/s]."""
         return float(self.scenario["run"]["output_rate"])
 
     def agents(self):
         """Agent trajectories, one row per agent per frame (pandas DataFrame), or None without agents."""
-        import pandas as pd
-
-        p = self.dir / "agents.parquet"
-        return pd.read_parquet(p) if p.exists() else None
+        return self._table("agents")
 
     def events(self):
         """Every change of agent state (pandas DataFrame), or None without agents."""
+        return self._table("events")
+
+    def _table(self, name: str):
         import pandas as pd
 
-        p = self.dir / "events.parquet"
-        return pd.read_parquet(p) if p.exists() else None
+        p = self.dir / f"{name}.parquet"
+        if p.exists():
+            return pd.read_parquet(p)
+        parts = self.dir / f"{name}.parts"
+        return _read_parts(parts) if parts.is_dir() else None
 
     def hazard(self) -> Optional[dict]:
         """Per-cell maxima over the run (origin [m], cell [m], max_depth [m],
@@ -291,5 +369,15 @@ class Run:
 
 
 def load_run(run_dir) -> Run:
-    """Read a run directory written by ``floodcrowd run`` (also an interrupted one)."""
-    return Run(Path(run_dir))
+    """Read a run directory written by ``floodcrowd run`` (also an interrupted
+    one, or one killed outright: then a warning says it is incomplete and the
+    trajectories are those of every block written)."""
+    run = Run(Path(run_dir))
+    if run.incomplete:
+        how = {"running": "still running, or killed before it could say so"}.get(run.status, run.status)
+        warnings.warn(f"{run.dir}: incomplete run ({how}); what it wrote is read back", IncompleteRunWarning, stacklevel=2)
+    return run
+
+
+class IncompleteRunWarning(UserWarning):
+    """:func:`load_run` read a run that did not end normally."""

@@ -106,6 +106,7 @@ class RunSettings(_Model):
     seed: int = Field(default=0, ge=0, le=2**64 - 1, description="random seed (0 to 2^64 - 1)")
     threads: int = Field(default=0, ge=0, le=4096, description="worker threads; 0 = one per core")
     spin_up: float = Field(default=0.0, ge=0, description="the water runs this long alone before the people are placed and the clock starts [s]")
+    block_frames: int = Field(default=25, ge=1, le=100_000, description="frames per block of trajectories written while the run goes on (a run killed outright loses at most one block)")
 
     _fin_spin = field_validator("spin_up", "duration")(lambda cls, v: _finite(v))
 
