@@ -28,15 +28,17 @@ $(VENV)/.ext: $(VENV)/.deps $(RUST_SRC)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin develop --release --quiet
 	touch $@
 
-# the web viewer (TypeScript + three.js, built by vite into viewer/dist)
+# the web viewer (TypeScript + three.js, built by vite into the package: python/floodcrowd/viewer_dist)
 viewer/node_modules/.stamp: viewer/package.json viewer/package-lock.json
 	cd viewer && npm ci --no-audit --no-fund --silent
 	touch $@
 
-viewer/dist/index.html: viewer/node_modules/.stamp $(VIEWER_SRC)
+VIEWER_DIST := python/floodcrowd/viewer_dist/index.html
+
+$(VIEWER_DIST): viewer/node_modules/.stamp $(VIEWER_SRC)
 	cd viewer && npm run --silent build
 
-viewer: viewer/dist/index.html
+viewer: $(VIEWER_DIST)
 
 build: $(VENV)/.ext viewer
 
@@ -47,6 +49,7 @@ test-rust:
 	cargo test --release --workspace --exclude floodcrowd-py
 
 test-python: build
+	tools/ensure-chromium.sh
 	$(PY) -m pytest -q tests
 
 test: test-rust test-python
@@ -55,4 +58,4 @@ bench: build
 	$(PY) benchmarks/sph_vs_splishsplash.py
 
 clean:
-	rm -rf target $(VENV) runs viewer/node_modules viewer/dist
+	rm -rf target $(VENV) runs viewer/node_modules viewer/dist python/floodcrowd/viewer_dist

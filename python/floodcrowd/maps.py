@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-MAP_DIR = Path(__file__).resolve().parents[2] / "scenarios" / "maps"
+MAP_DIR = Path(__file__).resolve().parent / "scenarios" / "maps"
 
 
 @dataclass

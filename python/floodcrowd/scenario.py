@@ -28,7 +28,7 @@ from floodcrowd.errors import ScenarioError
 Vec3 = tuple[float, float, float]
 Vec2 = tuple[float, float]
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "scenarios"
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 """The built-in scenarios (`floodcrowd scenarios` lists them)."""
 
 

@@ -90,7 +90,7 @@ def dam_break(scenario: Optional[Path] = None, spacing: Optional[float] = None, 
     """Run the dam break and compare its front with Martin & Moyce."""
     import time
 
-    path = Path(scenario) if scenario else Path(__file__).resolve().parents[2] / "scenarios" / "dam_break.toml"
+    path = Path(scenario) if scenario else Path(__file__).resolve().parent / "scenarios" / "dam_break.toml"
     sc = load_scenario(path)
     if spacing is not None:
         sc.water.spacing = spacing

@@ -1,4 +1,4 @@
-"""``floodcrowd view RUN``: serve the web viewer (``viewer/dist``) and a run's
+"""``floodcrowd view RUN``: serve the web viewer (``viewer_dist``, built from ``viewer/`` into the package) and a run's
 data on 127.0.0.1 only, and open a browser unless ``--no-browser``.
 
 Endpoints (all read-only, all from the run directory):
@@ -27,7 +27,7 @@ import numpy as np
 from floodcrowd.runs import load_run
 from floodcrowd.simulation import STATES
 
-DIST = Path(__file__).resolve().parents[2] / "viewer" / "dist"
+DIST = Path(__file__).resolve().parent / "viewer_dist"
 
 
 class RunData:
