@@ -101,3 +101,56 @@ def test_sigkill_keeps_every_block_written(tmp_path):
     assert len(frames) == 5 * n_parts and np.array_equal(frames, np.arange(5 * n_parts))
     assert np.isfinite(traj[["x", "y"]].to_numpy()).all()
     assert run.events() is not None
+
+
+RESUME_SCENE = SCENE.replace("duration = 30.0", "duration = 1.2").replace("block_frames = 5", "block_frames = 5\ncheckpoint_interval = 0.3")
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    """The uninterrupted run, once for the tests below."""
+    tmp_path = tmp_path_factory.mktemp("full")
+    scen = tmp_path / "full.toml"
+    scen.write_text(RESUME_SCENE)
+    out = tmp_path / "full"
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q", "--threads", "2"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
+def test_resume_gives_the_uninterrupted_run(tmp_path, full_run, sig):
+    full = full_run
+    scen = tmp_path / "cut.toml"
+    scen.write_text(RESUME_SCENE)
+    out = tmp_path / "cut"
+    proc = subprocess.Popen([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q", "--threads", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait(proc, lambda: (out / "checkpoint.json").exists(), "checkpoint")
+    proc.send_signal(sig)
+    proc.communicate(timeout=60)
+    ck = json.loads((out / "checkpoint.json").read_text())
+    assert 0 < ck["time"] < 1.2
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "run", "--resume", str(out), "-q"], capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    a, b = floodcrowd.load_run(full), floodcrowd.load_run(out)  # complete: no warning
+    assert b.complete and b.metadata["resumed"][0]["at_frame"] == ck["frame"]
+    ta, tb = a.agents(), b.agents()
+    assert len(ta) == len(tb) and ta["frame"].max() == tb["frame"].max() == 60
+    # bit-identical trajectories, before and after the resume point
+    for col in ("frame", "id", "time", "x", "y", "z", "vx", "vy", "depth", "flow_speed", "hazard"):
+        assert np.array_equal(ta[col].to_numpy(), tb[col].to_numpy()), col
+    assert (ta["state"] == tb["state"]).all()
+    fa, fb = list(a.water_frames()), list(b.water_frames())
+    assert len(fa) == len(fb) == 61
+    for (t1, p1, _, i1), (t2, p2, _, i2) in zip(fa, fb):
+        assert t1 == t2 and np.array_equal(i1, i2) and np.array_equal(p1, p2)
+    assert a.summary["water_budget"] == b.summary["water_budget"]
+    assert np.array_equal(a.hazard()["max_hr"], b.hazard()["max_hr"])
+
+
+def test_resume_refuses_what_it_cannot_continue(full_run):
+    full = full_run
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "run", "--resume", str(full)], capture_output=True, text=True)
+    assert res.returncode == 2 and "complete" in res.stderr and "Traceback" not in res.stderr

@@ -25,9 +25,26 @@ from floodcrowd.scenario import SCENARIO_DIR, scenario_path as _builtin
 
 
 def cmd_run(args) -> int:
-    from floodcrowd.runs import run_to_dir
+    from floodcrowd.errors import ScenarioError
+    from floodcrowd.runs import resume_run, run_to_dir
     from floodcrowd.scenario import load_scenario
     from floodcrowd.simulation import Simulation
+
+    if args.resume:
+        if args.scenario or args.set or args.duration is not None or args.output_rate is not None or args.output:
+            raise ScenarioError("--resume RUN_DIR goes on with that run as it was configured: give no scenario, -o, --set, --duration or --output-rate with it")
+        print(f"resuming {args.resume} from its last checkpoint", file=sys.stderr)
+        try:
+            summary = resume_run(args.resume, threads=args.threads, progress=not args.quiet)
+        except KeyboardInterrupt as e:
+            from floodcrowd.errors import exit_status
+
+            print(f"interrupted ({e or 'SIGINT'}); what was written is in {args.resume} (marked incomplete; --resume again)", file=sys.stderr)
+            return exit_status(e)
+        _print_summary(summary)
+        return 0
+    if not args.scenario:
+        raise ScenarioError("floodcrowd run: give a scenario (a TOML file or a built-in name), or --resume RUN_DIR")
 
     sc = load_scenario(_builtin(args.scenario), overrides=args.set)
     if args.duration is not None:
@@ -329,8 +346,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="floodcrowd", description="Crowd evacuation in flowing floodwater (SPH water).")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scenario and write a run directory")
-    r.add_argument("scenario", help="scenario TOML file, or the name of a built-in scenario")
+    r.add_argument("scenario", nargs="?", help="scenario TOML file, or the name of a built-in scenario")
     r.add_argument("-o", "--output", help="run directory (default runs/<name>)")
+    r.add_argument("--resume", metavar="RUN_DIR", default=None,
+                   help="go on with an interrupted or killed run from its last checkpoint (run.checkpoint_interval); same threads, same result")
     r.add_argument("--threads", type=int, default=None, help="worker threads (default: the scenario's, 0 = all cores)")
     r.add_argument("--duration", type=float, default=None, help="override the simulated duration [s]")
     r.add_argument("--output-rate", type=float, default=None, help="override the frame rate [frames per simulated s]")

@@ -94,6 +94,16 @@ class Audit:
         self.share_faster = max(self.share_faster, faster)
         self.share_spray = max(self.share_spray, a["spray"] / n)
 
+    STATE = ("max_speed", "share_above", "share_faster", "share_spray", "worst_frame_time")
+
+    def state(self) -> dict:
+        """The worst values so far (for a checkpoint)."""
+        return {k: getattr(self, k) for k in self.STATE}
+
+    def set_state(self, s: dict) -> None:
+        for k in self.STATE:
+            setattr(self, k, s[k])
+
     def summary(self) -> dict:
         return {
             "max_speed": self.max_speed,

@@ -70,7 +70,9 @@ def _write_json(path: Path, obj) -> None:
 class RunRecorder:
     """Writes frames and metadata of one run into a run directory."""
 
-    def __init__(self, run_dir: Path, sim: Simulation):
+    def __init__(self, run_dir: Path, sim: Simulation, resume: Optional[dict] = None):
+        """``resume``: the checkpoint record (``checkpoint.json``) of an earlier
+        try of this run directory to go on from (see :func:`resume_run`)."""
         self.dir = Path(run_dir)
         self.sim = sim
         water = sim.scenario.water
@@ -86,8 +88,16 @@ class RunRecorder:
         self.block_frames = int(sim.scenario.run.block_frames)
         self.blocks = 0  # blocks written to agents.parts/
         self.events_written = 0  # events written to events.parts/
+        self.frames = 0  # frames written
+        self.last_frame = -1
+        self.checkpoint_interval = float(sim.scenario.run.checkpoint_interval)
+        self.last_checkpoint = sim.time
         self.hazard: Optional[dict] = None
         self.t_start = time.time()
+        self.wall_before = 0.0  # wall time of earlier tries (a resumed run) [s]
+        if resume is not None:
+            self._resume(resume)
+            return
         self.meta = {
             "floodcrowd_version": floodcrowd.__version__,
             "git_hash": _git_hash(),
@@ -106,6 +116,7 @@ class RunRecorder:
             "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         }
         _write_json(self.dir / "scenario.resolved.json", sim.scenario.resolved())
+        _write_json(self.dir / "world.json", sim.config)
         _write_json(self.dir / "metadata.json", self.meta)
         nav = sim.world.navmesh()
         if nav is not None:
@@ -114,12 +125,82 @@ class RunRecorder:
                                                     "paths": [p.tolist() for p in sim.agents.paths]})
 
     def frame(self, sim: Simulation, k: int) -> None:
-        """Write output frame ``k``."""
+        """Write output frame ``k``; every ``run.block_frames`` frames, the block
+        of trajectories and (every ``run.checkpoint_interval`` s) a checkpoint."""
+        if k <= self.last_frame:  # a resumed run's first frame is already written
+            return
         w = sim.world
         if self.has_water:
             self._water_frame(w, k)
         if w.num_agents:
             self._agent_frame(sim, k)
+        self.frames += 1
+        self.last_frame = k
+        if (k + 1) % self.block_frames == 0:
+            self._flush_block()
+            if self.checkpoint_interval > 0 and sim.time - self.last_checkpoint >= self.checkpoint_interval - 1e-9:
+                self._checkpoint(k)
+
+    def _checkpoint(self, k: int) -> None:
+        """The world's state after frame ``k`` and what the recorder needs to go
+        on from it: ``checkpoint.bin`` (the core's bytes) and ``checkpoint.json``
+        (written last: the record that the pair is whole)."""
+        data = self.sim.checkpoint()
+        tmp = self.dir / "checkpoint.bin.tmp"
+        tmp.write_bytes(data)
+        os.replace(tmp, self.dir / "checkpoint.bin")
+        if self.hazard is not None:
+            tmp = self.dir / "checkpoint_hazard.tmp.npz"
+            np.savez(tmp, **self.hazard)
+            os.replace(tmp, self.dir / "checkpoint_hazard.npz")
+        import hashlib
+
+        _write_json(self.dir / "checkpoint.json", {
+            "frame": k, "time": self.sim.time, "steps": self.sim.step_count, "bytes": len(data),
+            "sha1": hashlib.sha1(data).hexdigest(), "frames": self.frames, "water_frames": len(self.index),
+            "audit": self.audit.state() if self.audit is not None else None,
+            "wall_s": self.wall_before + time.time() - self.t_start, "spin_up": self.sim.spin_up_info,
+        })
+        self.last_checkpoint = self.sim.time
+
+    def _resume(self, ck: dict) -> None:
+        """Take the run directory back to the checkpoint ``ck`` (frames,
+        trajectories and hazard maxima after it are dropped: the resumed run
+        writes them again) and mark it running."""
+        k = int(ck["frame"])
+        self.meta = json.loads((self.dir / "metadata.json").read_text())
+        self.meta.setdefault("resumed", []).append({"at_time_s": ck["time"], "at_frame": k, "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
+        self.meta["status"] = "running"
+        self.wall_before = float(ck["wall_s"])
+        self.frames, self.last_frame, self.last_checkpoint = int(ck["frames"]), k, float(ck["time"])
+        if self.has_water:
+            self.index = [e for e in json.loads((self.dir / "water" / "index.json").read_text()) if e["frame"] <= k]
+            for f in (self.dir / "water").glob("frame_*.npz"):
+                if int(f.stem.split("_")[1]) > k:
+                    f.unlink()
+            _write_json(self.dir / "water" / "index.json", self.index)
+            self.audit.set_state(ck["audit"])
+        if (self.dir / "checkpoint_hazard.npz").exists():
+            with np.load(self.dir / "checkpoint_hazard.npz") as z:
+                self.hazard = {n: z[n] for n in z.files}
+                self.hazard["cell"] = float(self.hazard["cell"])
+            self._write_hazard()
+        if self.sim.world.num_agents:
+            run = Run(self.dir)
+            df = run.agents()
+            for sub in ("agents.parts", "events.parts"):
+                shutil.rmtree(self.dir / sub, ignore_errors=True)
+                (self.dir / sub).mkdir()
+            for name in ("agents.parquet", "events.parquet", "summary.json"):
+                (self.dir / name).unlink(missing_ok=True)
+            if df is not None and len(df):
+                df[df["frame"] <= k].to_parquet(self.dir / "agents.parts" / "part-00000.parquet", index=False)
+            ev = self.sim.agents.events()
+            ev.to_parquet(self.dir / "events.parts" / "part-00000.parquet", index=False)
+            self.events_written, self.blocks = len(ev), 1
+        (self.dir / "summary.json").unlink(missing_ok=True)
+        self.sim.spin_up_info = ck.get("spin_up")
+        _write_json(self.dir / "metadata.json", self.meta)
 
     def _water_frame(self, w, k: int) -> None:
         vel = w.velocities()
@@ -162,8 +243,6 @@ class RunRecorder:
             "vx": v[alive, 0], "vy": v[alive, 1], "state": st[alive], "depth": a.depth[alive],
             "flow_speed": a.flow_speed[alive], "hazard": a.hazard[alive],
         })
-        if len(self.agent_rows) >= self.block_frames:
-            self._flush_block()
 
     def _agent_table(self, rows: list[dict]):
         import pandas as pd
@@ -228,7 +307,7 @@ class RunRecorder:
         w = self.sim.world
         if self.hazard is not None:
             self._write_hazard()
-        wall = time.time() - self.t_start
+        wall = self.wall_before + time.time() - self.t_start
         summary = {
             "status": status,
             "simulated_time_s": w.time,
@@ -236,7 +315,7 @@ class RunRecorder:
             "wall_time_s": wall,
             "steps_per_s": w.step_count / wall if wall > 0 else None,
             "particles": w.num_particles,
-            "frames": len(self.index) if self.has_water else len(self.agent_rows),
+            "frames": self.frames,
             "water_budget": w.budget(),
             "agents": self._write_agents(),
         }
@@ -261,7 +340,45 @@ class RunRecorder:
 def run_to_dir(sim: Simulation, run_dir: Path, progress: bool = True, until: Optional[float] = None) -> dict:
     """Run ``sim`` to its duration, recording into ``run_dir``. Ctrl-C or an
     error keeps what was written and marks the run ``interrupted``/``failed``."""
-    rec = RunRecorder(run_dir, sim)
+    return _record(RunRecorder(run_dir, sim), sim, progress, until)
+
+
+def resume_run(run_dir, threads: Optional[int] = None, progress: bool = True) -> dict:
+    """Go on with the run in ``run_dir`` from its last checkpoint (written every
+    ``run.checkpoint_interval`` s of simulated time, after a block): the world is
+    rebuilt from the run's ``world.json`` with the thread count it ran with, its
+    state restored, what was written after the checkpoint dropped, and the run
+    carried to its end; trajectories from the checkpoint on are those an
+    uninterrupted run writes (same seed, same threads: bit-identical)."""
+    import hashlib
+
+    from floodcrowd.errors import FloodcrowdError
+    from floodcrowd.scenario import Scenario
+
+    run_dir = Path(run_dir)
+    run = Run(run_dir)
+    if run.complete:
+        raise FloodcrowdError(f"{run_dir}: the run is complete; nothing to resume")
+    ck_path, bin_path = run_dir / "checkpoint.json", run_dir / "checkpoint.bin"
+    if not ck_path.exists() or not bin_path.exists() or not (run_dir / "world.json").exists():
+        raise FloodcrowdError(f"{run_dir}: no checkpoint to resume from (checkpoints are written every run.checkpoint_interval "
+                              f"= {run.scenario['run'].get('checkpoint_interval')} s of simulated time; rerun it from the start)")
+    ck = json.loads(ck_path.read_text())
+    data = bin_path.read_bytes()
+    if len(data) != ck["bytes"] or hashlib.sha1(data).hexdigest() != ck["sha1"]:
+        raise FloodcrowdError(f"{run_dir}: checkpoint.bin does not match checkpoint.json (a checkpoint cut short); rerun it from the start")
+    sc = Scenario.model_validate(run.scenario)
+    src = run.metadata.get("scenario_file")
+    sc._source = Path(src) if src else None
+    t = run.metadata["threads"] if threads is None else threads
+    config = json.loads((run_dir / "world.json").read_text())
+    config["threads"] = t
+    sim = Simulation(sc, t, config=config)
+    sim.restore(data)
+    return _record(RunRecorder(run_dir, sim, resume=ck), sim, progress, None)
+
+
+def _record(rec: RunRecorder, sim: Simulation, progress: bool, until: Optional[float]) -> dict:
     try:
         sim.run(until=until, progress=progress, on_frame=rec.frame)
     except KeyboardInterrupt:

@@ -107,6 +107,9 @@ class RunSettings(_Model):
     threads: int = Field(default=0, ge=0, le=4096, description="worker threads; 0 = one per core")
     spin_up: float = Field(default=0.0, ge=0, description="the water runs this long alone before the people are placed and the clock starts [s]")
     block_frames: int = Field(default=25, ge=1, le=100_000, description="frames per block of trajectories written while the run goes on (a run killed outright loses at most one block)")
+    checkpoint_interval: float = Field(default=10.0, ge=0, description="a checkpoint of the world after the first block that ends this long after the last one [s] of simulated time, for `floodcrowd run --resume`; 0 = none")
+
+    _fin_ck = field_validator("checkpoint_interval")(lambda cls, v: _finite(v))
 
     _fin_spin = field_validator("spin_up", "duration")(lambda cls, v: _finite(v))
 

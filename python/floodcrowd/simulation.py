@@ -187,9 +187,11 @@ class Simulation:
     >>> sim.water.positions.shape
     """
 
-    def __init__(self, scenario: Scenario, threads: Optional[int] = None):
+    def __init__(self, scenario: Scenario, threads: Optional[int] = None, config: Optional[dict] = None):
+        """``config``: the core's world configuration to build from instead of
+        the scenario's (a run directory's ``world.json``, for a resume)."""
         self.scenario = scenario
-        self.config = scenario.world_config(threads)
+        self.config = config if config is not None else scenario.world_config(threads)
         self.world = World(json.dumps(self.config))
         self.water = WaterView(self.world)
         self.agents = AgentView(self.world)
@@ -282,6 +284,16 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
+
+    def checkpoint(self) -> bytes:
+        """The world's state (core ``sim::checkpoint``): :meth:`restore` it into a
+        simulation built from the same configuration and thread count to go on
+        exactly as this one would."""
+        return self.world.checkpoint()
+
+    def restore(self, data: bytes) -> None:
+        """Restore a :meth:`checkpoint` (the spin-up is then behind it)."""
+        self.world.restore(data)
 
     def hazard_fields(self) -> Optional[dict]:
         """The latest hazard fields (SPEC §S7): arrays ``[(ny, nx)]`` of count,

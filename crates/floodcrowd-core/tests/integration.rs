@@ -10,4 +10,5 @@ mod integration {
     mod nav_properties;
     pub mod agents_crowd;
     mod agents_water;
+    mod checkpoint;
 }

@@ -53,6 +53,18 @@ impl PyWorld {
         py.detach(|| w.advance_to(t_end, max_steps)).map_err(to_py)
     }
 
+    /// The world's state as bytes (core `sim::checkpoint`): restore it with
+    /// `restore` into a world built from the same configuration and thread count.
+    fn checkpoint<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, &self.inner.checkpoint())
+    }
+
+    /// Restore a `checkpoint` (bytes); the run then continues exactly as the
+    /// one that wrote it would have.
+    fn restore(&mut self, data: &[u8]) -> PyResult<()> {
+        self.inner.restore(data).map_err(to_py)
+    }
+
     /// Water positions [m], `[(N, 3) f32]`, in storage order (see `ids`).
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         vec3_array(py, &self.inner.water.pos)

@@ -122,7 +122,7 @@ impl AgentState {
 }
 
 /// A change of state (SPEC §S6: time, agent, place, cause).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Event {
     /// Simulated time [s].
     pub time: f64,
@@ -143,7 +143,7 @@ pub struct Event {
 }
 
 /// The first loss of stability of an agent, against the Xia thresholds of its body.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Instab {
     /// When [s].
     pub time: f64,
@@ -158,7 +158,7 @@ pub struct Instab {
 }
 
 /// All agents, structure of arrays. Index `i` is the same agent for the whole run.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Agents {
     /// Agent ids (= index).
     pub id: Vec<u32>,

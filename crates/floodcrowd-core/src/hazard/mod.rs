@@ -77,7 +77,7 @@ impl Default for HazardParams {
 }
 
 /// The fields on a `nx × ny` grid of cells from `origin` (row-major, x fastest).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct HazardField {
     /// South-west corner of cell (0, 0) [m].
     pub origin: Vec2,

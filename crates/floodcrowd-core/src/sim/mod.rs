@@ -8,6 +8,7 @@
 //! bodies advance together and the coupling is exactly momentum-conserving; a
 //! world without water steps at `agent_model.dt`.
 
+pub mod checkpoint;
 pub mod coupling;
 mod config;
 mod timers;
@@ -33,7 +34,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 /// The water budget (SPEC §S3: "the water budget must balance").
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct WaterBudget {
     /// Particles created at the start.
     pub initial: u64,
@@ -124,6 +125,8 @@ pub struct World {
     seed: u64,
     pool: std::sync::Arc<rayon::ThreadPool>,
     threads: usize,
+    /// Hash of the configuration this world was built from (checkpoints check it).
+    config_hash: u64,
 }
 
 impl std::fmt::Debug for World {
@@ -141,6 +144,8 @@ impl World {
     /// Build the world from a configuration (validating it first).
     pub fn new(config: WorldConfig) -> Result<World> {
         config.validate()?;
+        // the thread count is checked on its own (0 = one per core is resolved below)
+        let config_hash = checkpoint::config_hash(&format!("{:?}", WorldConfig { threads: 0, ..config.clone() }));
         let params = config.water.clone();
         let d = params.spacing;
         let h = params.h();
@@ -277,6 +282,7 @@ impl World {
             timers: StageTimers::default(),
             pool,
             threads,
+            config_hash,
         })
     }
 

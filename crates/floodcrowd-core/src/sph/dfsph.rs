@@ -96,7 +96,28 @@ pub struct Dfsph {
     last_div_dt: f32,
 }
 
+/// What of [`Dfsph`] outlives a step (the rest is scratch), for a checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DfsphState {
+    iterations: (u32, u32),
+    residuals: (f32, f32),
+    totals: (u64, u64, u64),
+    last_div_dt: f32,
+}
+
 impl Dfsph {
+    /// The state that outlives a step.
+    pub fn state(&self) -> DfsphState {
+        DfsphState { iterations: self.iterations, residuals: self.residuals, totals: self.totals, last_div_dt: self.last_div_dt }
+    }
+
+    /// Restore what [`Dfsph::state`] returned.
+    pub fn set_state(&mut self, s: DfsphState) {
+        self.iterations = s.iterations;
+        self.residuals = s.residuals;
+        self.totals = s.totals;
+        self.last_div_dt = s.last_div_dt;
+    }
     /// Coefficient of the force limit of the step, `dt ≤ FORCE_DT √(h / max|a|)`
     /// over the non-pressure accelerations (gravity at least). Measured: a 0.3 m
     /// column at d = 15 mm (h = 30 mm) is stable at dt = 4 ms (0.072 √(h/g)) and

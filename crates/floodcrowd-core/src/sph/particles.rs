@@ -2,10 +2,11 @@
 
 use crate::grid::permute_in_place;
 use glam::Vec3;
+use serde::{Deserialize, Serialize};
 
 /// The water particles. Arrays are kept in cell order (re-sorted every step);
 /// `id` is each particle's stable identity.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct WaterParticles {
     /// Positions [m].
     pub pos: Vec<Vec3>,

@@ -220,6 +220,18 @@ pub struct Emitter {
 }
 
 impl Emitter {
+    /// The running state (distance travelled since the last row [m], particles
+    /// emitted), for a checkpoint.
+    pub fn state(&self) -> (f32, u64) {
+        (self.travelled, self.emitted)
+    }
+
+    /// Restore what [`Emitter::state`] returned.
+    pub fn set_state(&mut self, (travelled, emitted): (f32, u64)) {
+        self.travelled = travelled;
+        self.emitted = emitted;
+    }
+
     /// Check the configuration and lay out the emission slots.
     pub fn new(config: EmitterConfig, index: usize, spacing: f32, clearance: f32, solids: &Solids) -> Result<Self> {
         let f = |name: &str| format!("water.emitters[{index}].{name}");
@@ -382,6 +394,19 @@ pub struct Inlet {
 }
 
 impl Inlet {
+    /// The running state (distance travelled since the last row [m], particles
+    /// that entered, filled), for a checkpoint.
+    pub fn state(&self) -> (f32, u64, bool) {
+        (self.travelled, self.emitted, self.filled)
+    }
+
+    /// Restore what [`Inlet::state`] returned.
+    pub fn set_state(&mut self, (travelled, emitted, filled): (f32, u64, bool)) {
+        self.travelled = travelled;
+        self.emitted = emitted;
+        self.filled = filled;
+    }
+
     /// Check the configuration and lay out the cross-section.
     pub fn new(config: InletConfig, index: usize, spacing: f32, h: f32, clearance: f32, solids: &Solids) -> Result<Self> {
         let f = |name: &str| format!("water.inlets[{index}].{name}");

@@ -1,0 +1,138 @@
+//! Checkpoints: everything of a [`World`] that outlives a step, as bytes, so a
+//! run can continue from it with the same result as if it had never stopped
+//! (issue 14: `floodcrowd run --resume`).
+//!
+//! What is *not* in a checkpoint is what the world's configuration rebuilds
+//! identically (domain, terrain, boundary samples, navigation mesh, parameters,
+//! wall tables) and the per-step scratch that every step recomputes before it
+//! reads it (cell grid and sorted order are rebuilt from the positions, the
+//! neighbour lists, body touches, moving-wall shares). A checkpoint is
+//! restored into a world built from the same configuration; the configuration's
+//! hash is stored and checked. The random numbers are counter-based
+//! (`hash_uniform(seed, agent, step, k)`), so there is no generator state.
+//! The format is postcard (serde), versioned by [`VERSION`].
+
+use super::{World, WaterBudget};
+use crate::agents::{Agents, Event};
+use crate::error::{FloodcrowdError, Result};
+use crate::hazard::HazardField;
+use crate::sph::dfsph::DfsphState;
+use crate::sph::WaterParticles;
+use serde::{Deserialize, Serialize};
+
+/// Format version: a checkpoint of another version is refused.
+pub const VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct Snapshot {
+    version: u32,
+    config_hash: u64,
+    threads: usize,
+    water: WaterParticles,
+    emitters: Vec<(f32, u64)>,
+    inlets: Vec<(f32, u64, bool)>,
+    spinning: bool,
+    next_id: u32,
+    time: f64,
+    step_count: u64,
+    last_dt: f32,
+    last_max_speed: f32,
+    budget: WaterBudget,
+    agents: Agents,
+    events: Vec<Event>,
+    occupants: Vec<u32>,
+    hazard: Option<HazardField>,
+    next_hazard: f64,
+    last_projected: usize,
+    last_overlap: f64,
+    dfsph: DfsphState,
+}
+
+/// FNV-1a of the configuration text: a checkpoint belongs to the world built
+/// from the same configuration.
+pub fn config_hash(config_json: &str) -> u64 {
+    config_json.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+impl World {
+    /// The world's state as bytes (see the module docs for what is kept).
+    pub fn checkpoint(&self) -> Vec<u8> {
+        let s = Snapshot {
+            version: VERSION,
+            config_hash: self.config_hash,
+            threads: self.threads,
+            water: self.water.clone(),
+            emitters: self.emitters.iter().map(|e| e.state()).collect(),
+            inlets: self.inlets.iter().map(|e| e.state()).collect(),
+            spinning: self.spinning,
+            next_id: self.next_id,
+            time: self.time,
+            step_count: self.step_count,
+            last_dt: self.last_dt,
+            last_max_speed: self.last_max_speed,
+            budget: self.budget.clone(),
+            agents: self.agents.clone(),
+            events: self.events.clone(),
+            occupants: self.safe_zones.iter().map(|z| z.occupants).collect(),
+            hazard: self.hazard.clone(),
+            next_hazard: self.next_hazard,
+            last_projected: self.last_projected,
+            last_overlap: self.last_overlap,
+            dfsph: self.dfsph.state(),
+        };
+        postcard::to_stdvec(&s).expect("a world's state serialises")
+    }
+
+    /// Restore a [`World::checkpoint`] into this world, which must have been
+    /// built from the same configuration (and, for the same result, run with
+    /// the same number of threads).
+    pub fn restore(&mut self, bytes: &[u8]) -> Result<()> {
+        let bad = |why: String| FloodcrowdError::invalid("checkpoint", format!("{} bytes", bytes.len()), why);
+        let s: Snapshot = postcard::from_bytes(bytes).map_err(|e| bad(format!("a floodcrowd checkpoint (it does not decode: {e})")))?;
+        if s.version != VERSION {
+            return Err(bad(format!("a checkpoint of format {VERSION} (this one is format {})", s.version)));
+        }
+        if s.threads != self.threads {
+            return Err(bad(format!(
+                "a checkpoint of a run with {} threads (it was written with {}; a seed determines a run for a given thread count)",
+                self.threads, s.threads
+            )));
+        }
+        if s.config_hash != self.config_hash {
+            return Err(bad("the checkpoint of a world with this configuration (it was written by another one)".into()));
+        }
+        if s.emitters.len() != self.emitters.len() || s.inlets.len() != self.inlets.len() || s.occupants.len() != self.safe_zones.len() {
+            return Err(bad("a checkpoint with this world's emitters, inlets and safe zones".into()));
+        }
+        let n = s.water.len();
+        let w = &s.water;
+        if [w.vel.len(), w.acc.len(), w.rho.len(), w.p.len(), w.id.len(), w.kappa.len(), w.kappa_v.len(), w.kind.len()].iter().any(|&k| k != n) {
+            return Err(bad("a checkpoint whose particle arrays agree in length".into()));
+        }
+        for (e, st) in self.emitters.iter_mut().zip(s.emitters) {
+            e.set_state(st);
+        }
+        for (e, st) in self.inlets.iter_mut().zip(s.inlets) {
+            e.set_state(st);
+        }
+        for (z, o) in self.safe_zones.iter_mut().zip(s.occupants) {
+            z.occupants = o;
+        }
+        self.water = s.water;
+        self.spinning = s.spinning;
+        self.next_id = s.next_id;
+        self.time = s.time;
+        self.step_count = s.step_count;
+        self.last_dt = s.last_dt;
+        self.last_max_speed = s.last_max_speed;
+        self.budget = s.budget;
+        self.agents = s.agents;
+        self.events = s.events;
+        self.hazard = s.hazard;
+        self.next_hazard = s.next_hazard;
+        self.last_projected = s.last_projected;
+        self.last_overlap = s.last_overlap;
+        self.dfsph.set_state(s.dfsph);
+        Ok(())
+    }
+}
