@@ -171,7 +171,10 @@ def _validate_convergence(args) -> int:
     from floodcrowd.validate import convergence
 
     name = args.scenario or "river_crossing"
-    r = convergence(name, duration=args.duration, threads=args.threads)
+    import math
+
+    d = args.spacing  # the finest spacing (default the scenario's): 2 d, √2 d and d are run
+    r = convergence(name, spacings=[2 * d, math.sqrt(2) * d, d] if d else None, duration=args.duration, threads=args.threads)
     f = lambda v, p=2: "-" if v is None else f"{v:.{p}f}"  # noqa: E731
     print(f"{name}: verdicts by resolution (coarse to fine)")
     print("| d [m] | particles | lost footing | mean first loss [s] | median highest HR | wall [s] |")
@@ -367,7 +370,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--duration", type=float, default=None, help="river-flow (default 8 s), convergence (default the scenario's): simulated time [s]")
     v.add_argument("--json", default=None, metavar="PATH", help="river-flow, convergence, flume: write the figures as JSON")
     v.add_argument("-o", "--output", default="runs/validation", help="where the plot and figures go")
-    v.add_argument("--spacing", type=float, default=None, help="override the particle spacing [m]")
+    v.add_argument("--spacing", type=float, default=None, help="override the particle spacing [m]; convergence: the finest (2 d, √2 d and d are run)")
     v.add_argument("--threads", type=int, default=None)
     v.add_argument("--tolerance", type=float, default=None, help="dam break: exit 1 if the RMS error in Z is above this (0.25); bottleneck: widen 1.2–2.0 p/s by this; convergence: the largest allowed change (0.10)")
     v.add_argument("--solver", default=None, choices=["paper", "wcsph", "dfsph"], help="dam break: the water solver (default the scenario's, paper)")
