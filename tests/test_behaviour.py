@@ -19,7 +19,8 @@ def test_sharing_what_neighbours_know_gets_more_people_to_safety():
 
 
 def test_capacity_holds_and_targets_are_reachable():
-    # two zones: a small one close by and a big one far away; one more zone sealed inside a building
+    # two zones: a small one close by and a big one far away (a third sealed inside a
+    # building is refused at check since issue 14: nobody could ever reach it)
     sc = {
         "run": {"duration": 45.0, "output_rate": 5.0, "seed": 2},
         "domain": {"min": [0.0, 0.0, 0.0], "max": [40.0, 20.0, 4.0], "closed": []},
@@ -27,18 +28,23 @@ def test_capacity_holds_and_targets_are_reachable():
         "safe_zones": [
             {"name": "near", "polygon": [[10.0, 8.0], [13.0, 8.0], [13.0, 12.0], [10.0, 12.0]], "capacity": 4},
             {"name": "far", "polygon": [[34.0, 6.0], [39.0, 6.0], [39.0, 14.0], [34.0, 14.0]], "capacity": 50},
-            {"name": "sealed", "polygon": [[19.0, 7.0], [23.0, 7.0], [23.0, 13.0], [19.0, 13.0]], "capacity": 50},
         ],
-        "agents": [{"count": 12, "spawn": [[1.0, 2.0], [8.0, 2.0], [8.0, 18.0], [1.0, 18.0]], "seek_safety": True, "known_zones": [0, 1, 2]}],
+        "agents": [{"count": 12, "spawn": [[1.0, 2.0], [8.0, 2.0], [8.0, 18.0], [1.0, 18.0]], "seek_safety": True, "known_zones": [0, 1]}],
     }
+    import copy
+
+    sealed = copy.deepcopy(sc)
+    sealed["safe_zones"].append({"name": "sealed", "polygon": [[19.0, 7.0], [23.0, 7.0], [23.0, 13.0], [19.0, 13.0]], "capacity": 50})
+    with pytest.raises(floodcrowd.ScenarioError, match=r"safe_zones\[2\].polygon.*inside buildings\[0\]"):
+        floodcrowd.load_scenario(sealed)
     sim = floodcrowd.Simulation.from_scenario(sc)
     seen_targets = set()
     for t in np.arange(1.0, 45.01, 1.0):
         sim.run(until=float(t), progress=False)
         occ = sim.safe_zone_occupants()
-        assert occ[0] <= 4 and occ[1] <= 50 and occ[2] == 0
+        assert occ[0] <= 4 and occ[1] <= 50
         seen_targets |= set(sim.agents.behaviour["target"].tolist())
-    assert 2 not in seen_targets, "nobody picks the zone sealed inside a building"
+    assert seen_targets <= {-1, 0, 1}
     occ = sim.safe_zone_occupants()
     assert occ[0] == 4 and occ[1] == 8, occ  # the near zone filled to capacity, the rest went on
 

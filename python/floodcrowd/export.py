@@ -6,7 +6,8 @@ Writes ``RUN/vtk/`` (or ``-o DIR``):
   data ``speed`` [m/s] and ``id``;
 - ``agents_NNNNN.vtu``: agents at frame N (those still in the world) with
   ``state`` (0 walking … 5 exited, see ``floodcrowd.simulation.STATES``),
-  ``velocity`` [m/s], ``depth`` [m], ``flow_speed`` [m/s], ``hazard`` and ``id``;
+  ``velocity`` [m/s], ``depth`` [m], ``flow_speed`` [m/s], ``hazard``, ``id`` and
+  the body it ran with, ``radius`` [m] and ``height`` [m] (from ``world.json``);
 - ``terrain.vtu``: the ground as quads (or the domain floor when flat);
 - ``water.pvd``, ``agents.pvd``: the time series, for ParaView's File → Open.
 
@@ -107,6 +108,7 @@ def export_vtk(run_dir, out: Optional[Path] = None) -> Path:
     if water:
         write_pvd(out / "water.pvd", water)
     traj = run.agents()
+    bodies = run.bodies()
     if traj is not None and len(traj):
         agents = []
         for f, d in traj.groupby("frame", sort=True):
@@ -116,7 +118,9 @@ def export_vtk(run_dir, out: Optional[Path] = None) -> Path:
                 "state": d["state"].cat.codes.to_numpy().astype(np.int32) if hasattr(d["state"], "cat") else d["state"].to_numpy().astype(np.int32),
                 "velocity": vel, "depth": d["depth"].to_numpy().astype(np.float32),
                 "flow_speed": d["flow_speed"].to_numpy().astype(np.float32), "hazard": d["hazard"].to_numpy().astype(np.float32),
-                "id": d["id"].to_numpy().astype(np.int32)})
+                "id": d["id"].to_numpy().astype(np.int32),
+                **({} if bodies is None else {"radius": bodies["radius"].to_numpy()[d["id"].to_numpy()].astype(np.float32),
+                                              "height": bodies["height"].to_numpy()[d["id"].to_numpy()].astype(np.float32)})})
             agents.append((float(d["time"].iloc[0]), name))
         write_pvd(out / "agents.pvd", agents)
     return out

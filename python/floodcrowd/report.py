@@ -36,20 +36,9 @@ def _plt():
 
 
 def _terrain(run: Run):
-    """(extent, heights) of the run's terrain, or None for flat ground."""
-    from floodcrowd.scenario import load_scenario
-
-    sc = run.scenario
-    if sc.get("terrain", {}).get("kind", "flat") == "flat":
-        return None
-    scn = load_scenario(sc if run.metadata.get("scenario_file") is None else run.metadata["scenario_file"])
-    hf = scn.heightfield()
-    if hf is None:
-        return None
-    h = np.asarray(hf["heights"], dtype=float).reshape(hf["ny"], hf["nx"])
-    x0, y0 = hf["origin"]
-    c = hf["cell"]
-    return (x0, x0 + c * (hf["nx"] - 1), y0, y0 + c * (hf["ny"] - 1)), h
+    """(extent, heights) of the run's terrain, or None for flat ground (from the
+    run directory: the grid the run used)."""
+    return run.terrain()
 
 
 def _base_map(ax, run: Run, colorbar: bool = True):

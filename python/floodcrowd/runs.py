@@ -3,7 +3,18 @@
 Layout (issue 5 settles the final form; this is the water-only version):
 
     RUN_DIR/
-      scenario.resolved.json   the scenario with every default filled in
+      scenario.resolved.json   the scenario with every default filled in (after
+                               every --set override)
+      world.json               the configuration the core was given: terrain grid,
+                               buildings, every agent's body and goal, safe zones,
+                               water and agent parameters (what report, export,
+                               view and --resume read; never the scenario file)
+      hazard_fields/frame_NNNNN.npz
+                               the §S7 hazard fields at each refresh (the first
+                               frame after it): time [s], origin, cell [m], depth
+                               [m], surface [m], velocity [m/s], divergence,
+                               vorticity [1/s], whirlpool, drop, whirlpool_point,
+                               points [(P,2)] [m], swirl [m/s], detection_radius [m]
       metadata.json            version, git hash, seed, threads, status, timings
       water/frame_00000.npz    one file per output frame: positions [(N,3) f32],
                                speed [(N,) f16] [m/s], ids [(N,) u32], time [s]
@@ -93,6 +104,7 @@ class RunRecorder:
         self.checkpoint_interval = float(sim.scenario.run.checkpoint_interval)
         self.last_checkpoint = sim.time
         self.hazard: Optional[dict] = None
+        self.hazard_time: Optional[float] = None  # of the last hazard fields written
         self.t_start = time.time()
         self.wall_before = 0.0  # wall time of earlier tries (a resumed run) [s]
         if resume is not None:
@@ -134,12 +146,24 @@ class RunRecorder:
             self._water_frame(w, k)
         if w.num_agents:
             self._agent_frame(sim, k)
+        self._hazard_fields(sim, k)
         self.frames += 1
         self.last_frame = k
         if (k + 1) % self.block_frames == 0:
             self._flush_block()
             if self.checkpoint_interval > 0 and sim.time - self.last_checkpoint >= self.checkpoint_interval - 1e-9:
                 self._checkpoint(k)
+
+    def _hazard_fields(self, sim: Simulation, k: int) -> None:
+        """The §S7 fields of a refresh not yet written, as hazard_fields/frame_K.npz."""
+        f = sim.hazard_fields()
+        if f is None or f["time"] == self.hazard_time:
+            return
+        (self.dir / "hazard_fields").mkdir(exist_ok=True)
+        tmp = self.dir / "hazard_fields" / f"frame_{k:05d}.tmp.npz"
+        np.savez(tmp, **{n: np.asarray(v) for n, v in f.items()})
+        os.replace(tmp, self.dir / "hazard_fields" / f"frame_{k:05d}.npz")
+        self.hazard_time = f["time"]
 
     def _checkpoint(self, k: int) -> None:
         """The world's state after frame ``k`` and what the recorder needs to go
@@ -159,7 +183,7 @@ class RunRecorder:
             "frame": k, "time": self.sim.time, "steps": self.sim.step_count, "bytes": len(data),
             "sha1": hashlib.sha1(data).hexdigest(), "frames": self.frames, "water_frames": len(self.index),
             "audit": self.audit.state() if self.audit is not None else None,
-            "wall_s": self.wall_before + time.time() - self.t_start, "spin_up": self.sim.spin_up_info,
+            "wall_s": self.wall_before + time.time() - self.t_start, "spin_up": self.sim.spin_up_info, "hazard_time": self.hazard_time,
         })
         self.last_checkpoint = self.sim.time
 
@@ -173,6 +197,10 @@ class RunRecorder:
         self.meta["status"] = "running"
         self.wall_before = float(ck["wall_s"])
         self.frames, self.last_frame, self.last_checkpoint = int(ck["frames"]), k, float(ck["time"])
+        for f in (self.dir / "hazard_fields").glob("frame_*.npz"):
+            if int(f.stem.split("_")[1]) > k:
+                f.unlink()
+        self.hazard_time = ck.get("hazard_time")
         if self.has_water:
             self.index = [e for e in json.loads((self.dir / "water" / "index.json").read_text()) if e["frame"] <= k]
             for f in (self.dir / "water").glob("frame_*.npz"):
@@ -430,6 +458,53 @@ class Run:
     @property
     def complete(self) -> bool:
         return self.status == "complete"
+
+    @property
+    def world(self) -> Optional[dict]:
+        """The configuration the core was given (``world.json``), or None for a
+        run directory written before it existed."""
+        p = self.dir / "world.json"
+        return json.loads(p.read_text()) if p.exists() else None
+
+    def terrain(self):
+        """The ground as ``((x0, x1, y0, y1) [m], heights [(ny, nx)] [m])``, or
+        None for flat ground: the grid the run used (every override applied)."""
+        w = self.world
+        if w is not None:
+            hf = w.get("terrain")
+        else:  # an older run directory: the scenario file it names
+            from floodcrowd.scenario import load_scenario
+
+            if self.scenario.get("terrain", {}).get("kind", "flat") == "flat":
+                return None
+            src = self.metadata.get("scenario_file")
+            hf = load_scenario(src if src else self.scenario).heightfield()
+        if not hf:
+            return None
+        h = np.asarray(hf["heights"], dtype=float).reshape(hf["ny"], hf["nx"])
+        x0, y0 = hf["origin"]
+        c = hf["cell"]
+        return (x0, x0 + c * (hf["nx"] - 1), y0, y0 + c * (hf["ny"] - 1)), h
+
+    def bodies(self):
+        """Every agent's body as the run used it (pandas DataFrame indexed by
+        id: radius [m], height [m], mass [kg], speed [m/s], age [years], group),
+        or None without agents."""
+        import pandas as pd
+
+        w = self.world
+        if w is None or not w.get("agents"):
+            return None
+        df = pd.DataFrame([{k: a[k] for k in ("radius", "height", "mass", "speed", "age", "group")} for a in w["agents"]])
+        df.index.name = "id"
+        return df
+
+    def hazard_fields(self):
+        """Iterate ``(frame, dict of the §S7 fields)`` over the refreshes written."""
+        d = self.dir / "hazard_fields"
+        for f in sorted(d.glob("frame_*.npz")) if d.is_dir() else []:
+            with np.load(f) as z:
+                yield int(f.stem.split("_")[1]), {n: z[n] for n in z.files}
 
     @property
     def incomplete(self) -> bool:

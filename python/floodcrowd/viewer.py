@@ -72,8 +72,15 @@ class RunData:
             "navmesh": None if self.nav is None else {"vertices": self.nav["vertices"], "polygons": self.nav["polygons"]},
             "paths": None if self.nav is None else self.nav["paths"], "n_agents": self.n_agents, "states": list(STATES),
             "has_water": bool(self.water_index), "spacing": wp.get("spacing"),
-            "radius": 0.25, "height": 1.7,
+            **self._bodies(),
         }
+
+    def _bodies(self) -> dict:
+        """Each agent's radius [m] and height [m] as the run used them."""
+        b = self.run.bodies()
+        if b is None:
+            return {"radius": [], "height": []}
+        return {"radius": b["radius"].round(4).tolist(), "height": b["height"].round(4).tolist()}
 
     def water(self, k: int) -> bytes:
         f = self.run.dir / "water" / f"frame_{k:05d}.npz"

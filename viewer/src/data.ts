@@ -16,8 +16,9 @@ export interface RunInfo {
   states: string[];
   has_water: boolean;
   spacing: number | null;
-  radius: number;
-  height: number;
+  /** Each agent's body radius [m] and height [m], as the run used them (by id). */
+  radius: number[];
+  height: number[];
 }
 
 export async function fetchInfo(): Promise<RunInfo> {

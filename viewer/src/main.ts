@@ -135,9 +135,17 @@ async function main() {
 
   // agents: instanced capsules, z-up
   const n = info.n_agents;
-  const capsule = new THREE.CapsuleGeometry(info.radius, info.height - 2 * info.radius, 4, 12);
+  // one capsule of the mean body, scaled per agent to its own radius and height
+  const mean = (v: number[], d: number) => (v.length ? v.reduce((s, x) => s + x, 0) / v.length : d);
+  const r0 = mean(info.radius, 0.25), h0 = Math.max(mean(info.height, 1.7), 2 * r0 + 1e-3);
+  const capsule = new THREE.CapsuleGeometry(r0, h0 - 2 * r0, 4, 12);
   capsule.rotateX(Math.PI / 2);
-  capsule.translate(0, 0, info.height / 2);
+  capsule.translate(0, 0, h0 / 2);
+  const bodyScale = (k: number, m: THREE.Matrix4) => {
+    const s = (info.radius[k] ?? r0) / r0;
+    return m.makeScale(s, s, (info.height[k] ?? h0) / h0);
+  };
+  const s4 = new THREE.Matrix4();
   const agents = new THREE.InstancedMesh(capsule, new THREE.MeshLambertMaterial(), Math.max(n, 1));
   agents.count = n;
   agents.frustumCulled = false;
@@ -186,6 +194,7 @@ async function main() {
       if (!gone) present++;
       m4.makeTranslation(gone ? 0 : a[4 * k], gone ? 0 : a[4 * k + 1], gone ? -1e6 : a[4 * k + 2]);
       if (s === 2 || s === 3) m4.multiply(new THREE.Matrix4().makeRotationY(Math.PI / 2)); // fallen: lying
+      m4.multiply(bodyScale(k, s4));
       agents.setMatrixAt(k, m4);
       agents.setColorAt(k, col.setHex(STATE_COLORS[info.states[s]] ?? 0xffffff));
     }

@@ -232,8 +232,10 @@ impl PyWorld {
         let Some(f) = &self.inner.hazard else { return Ok(None) };
         let d = PyDict::new(py);
         let (nx, ny) = (f.nx, f.ny);
+        d.set_item("time", f.time)?;
         d.set_item("origin", (f.origin.x, f.origin.y))?;
         d.set_item("cell", f.cell)?;
+        d.set_item("whirlpool_point", PyArray1::from_slice(py, &f.whirlpool_point).reshape([ny, nx])?)?;
         d.set_item("count", PyArray1::from_slice(py, &f.count).reshape([ny, nx])?)?;
         d.set_item("surface", PyArray1::from_slice(py, &f.surface).reshape([ny, nx])?)?;
         d.set_item("divergence", PyArray1::from_slice(py, &f.divergence).reshape([ny, nx])?)?;

@@ -79,6 +79,8 @@ impl Default for HazardParams {
 /// The fields on a `nx × ny` grid of cells from `origin` (row-major, x fastest).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct HazardField {
+    /// Simulated time of the refresh that computed these fields [s].
+    pub time: f64,
     /// South-west corner of cell (0, 0) [m].
     pub origin: Vec2,
     /// Cell edge [m].

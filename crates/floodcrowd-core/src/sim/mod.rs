@@ -774,6 +774,7 @@ impl World {
                     hz.whirlpool_point[c] = u32::MAX;
                 }
             }
+            hz.time = self.time;
             self.hazard = Some(hz);
             self.next_hazard = self.time + self.hazard_params.interval as f64;
             t.lap(&mut self.timers, "hazard");
