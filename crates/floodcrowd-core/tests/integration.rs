@@ -1,14 +1,14 @@
 //! Integration tests of the core, compiled as one binary (one link step).
 //! Physics tests: run with `cargo test --release`.
 mod integration {
+    pub mod agents_crowd;
+    mod agents_water;
+    mod checkpoint;
     pub mod common;
+    mod nav_properties;
+    mod water_blowup;
     mod water_budget;
     mod water_conservation;
     mod water_determinism;
     mod water_hydrostatic;
-    mod water_blowup;
-    mod nav_properties;
-    pub mod agents_crowd;
-    mod agents_water;
-    mod checkpoint;
 }

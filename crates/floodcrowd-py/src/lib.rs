@@ -38,7 +38,11 @@ fn hazard_rating(depth: f64, speed: f64, land_use: &str) -> PyResult<f64> {
         "urban" => LandUse::Urban,
         "woodland" => LandUse::Woodland,
         "pasture" => LandUse::Pasture,
-        other => return Err(pyo3::exceptions::PyValueError::new_err(format!("land_use = {other:?}: use \"urban\", \"woodland\" or \"pasture\""))),
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "land_use = {other:?}: use \"urban\", \"woodland\" or \"pasture\""
+            )))
+        }
     };
     Ok(hazard_rating(depth, speed, land))
 }
@@ -50,14 +54,25 @@ fn hazard_rating(depth: f64, speed: f64, land_use: &str) -> PyResult<f64> {
 /// within h, left out), for water frames read back from a run directory.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-fn depth_map<'py>(py: Python<'py>, positions: numpy::PyReadonlyArray2<'py, f32>, spacing: f32, h: f32, origin: (f32, f32), cell: f32, nx: usize, ny: usize) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
+fn depth_map<'py>(
+    py: Python<'py>,
+    positions: numpy::PyReadonlyArray2<'py, f32>,
+    spacing: f32,
+    h: f32,
+    origin: (f32, f32),
+    cell: f32,
+    nx: usize,
+    ny: usize,
+) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
     use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
     let shape = positions.shape();
     if shape.len() != 2 || shape[1] != 3 {
         return Err(pyo3::exceptions::PyValueError::new_err(format!("positions must have shape (N, 3), got {shape:?}")));
     }
     if !(spacing > 0.0 && h > 0.0 && cell > 0.0) || nx == 0 || ny == 0 {
-        return Err(pyo3::exceptions::PyValueError::new_err(format!("depth_map: spacing {spacing} m, h {h} m, cell {cell} m must be > 0 and nx {nx}, ny {ny} at least 1")));
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "depth_map: spacing {spacing} m, h {h} m, cell {cell} m must be > 0 and nx {nx}, ny {ny} at least 1"
+        )));
     }
     let a = positions.as_array();
     let pos: Vec<glam::Vec3> = (0..shape[0]).map(|i| glam::Vec3::new(a[[i, 0]], a[[i, 1]], a[[i, 2]])).collect();

@@ -116,7 +116,8 @@ impl PyNavMesh {
         passable: Option<PyReadonlyArray1<bool>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let (m, f) = (self::method(method)?, filter(&self.inner, costs, passable)?);
-        let found = query(&self.inner, DVec2::new(start.0, start.1), DVec2::new(goal.0, goal.1), m, radius, &f).map_err(NavError::new_err)?;
+        let found =
+            query(&self.inner, DVec2::new(start.0, start.1), DVec2::new(goal.0, goal.1), m, radius, &f).map_err(NavError::new_err)?;
         to_dict(py, found)
     }
 

@@ -308,7 +308,10 @@ impl PyWorld {
     /// The agents' navigation mesh as (vertices `[(V, 2) f64]`, polygon vertex
     /// indices flat `[(L,) i64]`, offsets `[(P + 1,) i64]`), or None without agents.
     #[allow(clippy::type_complexity)]
-    fn navmesh<'py>(&self, py: Python<'py>) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)>> {
+    fn navmesh<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)>> {
         let Some(m) = &self.inner.navmesh else { return Ok(None) };
         let flat: Vec<f64> = m.vertices.iter().flat_map(|p| [p.x, p.y]).collect();
         let v = PyArray1::from_vec(py, flat).reshape([m.vertices.len(), 2])?;

@@ -58,7 +58,14 @@ fn walls_cell(w: &Walls) -> f64 {
 /// max over the ray's earlier points q of (g(q) − eye)/s_q`, `e = eye_height ·
 /// H` and `eye` the agent's own eye level: the viewshed of a walker, so a
 /// refuge on a hill is seen across open ground, and one behind a ridge is not.
-pub fn look_around(agents: &Agents, i: usize, zones: &[SafeZone], walls: &Walls, ground: &(dyn Fn(f64, f64) -> f64 + Sync), m: &AgentModel) -> u64 {
+pub fn look_around(
+    agents: &Agents,
+    i: usize,
+    zones: &[SafeZone],
+    walls: &Walls,
+    ground: &(dyn Fn(f64, f64) -> f64 + Sync),
+    m: &AgentModel,
+) -> u64 {
     let x = agents.pos[i];
     let e = m.eye_height * agents.height[i];
     let eye = x.z + e;
@@ -135,7 +142,15 @@ pub fn zone_point(z: &SafeZone) -> DVec2 {
 /// with capacity left (occupants plus the other agents heading there) and
 /// reachable (A* reaches them under `filter`), the closest to the agent. `None`
 /// when no known zone qualifies.
-pub fn choose_target(agents: &Agents, i: usize, zones: &[SafeZone], points: &[DVec2], heading_to: &[u32], mesh: &NavMesh, filter: &QueryFilter) -> Option<usize> {
+pub fn choose_target(
+    agents: &Agents,
+    i: usize,
+    zones: &[SafeZone],
+    points: &[DVec2],
+    heading_to: &[u32],
+    mesh: &NavMesh,
+    filter: &QueryFilter,
+) -> Option<usize> {
     let x = agents.pos[i].truncate();
     let mut cand: Vec<(f64, usize)> = (0..zones.len().min(64))
         .filter(|&k| agents.known[i] & (1 << k) != 0)
@@ -278,7 +293,11 @@ pub fn whirlpool_avoid(x: DVec2, centre: DVec2, radius: f64, flow: DVec3, desire
 pub fn drop_escape(x: DVec2, drop_at: DVec2, flow: DVec3, slow_side: DVec2) -> DVec2 {
     let u = flow.truncate().try_normalize().unwrap_or(DVec2::X);
     let upstream = (drop_at - x).dot(u) > 0.0;
-    if upstream { slow_side } else { (u + 0.5 * slow_side).try_normalize().unwrap_or(u) }
+    if upstream {
+        slow_side
+    } else {
+        (u + 0.5 * slow_side).try_normalize().unwrap_or(u)
+    }
 }
 
 #[cfg(test)]
@@ -289,7 +308,22 @@ mod tests {
 
     fn one_agent(x: f64, y: f64, heading: DVec2) -> Agents {
         let mut a = Agents::default();
-        a.push(&AgentSpec { position: [x, y], goal: None, radius: 0.25, height: 1.7, mass: 70.0, speed: 1.34, age: 35.0, group: 0, arrival: Arrival::Safe, seek_safety: true, known_zones: vec![] }, 0.0);
+        a.push(
+            &AgentSpec {
+                position: [x, y],
+                goal: None,
+                radius: 0.25,
+                height: 1.7,
+                mass: 70.0,
+                speed: 1.34,
+                age: 35.0,
+                group: 0,
+                arrival: Arrival::Safe,
+                seek_safety: true,
+                known_zones: vec![],
+            },
+            0.0,
+        );
         a.heading[0] = heading;
         a
     }
@@ -323,7 +357,8 @@ mod tests {
 
     #[test]
     fn the_target_is_the_closest_known_zone_with_room_that_can_be_reached() {
-        let outer = [glam::Vec2::new(-20.0, -20.0), glam::Vec2::new(20.0, -20.0), glam::Vec2::new(20.0, 20.0), glam::Vec2::new(-20.0, 20.0)];
+        let outer =
+            [glam::Vec2::new(-20.0, -20.0), glam::Vec2::new(20.0, -20.0), glam::Vec2::new(20.0, 20.0), glam::Vec2::new(-20.0, 20.0)];
         // zone 0 sits inside a closed courtyard: unreachable
         let yard = vec![glam::Vec2::new(2.0, -2.0), glam::Vec2::new(6.0, -2.0), glam::Vec2::new(6.0, 2.0), glam::Vec2::new(2.0, 2.0)];
         let mesh = NavMesh::from_polygons(&outer, &[yard]).unwrap();
@@ -372,7 +407,10 @@ mod tests {
         let closest = (c - x) - t * (c - x).dot(t);
         assert!(closest.length() >= r - 1e-9);
         // inside: escape
-        assert_eq!(whirlpool_avoid(DVec2::new(1.0, 0.0), c, r, DVec3::Y, DVec2::NEG_X), whirlpool_escape(DVec2::new(1.0, 0.0), c, DVec3::Y));
+        assert_eq!(
+            whirlpool_avoid(DVec2::new(1.0, 0.0), c, r, DVec3::Y, DVec2::NEG_X),
+            whirlpool_escape(DVec2::new(1.0, 0.0), c, DVec3::Y)
+        );
         let side = DVec2::Y;
         assert_eq!(drop_escape(DVec2::ZERO, DVec2::new(5.0, 0.0), DVec3::X, side), side);
         let down = drop_escape(DVec2::new(6.0, 0.0), DVec2::new(5.0, 0.0), DVec3::X, side);

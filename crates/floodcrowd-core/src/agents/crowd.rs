@@ -280,7 +280,10 @@ impl Agents {
         self.seek_safety.push(spec.seek_safety);
         self.known.push(spec.known_zones.iter().filter(|&&k| k < 64).fold(0u64, |m, &k| m | (1 << k)));
         self.target.push(None);
-        let h = spec.goal.map(|g| DVec2::new(g[0] - spec.position[0], g[1] - spec.position[1]).try_normalize().unwrap_or(DVec2::X)).unwrap_or(DVec2::X);
+        let h = spec
+            .goal
+            .map(|g| DVec2::new(g[0] - spec.position[0], g[1] - spec.position[1]).try_normalize().unwrap_or(DVec2::X))
+            .unwrap_or(DVec2::X);
         self.heading.push(h);
         self.density.push(0.0);
         self.jammed.push(false);
@@ -461,7 +464,6 @@ impl Walls {
     }
 }
 
-
 /// The active agents on the cell grid (SPEC §S2's one grid, over the x–y
 /// positions), for every neighbour query of one step.
 pub struct AgentIndex {
@@ -523,7 +525,10 @@ impl AgentIndex {
 /// A counter-based uniform number in [0, 1) from (seed, agent, step, k): the
 /// casual force does not depend on the order or the thread agents are stepped on.
 pub fn hash_uniform(seed: u64, agent: u32, step: u64, k: u64) -> f64 {
-    let mut z = seed ^ (agent as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ step.wrapping_mul(0xBF58_476D_1CE4_E5B9) ^ k.wrapping_mul(0x94D0_49BB_1331_11EB);
+    let mut z = seed
+        ^ (agent as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ step.wrapping_mul(0xBF58_476D_1CE4_E5B9)
+        ^ k.wrapping_mul(0x94D0_49BB_1331_11EB);
     // splitmix64 finaliser
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
@@ -548,7 +553,8 @@ pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &
     out.resize(n, DVec3::ZERO);
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
     let reach = 2.0 * r_max + model.interaction_cutoff;
-    let (a_s, b_s, k_b, kappa, lam) = (model.repulsion_strength, model.repulsion_range, model.body_stiffness, model.body_friction, model.anisotropy);
+    let (a_s, b_s, k_b, kappa, lam) =
+        (model.repulsion_strength, model.repulsion_range, model.body_stiffness, model.body_friction, model.anisotropy);
     let cutoff = model.interaction_cutoff;
     out.par_iter_mut().enumerate().for_each(|(i, f)| {
         if !agents.state[i].is_active() {
@@ -864,7 +870,11 @@ pub fn update_states(
                 if agents.stable_for[i] >= model.recovery_time {
                     agents.stable_for[i] = 0.0;
                     let to = if wet { AgentState::Wading } else { AgentState::Walking };
-                    change(agents, to, format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {thresholds}", model.recovery_time));
+                    change(
+                        agents,
+                        to,
+                        format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {thresholds}", model.recovery_time),
+                    );
                     recovered.push(i);
                 }
             } else {
@@ -876,7 +886,11 @@ pub fn update_states(
         let here = agents.pos[i].truncate();
         if let Some(z) = zones.iter_mut().position(|z| z.occupants < z.capacity && z.contains(here)) {
             zones[z].occupants += 1;
-            let what = if zones[z].name.is_empty() { format!("reached safe zone {z}") } else { format!("reached safe zone {z} ({})", zones[z].name) };
+            let what = if zones[z].name.is_empty() {
+                format!("reached safe zone {z}")
+            } else {
+                format!("reached safe zone {z} ({})", zones[z].name)
+            };
             change(agents, AgentState::Safe, what);
             agents.arrival_time[i] = Some(time);
             agents.vel[i] = DVec3::ZERO;
@@ -908,7 +922,19 @@ mod tests {
     use super::*;
 
     fn spec(x: f64, y: f64) -> AgentSpec {
-        AgentSpec { position: [x, y], goal: None, radius: 0.25, height: 1.7, mass: 70.0, speed: 1.34, age: 35.0, group: 0, arrival: Arrival::Safe, seek_safety: false, known_zones: vec![] }
+        AgentSpec {
+            position: [x, y],
+            goal: None,
+            radius: 0.25,
+            height: 1.7,
+            mass: 70.0,
+            speed: 1.34,
+            age: 35.0,
+            group: 0,
+            arrival: Arrival::Safe,
+            seek_safety: false,
+            known_zones: vec![],
+        }
     }
 
     #[test]

@@ -229,7 +229,11 @@ impl AgentModel {
             return Err(FloodcrowdError::invalid("agent_model.rays", self.rays, "at least 1"));
         }
         if !(self.density_slow > 0.0 && self.density_stop > self.density_slow) {
-            return Err(FloodcrowdError::invalid("agent_model.density_stop", self.density_stop, format!("a density above density_slow = {}", self.density_slow)));
+            return Err(FloodcrowdError::invalid(
+                "agent_model.density_stop",
+                self.density_stop,
+                format!("a density above density_slow = {}", self.density_slow),
+            ));
         }
         if !(0.0..=1.0).contains(&self.anisotropy) {
             return Err(FloodcrowdError::invalid("agent_model.anisotropy", self.anisotropy, "a number in [0, 1]"));
@@ -238,7 +242,11 @@ impl AgentModel {
             return Err(FloodcrowdError::invalid("agent_model.decay", self.decay, "a number strictly between 0 and 1"));
         }
         if self.path_method.parse::<crate::nav::smoothing::Method>().is_err() {
-            return Err(FloodcrowdError::invalid("agent_model.path_method", &self.path_method, "\"min_rotation\", \"funnel\" or \"midpoint\""));
+            return Err(FloodcrowdError::invalid(
+                "agent_model.path_method",
+                &self.path_method,
+                "\"min_rotation\", \"funnel\" or \"midpoint\"",
+            ));
         }
         self.land_use()?;
         Ok(())

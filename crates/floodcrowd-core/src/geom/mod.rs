@@ -3,8 +3,8 @@
 
 mod aabb;
 mod heightfield;
-mod solids;
 pub mod polygon;
+mod solids;
 
 pub use aabb::Aabb;
 pub use heightfield::Heightfield;

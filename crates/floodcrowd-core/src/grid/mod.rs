@@ -253,7 +253,8 @@ mod tests {
     #[test]
     fn box_query_covers_every_point_in_the_box() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
-        let pos: Vec<Vec3> = (0..2000).map(|_| Vec3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0))).collect();
+        let pos: Vec<Vec3> =
+            (0..2000).map(|_| Vec3::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0))).collect();
         let mut grid = CellGrid::new(0.17);
         grid.build(&pos);
         let perm = grid.permutation().to_vec();
@@ -287,9 +288,8 @@ mod tests {
     fn queries_equal_naive_on_random_sets() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
         for &(n, h) in &[(10usize, 0.3f32), (500, 0.1), (3000, 0.05)] {
-            let pos: Vec<Vec3> = (0..n)
-                .map(|_| Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-0.5..0.5), rng.random_range(0.0..0.3)))
-                .collect();
+            let pos: Vec<Vec3> =
+                (0..n).map(|_| Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-0.5..0.5), rng.random_range(0.0..0.3))).collect();
             let mut grid = CellGrid::new(h);
             grid.build(&pos);
             let mut sorted = Vec::new();
@@ -329,7 +329,8 @@ mod tests {
     #[test]
     fn rows_for_cells_cover_all_neighbours() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
-        let pos: Vec<Vec3> = (0..2000).map(|_| Vec3::new(rng.random_range(0.0..1.0), rng.random_range(0.0..1.0), rng.random_range(0.0..0.2))).collect();
+        let pos: Vec<Vec3> =
+            (0..2000).map(|_| Vec3::new(rng.random_range(0.0..1.0), rng.random_range(0.0..1.0), rng.random_range(0.0..0.2))).collect();
         let other: Vec<Vec3> = (0..800).map(|_| Vec3::new(rng.random_range(0.0..1.0), rng.random_range(0.0..1.0), 0.0)).collect();
         let h = 0.07;
         let (mut g, mut go) = (CellGrid::new(h), CellGrid::new(h));

@@ -47,7 +47,11 @@ pub struct ColumnSum {
 impl ColumnSum {
     /// The Shepard mean velocity [m/s] (zero when dry).
     pub fn velocity(&self) -> Vec3 {
-        if self.depth > 0.0 { self.discharge / self.depth } else { Vec3::ZERO }
+        if self.depth > 0.0 {
+            self.discharge / self.depth
+        } else {
+            Vec3::ZERO
+        }
     }
 }
 
@@ -75,7 +79,16 @@ pub fn water_mask(pos: &[Vec3], h: f32, min_neighbours: usize) -> Vec<bool> {
 /// the cell's area) and mean velocity [m/s], counting only the particles with
 /// `keep[k]` (see [`water_mask`]). Returns (depth, velocity, kept count).
 #[allow(clippy::too_many_arguments)]
-pub fn cell_columns(pos: &[Vec3], vel: &[Vec3], keep: &[bool], d: f32, origin: Vec2, cell: f32, nx: usize, ny: usize) -> (Vec<f32>, Vec<Vec3>, Vec<u32>) {
+pub fn cell_columns(
+    pos: &[Vec3],
+    vel: &[Vec3],
+    keep: &[bool],
+    d: f32,
+    origin: Vec2,
+    cell: f32,
+    nx: usize,
+    ny: usize,
+) -> (Vec<f32>, Vec<Vec3>, Vec<u32>) {
     let nc = nx * ny;
     let (mut count, mut vsum) = (vec![0u32; nc], vec![Vec3::ZERO; nc]);
     for k in 0..pos.len() {
@@ -108,10 +121,12 @@ mod tests {
         let h = 0.2f32;
         // ∫ W₂ 2πr dr = 1
         let n = 4000;
-        let s: f32 = (0..n).map(|k| {
-            let r = (k as f32 + 0.5) * h / n as f32;
-            w2(r * r, h) * std::f32::consts::TAU * r * h / n as f32
-        }).sum();
+        let s: f32 = (0..n)
+            .map(|k| {
+                let r = (k as f32 + 0.5) * h / n as f32;
+                w2(r * r, h) * std::f32::consts::TAU * r * h / n as f32
+            })
+            .sum();
         assert!((s - 1.0).abs() < 1e-3, "{s}");
         // a lattice of spacing d, 0.37 m deep (rounded to layers): Σ d³ W₂ = layers · d
         let d = 0.1f32;

@@ -72,7 +72,16 @@ pub struct HazardParams {
 
 impl Default for HazardParams {
     fn default() -> Self {
-        HazardParams { cell: 1.0, divergence_low: -4.0, divergence_high: -0.1, detection_radius: 2.0, swirl_speed: 0.15, fall_limit: 0.5, drop_limit: 0.3, interval: 1.0 }
+        HazardParams {
+            cell: 1.0,
+            divergence_low: -4.0,
+            divergence_high: -0.1,
+            detection_radius: 2.0,
+            swirl_speed: 0.15,
+            fall_limit: 0.5,
+            drop_limit: 0.3,
+            interval: 1.0,
+        }
     }
 }
 
@@ -140,7 +149,17 @@ impl HazardField {
     /// [`column::water_mask`]), over the box `[lo, hi]` (x–y), with the given
     /// disappearance points `sinks` (x, y) [m] and the bed height `bed(x, y)` [m].
     #[allow(clippy::too_many_arguments)]
-    pub fn compute(pos: &[Vec3], vel: &[Vec3], keep: &[bool], spacing: f32, lo: Vec2, hi: Vec2, sinks: &[Vec2], bed: &dyn Fn(Vec2) -> f32, p: &HazardParams) -> HazardField {
+    pub fn compute(
+        pos: &[Vec3],
+        vel: &[Vec3],
+        keep: &[bool],
+        spacing: f32,
+        lo: Vec2,
+        hi: Vec2,
+        sinks: &[Vec2],
+        bed: &dyn Fn(Vec2) -> f32,
+        p: &HazardParams,
+    ) -> HazardField {
         let cell = p.cell;
         let nx = (((hi.x - lo.x) / cell).ceil() as usize).max(1);
         let ny = (((hi.y - lo.y) / cell).ceil() as usize).max(1);
@@ -157,7 +176,10 @@ impl HazardField {
         let uh = |c: usize| f.velocity[c].truncate();
         let diff = |c: usize, di: i64, dj: i64| -> Vec2 {
             let (i, j) = ((c % nx) as i64, (c / nx) as i64);
-            let at = |a: i64, b: i64| (a >= 0 && b >= 0 && a < nx as i64 && b < ny as i64 && wet[b as usize * nx + a as usize]).then(|| b as usize * nx + a as usize);
+            let at = |a: i64, b: i64| {
+                (a >= 0 && b >= 0 && a < nx as i64 && b < ny as i64 && wet[b as usize * nx + a as usize])
+                    .then(|| b as usize * nx + a as usize)
+            };
             match (at(i + di, j + dj), at(i - di, j - dj)) {
                 (Some(a), Some(b)) => (uh(a) - uh(b)) / (2.0 * cell),
                 (Some(a), None) => (uh(a) - uh(c)) / cell,
@@ -176,7 +198,10 @@ impl HazardField {
         (f.divergence, f.vorticity) = (div, vort);
         let neighbours = |c: usize| {
             let (i, j) = ((c % nx) as i64, (c / nx) as i64);
-            (-1..=1i64).flat_map(move |dj| (-1..=1i64).map(move |di| (i + di, j + dj))).filter(|&(a, b)| a >= 0 && b >= 0 && a < nx as i64 && b < ny as i64).map(|(a, b)| b as usize * nx + a as usize)
+            (-1..=1i64)
+                .flat_map(move |dj| (-1..=1i64).map(move |di| (i + di, j + dj)))
+                .filter(|&(a, b)| a >= 0 && b >= 0 && a < nx as i64 && b < ny as i64)
+                .map(|(a, b)| b as usize * nx + a as usize)
         };
         let drop: Vec<bool> = (0..nc)
             .map(|c| {
@@ -207,7 +232,10 @@ impl HazardField {
         let by_drop = |c: usize| drops.iter().any(|d| (*d - f.center(c)).length_squared() <= rd2);
         let mut minima: Vec<usize> = (0..nc)
             .filter(|&c| wet[c] && f.divergence[c] < p.divergence_low && !by_drop(c))
-            .filter(|&c| neighbours(c).all(|k| k == c || !wet[k] || f.divergence[k] > f.divergence[c] || (f.divergence[k] == f.divergence[c] && k > c)))
+            .filter(|&c| {
+                neighbours(c)
+                    .all(|k| k == c || !wet[k] || f.divergence[k] > f.divergence[c] || (f.divergence[k] == f.divergence[c] && k > c))
+            })
             .collect();
         minima.sort_by(|&a, &b| f.divergence[a].total_cmp(&f.divergence[b]));
         minima.truncate(MAX_POINTS);
@@ -227,7 +255,11 @@ impl HazardField {
                         w += f.depth[c];
                     }
                 }
-                if w > 0.0 { s / w } else { 0.0 }
+                if w > 0.0 {
+                    s / w
+                } else {
+                    0.0
+                }
             })
             .collect();
         let turning: Vec<usize> = (0..points.len()).filter(|&k| f.swirl[k].abs() >= p.swirl_speed).collect();
@@ -269,7 +301,14 @@ mod tests {
 
     /// A lattice of water, spacing `d`, over `[0, lx] × [0, ly]`, surface at `top(x)`
     /// above a bed at `bed(x)`, with velocity `v(p)`.
-    fn lattice(d: f32, lx: f32, ly: f32, bed: impl Fn(f32) -> f32, top: impl Fn(f32) -> f32, v: impl Fn(Vec3) -> Vec3) -> (Vec<Vec3>, Vec<Vec3>) {
+    fn lattice(
+        d: f32,
+        lx: f32,
+        ly: f32,
+        bed: impl Fn(f32) -> f32,
+        top: impl Fn(f32) -> f32,
+        v: impl Fn(Vec3) -> Vec3,
+    ) -> (Vec<Vec3>, Vec<Vec3>) {
         let (mut pos, mut vel) = (Vec::new(), Vec::new());
         let mut x = 0.5 * d;
         while x < lx {
@@ -304,11 +343,16 @@ mod tests {
             let q = p.truncate() - c;
             let r = q.length().max(1e-6);
             let (er, et) = (q / r, Vec2::new(-q.y, q.x) / r);
-            let (vt, vr, vz) = if r < rc { (gamma * r / (std::f32::consts::TAU * rc * rc), -k * r, -w) } else { (gamma / (std::f32::consts::TAU * r), -k * rc * rc / r, 0.0) };
+            let (vt, vr, vz) = if r < rc {
+                (gamma * r / (std::f32::consts::TAU * rc * rc), -k * r, -w)
+            } else {
+                (gamma / (std::f32::consts::TAU * r), -k * rc * rc / r, 0.0)
+            };
             (et * vt + er * vr).extend(vz)
         };
         let (pos, vel) = lattice(d, l, l, |_| 0.0, |_| 0.9, field);
-        let p = HazardParams { cell: 0.5, divergence_low: -4.0 * k, divergence_high: -0.5 * k, detection_radius: 2.0, ..Default::default() };
+        let p =
+            HazardParams { cell: 0.5, divergence_low: -4.0 * k, divergence_high: -0.5 * k, detection_radius: 2.0, ..Default::default() };
         (pos, vel, c, rc, p, d)
     }
 
@@ -326,7 +370,11 @@ mod tests {
                 false_pos += 1;
             }
         }
-        eprintln!("whirlpool: {hits}/{core} core cells flagged, {false_pos} false positives of {} cells; swirl {:?} m/s", f.nx * f.ny, f.swirl);
+        eprintln!(
+            "whirlpool: {hits}/{core} core cells flagged, {false_pos} false positives of {} cells; swirl {:?} m/s",
+            f.nx * f.ny,
+            f.swirl
+        );
         assert!(hits as f32 >= 0.8 * core as f32, "{hits}/{core}");
         assert_eq!(false_pos, 0);
         assert!(f.drop.iter().all(|&x| !x), "no level drop here");
@@ -342,7 +390,9 @@ mod tests {
         // the whirlpool area is the disc of DetectionR round the sink, and every flagged cell lies in it
         assert_eq!((f.points[0], f.detection_radius), (c, p.detection_radius));
         assert!((0..f.nx * f.ny).all(|k| f.whirlpool[k] == (f.whirlpool_point[k] != u32::MAX)));
-        assert!((0..f.nx * f.ny).filter(|&k| f.whirlpool[k]).all(|k| (f.center(k) - f.points[f.whirlpool_point[k] as usize]).length() <= p.detection_radius));
+        assert!((0..f.nx * f.ny)
+            .filter(|&k| f.whirlpool[k])
+            .all(|k| (f.center(k) - f.points[f.whirlpool_point[k] as usize]).length() <= p.detection_radius));
         // the same drain without spin converges as much, but nothing turns round it
         let (pos, vel, c, _, p, d) = drain(0.0);
         let f = fields(&pos, &vel, d, Vec2::splat(12.0), &[c], &|_| 0.0, &p);
@@ -357,18 +407,34 @@ mod tests {
         let d = 0.1f32;
         let step = 6.0f32;
         let bed = |x: f32| if x < step { 0.0 } else { -0.6 };
-        let top = |x: f32| if x < step { 0.8 } else if x < step + 0.5 { 0.8 - 1.2 * (x - step) } else { 0.2 };
+        let top = |x: f32| {
+            if x < step {
+                0.8
+            } else if x < step + 0.5 {
+                0.8 - 1.2 * (x - step)
+            } else {
+                0.2
+            }
+        };
         let v = |p: Vec3| Vec3::new(1.0, 0.0, if p.x >= step && p.x < step + 0.5 { -2.0 } else { 0.0 });
         let (pos, vel) = lattice(d, 12.0, 3.0, bed, top, v);
         let p = HazardParams { cell: 0.5, ..Default::default() };
         let bedv = |x: Vec2| bed(x.x);
         let f = fields(&pos, &vel, d, Vec2::new(12.0, 3.0), &[], &bedv, &p);
         let flagged: Vec<f32> = (0..f.nx * f.ny).filter(|&c| f.drop[c]).map(|c| f.center(c).x).collect();
-        eprintln!("drop flagged in {} cells, x in {:?}", flagged.len(), flagged.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x))));
+        eprintln!(
+            "drop flagged in {} cells, x in {:?}",
+            flagged.len(),
+            flagged.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)))
+        );
         assert!(flagged.len() >= f.ny, "the step row is flagged");
         assert!(flagged.iter().all(|&x| (step..step + 0.5).contains(&x)), "only at the step");
         assert!(f.whirlpool.iter().all(|&x| !x));
-        eprintln!("disappearance points {:?}, strongest convergence {}", f.points, f.divergence.iter().cloned().fold(f32::INFINITY, f32::min));
+        eprintln!(
+            "disappearance points {:?}, strongest convergence {}",
+            f.points,
+            f.divergence.iter().cloned().fold(f32::INFINITY, f32::min)
+        );
         assert!(f.points.is_empty(), "the fall is not a drain: {:?}", f.points);
         // uniform flow: no alarm
         let (pos, vel) = lattice(d, 12.0, 3.0, |_| 0.0, |_| 0.8, |_| Vec3::new(1.0, 0.0, 0.0));

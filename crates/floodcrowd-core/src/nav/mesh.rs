@@ -96,9 +96,7 @@ fn point_in_ring(ring: &[DVec2], p: DVec2) -> bool {
 
 fn rings_cross(a: &[DVec2], b: &[DVec2]) -> bool {
     let f = |p: DVec2| p.as_vec2();
-    (0..a.len()).any(|i| {
-        (0..b.len()).any(|j| segments_intersect(f(a[i]), f(a[(i + 1) % a.len()]), f(b[j]), f(b[(j + 1) % b.len()])))
-    })
+    (0..a.len()).any(|i| (0..b.len()).any(|j| segments_intersect(f(a[i]), f(a[(i + 1) % a.len()]), f(b[j]), f(b[(j + 1) % b.len()]))))
 }
 
 /// Closest point to `p` on segment `a-b`.
@@ -160,7 +158,8 @@ fn merge_convex(vertices: &[DVec2], triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, V
         let np = lp.len();
         let nq = lq.len();
         // p holds a→b, q holds b→a (both counter-clockwise)
-        let (Some(ia), Some(jb)) = ((0..np).find(|&i| lp[i] == a && lp[(i + 1) % np] == b), (0..nq).find(|&j| lq[j] == b && lq[(j + 1) % nq] == a))
+        let (Some(ia), Some(jb)) =
+            ((0..np).find(|&i| lp[i] == a && lp[(i + 1) % np] == b), (0..nq).find(|&j| lq[j] == b && lq[(j + 1) % nq] == a))
         else {
             continue;
         };
@@ -271,7 +270,11 @@ impl NavMesh {
         let ne = poly_verts.len();
         let next = |e: usize| {
             let p = edge_poly[e] as usize;
-            if e + 1 == poly_start[p + 1] as usize { poly_start[p] as usize } else { e + 1 }
+            if e + 1 == poly_start[p + 1] as usize {
+                poly_start[p] as usize
+            } else {
+                e + 1
+            }
         };
         // twins through a sorted edge list (deterministic, no hashing)
         let mut keys: Vec<(u32, u32, u32)> = (0..ne)
@@ -317,10 +320,28 @@ impl NavMesh {
         }
         let boxes: Vec<(DVec2, DVec2)> = polys
             .iter()
-            .map(|l| l.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), &i| (lo.min(vertices[i as usize]), hi.max(vertices[i as usize]))))
+            .map(|l| {
+                l.iter().fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), &i| {
+                    (lo.min(vertices[i as usize]), hi.max(vertices[i as usize]))
+                })
+            })
             .collect();
         let locator = Locator::build(&vertices, &boxes);
-        NavMesh { vertices, poly_start, poly_verts, edge_poly, edge_neighbor, edge_twin, half_leg, centroids, areas, triangles, triangle_polygon, walls, locator }
+        NavMesh {
+            vertices,
+            poly_start,
+            poly_verts,
+            edge_poly,
+            edge_neighbor,
+            edge_twin,
+            half_leg,
+            centroids,
+            areas,
+            triangles,
+            triangle_polygon,
+            walls,
+            locator,
+        }
     }
 
     /// Number of polygons.
@@ -456,7 +477,10 @@ impl Locator {
         }
         let (x, y) = (q.x as usize, q.y as usize);
         // points on the far border belong to the last cell
-        let (x, y) = (if x == self.nx && q.x <= self.nx as f64 + 1e-9 { x - 1 } else { x }, if y == self.ny && q.y <= self.ny as f64 + 1e-9 { y - 1 } else { y });
+        let (x, y) = (
+            if x == self.nx && q.x <= self.nx as f64 + 1e-9 { x - 1 } else { x },
+            if y == self.ny && q.y <= self.ny as f64 + 1e-9 { y - 1 } else { y },
+        );
         if x >= self.nx || y >= self.ny {
             return &[];
         }

@@ -12,7 +12,7 @@
 //! (`hash_uniform(seed, agent, step, k)`), so there is no generator state.
 //! The format is postcard (serde), versioned by [`VERSION`].
 
-use super::{World, WaterBudget};
+use super::{WaterBudget, World};
 use crate::agents::{Agents, Event};
 use crate::error::{FloodcrowdError, Result};
 use crate::hazard::HazardField;
@@ -106,7 +106,10 @@ impl World {
         }
         let n = s.water.len();
         let w = &s.water;
-        if [w.vel.len(), w.acc.len(), w.rho.len(), w.p.len(), w.id.len(), w.kappa.len(), w.kappa_v.len(), w.kind.len()].iter().any(|&k| k != n) {
+        if [w.vel.len(), w.acc.len(), w.rho.len(), w.p.len(), w.id.len(), w.kappa.len(), w.kappa_v.len(), w.kind.len()]
+            .iter()
+            .any(|&k| k != n)
+        {
             return Err(bad("a checkpoint whose particle arrays agree in length".into()));
         }
         for (e, st) in self.emitters.iter_mut().zip(s.emitters) {

@@ -113,11 +113,18 @@ impl WorldConfig {
         for (i, b) in self.blocks.iter().enumerate() {
             let bb = crate::geom::Aabb::new(b.min, b.max);
             if !bb.is_valid() {
-                return Err(FloodcrowdError::invalid(format!("water.blocks[{i}]"), format!("min {} max {}", b.min, b.max), "a box with positive size"));
+                return Err(FloodcrowdError::invalid(
+                    format!("water.blocks[{i}]"),
+                    format!("min {} max {}", b.min, b.max),
+                    "a box with positive size",
+                ));
             }
             let inter = bb.min.max(self.domain.bounds.min).cmplt(bb.max.min(self.domain.bounds.max)).all();
             if !inter {
-                return Err(FloodcrowdError::Geometry { field: format!("water.blocks[{i}]"), reason: "the block lies outside the domain".into() });
+                return Err(FloodcrowdError::Geometry {
+                    field: format!("water.blocks[{i}]"),
+                    reason: "the block lies outside the domain".into(),
+                });
             }
             if !b.velocity.is_finite() {
                 return Err(FloodcrowdError::invalid(format!("water.blocks[{i}].velocity"), b.velocity, "finite numbers [m/s]"));
@@ -126,7 +133,11 @@ impl WorldConfig {
         self.agent_model.validate()?;
         for (i, z) in self.safe_zones.iter().enumerate() {
             if z.polygon.len() < 3 || z.polygon.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
-                return Err(FloodcrowdError::invalid(format!("safe_zones[{i}].polygon"), format!("{:?}", z.polygon), "at least 3 finite (x, y) points [m]"));
+                return Err(FloodcrowdError::invalid(
+                    format!("safe_zones[{i}].polygon"),
+                    format!("{:?}", z.polygon),
+                    "at least 3 finite (x, y) points [m]",
+                ));
             }
         }
         for (i, a) in self.agents.iter().enumerate() {
@@ -160,7 +171,11 @@ impl WorldConfig {
         }
         for (i, s) in self.sinks.iter().enumerate() {
             if !s.aabb().is_valid() {
-                return Err(FloodcrowdError::invalid(format!("water.sinks[{i}]"), format!("min {} max {}", s.min, s.max), "a box with positive size"));
+                return Err(FloodcrowdError::invalid(
+                    format!("water.sinks[{i}]"),
+                    format!("min {} max {}", s.min, s.max),
+                    "a box with positive size",
+                ));
             }
         }
         Ok(())

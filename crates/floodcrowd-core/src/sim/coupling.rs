@@ -110,11 +110,19 @@ impl WallTables {
             return 0.0;
         }
         let v = self.lookup(&self.phi, q);
-        if q >= 0.0 { v } else { 1.0 - v }
+        if q >= 0.0 {
+            v
+        } else {
+            1.0 - v
+        }
     }
     /// Pressure-gradient weight at signed distance `q` [1/m].
     pub fn grad(&self, q: f32) -> f32 {
-        if q >= self.h { 0.0 } else { self.lookup(&self.grad, q) }
+        if q >= self.h {
+            0.0
+        } else {
+            self.lookup(&self.grad, q)
+        }
     }
     /// Viscous weight at signed distance `q` [1/m²].
     pub fn lap(&self, q: f32) -> f32 {
@@ -122,7 +130,11 @@ impl WallTables {
             return 0.0;
         }
         let v = self.lookup(&self.lap, q);
-        if q >= 0.0 { v } else { 2.0 * self.lookup(&self.lap, 0.0) - v }
+        if q >= 0.0 {
+            v
+        } else {
+            2.0 * self.lookup(&self.lap, 0.0) - v
+        }
     }
 }
 
@@ -166,7 +178,13 @@ impl Column {
         let rho = (dx * dx + dy * dy).sqrt();
         let radial = if rho > 1e-9 { Vec3::new(dx / rho, dy / rho, 0.0) } else { Vec3::X };
         let dr = rho - self.r;
-        let (dz, zn) = if p.z > self.z1 { (p.z - self.z1, Vec3::Z) } else if p.z < self.z0 { (self.z0 - p.z, -Vec3::Z) } else { (-(p.z - self.z0).min(self.z1 - p.z), if p.z - self.z0 < self.z1 - p.z { -Vec3::Z } else { Vec3::Z }) };
+        let (dz, zn) = if p.z > self.z1 {
+            (p.z - self.z1, Vec3::Z)
+        } else if p.z < self.z0 {
+            (self.z0 - p.z, -Vec3::Z)
+        } else {
+            (-(p.z - self.z0).min(self.z1 - p.z), if p.z - self.z0 < self.z1 - p.z { -Vec3::Z } else { Vec3::Z })
+        };
         if dr > 0.0 && dz > 0.0 {
             let q = (dr * dr + dz * dz).sqrt();
             (q, (radial * dr + zn * dz) / q)
@@ -195,7 +213,14 @@ pub fn columns(agents: &Agents, h: f32) -> Vec<Option<Column>> {
         .map(|i| {
             (agents.state[i] != AgentState::Exited).then(|| {
                 let p = agents.pos[i];
-                Column { cx: p.x as f32, cy: p.y as f32, r: agents.radius[i] as f32, z0: p.z as f32 - 2.0 * h, z1: (p.z + agents.height[i]) as f32, v: agents.vel[i].as_vec3() }
+                Column {
+                    cx: p.x as f32,
+                    cy: p.y as f32,
+                    r: agents.radius[i] as f32,
+                    z0: p.z as f32 - 2.0 * h,
+                    z1: (p.z + agents.height[i]) as f32,
+                    v: agents.vel[i].as_vec3(),
+                }
             })
         })
         .collect()
@@ -295,7 +320,13 @@ pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: 
 /// bodies overlap (floating bodies piling up in the 5 m/s river doubled the
 /// density of the water trapped between them with a plain sum: a blow-up at
 /// t = 2.8 s with 100 agents, measured).
-pub fn moving_walls(cols: &[Option<Column>], touches: &[Vec<Touch>], tables: &WallTables, n: usize, out: &mut crate::sph::dfsph::MovingWalls) {
+pub fn moving_walls(
+    cols: &[Option<Column>],
+    touches: &[Vec<Touch>],
+    tables: &WallTables,
+    n: usize,
+    out: &mut crate::sph::dfsph::MovingWalls,
+) {
     out.reset(n);
     for (c, ts) in cols.iter().zip(touches) {
         let Some(c) = c else { continue };
@@ -655,7 +686,16 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
 ///
 /// Inlet buffer particles (`kind > 0`) are left where they are (see [`touches`]).
 #[allow(clippy::too_many_arguments)]
-pub fn project_out(agents: &mut Agents, model: &AgentModel, grid: &CellGrid, pos: &mut [Vec3], vel: &mut [Vec3], kind: &[u8], mass: f32, h: f32) -> usize {
+pub fn project_out(
+    agents: &mut Agents,
+    model: &AgentModel,
+    grid: &CellGrid,
+    pos: &mut [Vec3],
+    vel: &mut [Vec3],
+    kind: &[u8],
+    mass: f32,
+    h: f32,
+) -> usize {
     let cols = columns(agents, h);
     let eps = 1e-4 * h;
     let mut moved = 0;

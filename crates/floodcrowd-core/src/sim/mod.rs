@@ -9,8 +9,8 @@
 //! world without water steps at `agent_model.dt`.
 
 pub mod checkpoint;
-pub mod coupling;
 mod config;
+pub mod coupling;
 mod timers;
 
 pub use config::{NavigationConfig, PrismConfig, WorldConfig};
@@ -20,14 +20,14 @@ use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_st
 use crate::agents::stability::fd2320::LandUse;
 use crate::agents::{AgentModel, Agents, Event, SafeZone, Walls};
 use crate::error::{BlowUpKind, FloodcrowdError, Result};
-use crate::nav::smoothing::Method;
-use crate::nav::{NavMesh, QueryFilter};
 use crate::geom::{Aabb, Polygon2, Prism, Solids};
 use crate::grid::CellGrid;
-use crate::sph::particles::Scratch;
-use crate::sph::sources::{fill_block, Emitter, Inlet, OutletConfig, Placer};
+use crate::nav::smoothing::Method;
+use crate::nav::{NavMesh, QueryFilter};
 use crate::sph::dfsph::{Dfsph, MovingWalls};
 use crate::sph::params::SolverKind;
+use crate::sph::particles::Scratch;
+use crate::sph::sources::{fill_block, Emitter, Inlet, OutletConfig, Placer};
 use crate::sph::wcsph::{self, Neighbors};
 use crate::sph::{Boundary, TimeStepMode, WaterParams, WaterParticles};
 use glam::{DVec2, DVec3, Vec2, Vec3};
@@ -228,9 +228,11 @@ impl World {
                 .collect::<Result<Vec<_>>>()?;
             Ok((boundary, water, emitters, inlets))
         })?;
-        let outlets = config.outlets.iter().enumerate().map(|(i, o)| o.validate(i).map(|(a, s)| (o.clone(), a, s))).collect::<Result<Vec<_>>>()?;
+        let outlets =
+            config.outlets.iter().enumerate().map(|(i, o)| o.validate(i).map(|(a, s)| (o.clone(), a, s))).collect::<Result<Vec<_>>>()?;
         let model = config.agent_model.clone();
-        let method: Method = model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
+        let method: Method =
+            model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
         let land = model.land_use()?;
         let (agents, navmesh, walls) = build_agents(&config, &solids, &model, method)?;
         let mut water = water;
@@ -260,7 +262,12 @@ impl World {
             land,
             seed: config.seed,
             next_id: n0 as u32,
-            budget: WaterBudget { initial: n0, removed_by_sink: vec![0; config.sinks.len()], removed_by_outlet: vec![0; config.outlets.len()], ..Default::default() },
+            budget: WaterBudget {
+                initial: n0,
+                removed_by_sink: vec![0; config.sinks.len()],
+                removed_by_outlet: vec![0; config.outlets.len()],
+                ..Default::default()
+            },
             inlets,
             outlets,
             spinning: false,
@@ -365,7 +372,8 @@ impl World {
             // at most once per target interval each, so that sidestepping in a crowd does not replan every step
             let (tol, every) = (self.agent_model.replan_distance, self.agent_model.target_interval);
             let now = self.time;
-            let off: Vec<usize> = (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
+            let off: Vec<usize> =
+                (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
             if !off.is_empty() {
                 let f = self.route_filter(mesh);
                 for i in off {
@@ -378,7 +386,8 @@ impl World {
         // one neighbour index of the active agents serves every query of this step before integration
         let m = &self.agent_model;
         let r_max = self.agents.radius.iter().cloned().fold(0.0, f64::max);
-        let reach = (2.0 * r_max + m.interaction_cutoff).max(m.communication_radius).max(m.density_radius).max(m.scan_distance + 2.0 * r_max);
+        let reach =
+            (2.0 * r_max + m.interaction_cutoff).max(m.communication_radius).max(m.density_radius).max(m.scan_distance + 2.0 * r_max);
         let index = AgentIndex::build(&self.agents, reach);
         self.strategic(dt, &index);
         let dirs = self.operational(dt, &index);
@@ -398,7 +407,15 @@ impl World {
         };
         let solids = &self.solids;
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
-        let inp = StepInputs { model, ground: &ground, gravity: self.params.gravity.length() as f64, seed: self.seed, step: self.step_count, time: self.time, dt };
+        let inp = StepInputs {
+            model,
+            ground: &ground,
+            gravity: self.params.gravity.length() as f64,
+            seed: self.seed,
+            step: self.step_count,
+            time: self.time,
+            dt,
+        };
         step_agents(&mut self.agents, &dirs, &lift, &inp);
         self.last_overlap = separate_bodies(&mut self.agents, model.max_overlap, 4);
         let b = solids.domain.bounds;
@@ -412,7 +429,8 @@ impl World {
             let in_outlet = outlets.iter().any(|(o, _, _)| x >= o.min.x && x <= o.max.x && y >= o.min.y && y <= o.max.y);
             (in_outlet && !st.is_upright()).then_some("carried out of the reach through an outlet")
         };
-        let recovered = update_states(&mut self.agents, model, self.land, self.time + dt, dt, &leaves, &mut self.safe_zones, &mut self.events);
+        let recovered =
+            update_states(&mut self.agents, model, self.land, self.time + dt, dt, &leaves, &mut self.safe_zones, &mut self.events);
         if let (Some(mesh), false) = (&self.navmesh, recovered.is_empty()) {
             let f = self.route_filter(mesh);
             for i in recovered {
@@ -448,9 +466,8 @@ impl World {
                 let fi = filter.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
                 let path = &self.agents.path[i];
                 let k0 = self.agents.next[i].max(1);
-                let blocked = (k0..path.len()).any(|k| {
-                    (0..=4).any(|s| mesh.locate(path[k - 1].lerp(path[k], s as f64 / 4.0)).is_some_and(|p| !fi.passable[p]))
-                });
+                let blocked = (k0..path.len())
+                    .any(|k| (0..=4).any(|s| mesh.locate(path[k - 1].lerp(path[k], s as f64 / 4.0)).is_some_and(|p| !fi.passable[p])));
                 if blocked {
                     self.agents.plan(i, mesh, &fi, self.method);
                 }
@@ -480,7 +497,8 @@ impl World {
             if let Some(k) = self.agents.target[i] {
                 let others = heading_to[k] - 1;
                 let room = self.safe_zones[k].occupants + others < self.safe_zones[k].capacity;
-                let reachable = room && matches!(crate::nav::find_corridor(mesh, self.agents.pos[i].truncate(), points[k], &fi), Ok(c) if !c.partial);
+                let reachable =
+                    room && matches!(crate::nav::find_corridor(mesh, self.agents.pos[i].truncate(), points[k], &fi), Ok(c) if !c.partial);
                 if room && reachable {
                     continue;
                 }
@@ -510,8 +528,17 @@ impl World {
             return RouteFilter { base: QueryFilter::uniform(mesh.len()), water: Vec::new(), wet_depth: m.wet_depth };
         }
         let base = if m.route_alpha > 0.0 || m.route_beta > 0.0 {
-            let people: Vec<DVec2> = (0..self.agents.len()).filter(|&i| self.agents.state[i].is_active()).map(|i| self.agents.pos[i].truncate()).collect();
-            QueryFilter::from_crowd_and_water(mesh, &people, &self.water.pos, &self.water.vel, m.route_alpha, m.route_beta, self.params.spacing as f64)
+            let people: Vec<DVec2> =
+                (0..self.agents.len()).filter(|&i| self.agents.state[i].is_active()).map(|i| self.agents.pos[i].truncate()).collect();
+            QueryFilter::from_crowd_and_water(
+                mesh,
+                &people,
+                &self.water.pos,
+                &self.water.vel,
+                m.route_alpha,
+                m.route_beta,
+                self.params.spacing as f64,
+            )
         } else {
             QueryFilter::uniform(mesh.len())
         };
@@ -521,7 +548,10 @@ impl World {
             None => Vec::new(),
             Some(hz) => (0..mesh.len())
                 .map(|p| {
-                    let (lo, hi) = mesh.edges(p).map(|e| mesh.edge(e).0).fold((DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)), |(a, b), v| (a.min(v), b.max(v)));
+                    let (lo, hi) = mesh
+                        .edges(p)
+                        .map(|e| mesh.edge(e).0)
+                        .fold((DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)), |(a, b), v| (a.min(v), b.max(v)));
                     let mut cells: Vec<usize> = Vec::new();
                     let c = mesh.centroids[p];
                     cells.extend(hz.cell_of(glam::Vec2::new(c.x as f32, c.y as f32)));
@@ -539,7 +569,11 @@ impl World {
                     }
                     cells.sort_unstable();
                     cells.dedup();
-                    cells.into_iter().filter(|&k| hz.depth[k] > 0.0).map(|k| (hz.depth[k] as f64, hz.velocity[k].truncate().length() as f64)).collect()
+                    cells
+                        .into_iter()
+                        .filter(|&k| hz.depth[k] > 0.0)
+                        .map(|k| (hz.depth[k] as f64, hz.velocity[k].truncate().length() as f64))
+                        .collect()
                 })
                 .collect(),
         };
@@ -575,8 +609,10 @@ impl World {
         let period = m.target_interval;
         let new_interval = (self.time / period).floor() != ((self.time + _dt) / period).floor();
         for i in 0..n {
-            if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright() {
-                let u = if new_interval { crate::agents::crowd::hash_uniform(self.seed, self.agents.id[i], self.step_count, 7) } else { 0.5 };
+            if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright()
+            {
+                let u =
+                    if new_interval { crate::agents::crowd::hash_uniform(self.seed, self.agents.id[i], self.step_count, 7) } else { 0.5 };
                 let e = crate::agents::behaviour::explore(self.agents.pos[i].truncate(), self.agents.heading[i], &self.walls, u, 0.5);
                 self.agents.heading[i] = e;
                 dirs[i] = e;
@@ -593,7 +629,11 @@ impl World {
                 let x = self.agents.pos[i].truncate();
                 let xf = glam::Vec2::new(x.x as f32, x.y as f32);
                 // the nearest flagged cell within the reaction distance
-                let nearest = |flags: &[bool]| (0..flags.len()).filter(|&c| flags[c] && (hz.center(c) - xf).length_squared() <= r2).min_by(|&a, &b| (hz.center(a) - xf).length_squared().total_cmp(&(hz.center(b) - xf).length_squared()));
+                let nearest = |flags: &[bool]| {
+                    (0..flags.len())
+                        .filter(|&c| flags[c] && (hz.center(c) - xf).length_squared() <= r2)
+                        .min_by(|&a, &b| (hz.center(a) - xf).length_squared().total_cmp(&(hz.center(b) - xf).length_squared()))
+                };
                 if m.drop_strategy {
                     // a level drop perceived now, or remembered for `hazard_memory` while
                     // within the reaction distance of it: the fall of the bed stays when
@@ -602,11 +642,14 @@ impl World {
                     if let Some(k) = nearest(&hz.drop) {
                         self.agents.drop_seen[i] = Some((hz.center(k).as_dvec2(), self.time));
                     }
-                    let remembered = self.agents.drop_seen[i].filter(|&(c, seen)| self.time - seen <= m.hazard_memory && (c - x).length_squared() <= r2 as f64);
+                    let remembered = self.agents.drop_seen[i]
+                        .filter(|&(c, seen)| self.time - seen <= m.hazard_memory && (c - x).length_squared() <= r2 as f64);
                     if let Some((c, _)) = remembered {
                         let u = self.agents.flow[i].truncate().try_normalize().unwrap_or(DVec2::X);
                         let side = u.perp();
-                        let speed_at = |p: DVec2| hz.cell_of(glam::Vec2::new(p.x as f32, p.y as f32)).map_or(0.0, |k| hz.velocity[k].truncate().length());
+                        let speed_at = |p: DVec2| {
+                            hz.cell_of(glam::Vec2::new(p.x as f32, p.y as f32)).map_or(0.0, |k| hz.velocity[k].truncate().length())
+                        };
                         let slow = if speed_at(x + side * 2.0) <= speed_at(x - side * 2.0) { side } else { -side };
                         dirs[i] = drop_escape(x, c, self.agents.flow[i], slow);
                         self.agents.reacting[i] = 2;
@@ -634,7 +677,17 @@ impl World {
         }
         // local scan and the density slowdown
         if m.scan_angle > 0.0 {
-            let scanned: Vec<DVec2> = (0..n).into_par_iter().map(|i| if self.agents.state[i].is_upright() { local_scan(&self.agents, i, dirs[i], index, &self.walls, &m) } else { dirs[i] }).collect();
+            let scanned: Vec<DVec2> =
+                (0..n)
+                    .into_par_iter()
+                    .map(|i| {
+                        if self.agents.state[i].is_upright() {
+                            local_scan(&self.agents, i, dirs[i], index, &self.walls, &m)
+                        } else {
+                            dirs[i]
+                        }
+                    })
+                    .collect();
             dirs = scanned;
         }
         for i in 0..n {
@@ -742,7 +795,8 @@ impl World {
                 ground: &ground,
                 clear: &clear,
             };
-            let l = coupling::exchange(&mut self.agents, &cols, &self.touches, &self.grid, &side, &self.tables, &self.agent_model, &mut w.acc);
+            let l =
+                coupling::exchange(&mut self.agents, &cols, &self.touches, &self.grid, &side, &self.tables, &self.agent_model, &mut w.acc);
             t.lap(&mut self.timers, "coupling");
             Some(l)
         } else {
@@ -757,7 +811,17 @@ impl World {
             let keep: Vec<bool> = (0..w.len()).into_par_iter().map(|j| nb.fluid_count(j) >= SPRAY_NEIGHBOURS).collect();
             let solids = &self.solids;
             let bed = |p: glam::Vec2| solids.ground_height(p.x, p.y);
-            let mut hz = crate::hazard::HazardField::compute(&w.pos, &w.vel, &keep, d, b.min.truncate(), b.max.truncate(), &sinks, &bed, &self.hazard_params);
+            let mut hz = crate::hazard::HazardField::compute(
+                &w.pos,
+                &w.vel,
+                &keep,
+                d,
+                b.min.truncate(),
+                b.max.truncate(),
+                &sinks,
+                &bed,
+                &self.hazard_params,
+            );
             // water leaving through an open side face falls off the domain: not a hazard
             // of the scene, so the cells along open side faces raise no flag
             use crate::geom::Face;
@@ -809,7 +873,19 @@ impl World {
             w.vel.par_iter_mut().zip(w.acc.par_iter()).for_each(|(v, a)| *v += *a * dt);
             self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, &w.kind, dt);
             if let Some(l) = loads.as_mut() {
-                coupling::settle_dfsph_contacts(&self.touches, &self.dfsph_tables, &self.moving_walls.phi, &self.agent_model, &w.kappa, &w.kappa_v, dt_v, dt, mass, &mut w.vel, l);
+                coupling::settle_dfsph_contacts(
+                    &self.touches,
+                    &self.dfsph_tables,
+                    &self.moving_walls.phi,
+                    &self.agent_model,
+                    &w.kappa,
+                    &w.kappa_v,
+                    dt_v,
+                    dt,
+                    mass,
+                    &mut w.vel,
+                    l,
+                );
             }
             Dfsph::pressures(params, &w.rho, &w.kappa, &w.kappa_v, dt_v, dt, &mut w.p);
             t.lap(&mut self.timers, "density_solve");
@@ -825,7 +901,8 @@ impl World {
         if has_agents {
             self.agent_step(dt as f64, loads);
             let w = &mut self.water;
-            self.last_projected = coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, mass, h);
+            self.last_projected =
+                coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, mass, h);
             t.lap(&mut self.timers, "agents");
         }
         let params = &self.params;
@@ -865,14 +942,20 @@ impl World {
             if let Some(s) = sinks.iter().position(|s| s.contains(*x)) {
                 return 1 + s as u32;
             }
-            if let Some(o) = outlets.iter().position(|(o, a, sg)| o.is_past(*x, *a, *sg) && {
-                let mut q = *x;
-                q[*a] = 0.5 * (o.min[*a] + o.max[*a]);
-                o.contains(q)
+            if let Some(o) = outlets.iter().position(|(o, a, sg)| {
+                o.is_past(*x, *a, *sg) && {
+                    let mut q = *x;
+                    q[*a] = 0.5 * (o.min[*a] + o.max[*a]);
+                    o.contains(q)
+                }
             }) {
                 return OUTLET + o as u32;
             }
-            if solids.crossed_open_face(*x).is_some() { u32::MAX } else { 0 }
+            if solids.crossed_open_face(*x).is_some() {
+                u32::MAX
+            } else {
+                0
+            }
         }));
         if self.leave.iter().any(|&c| c != 0) {
             for &c in &self.leave {
@@ -994,7 +1077,8 @@ impl World {
         self.spinning = false;
         self.agents = agents;
         let steps = r?;
-        self.budget.removed_by_bodies += coupling::remove_water_in_bodies(&self.agents, &mut self.water, self.params.h(), self.params.spacing);
+        self.budget.removed_by_bodies +=
+            coupling::remove_water_in_bodies(&self.agents, &mut self.water, self.params.h(), self.params.spacing);
         self.time = 0.0;
         self.next_hazard = 0.0;
         self.hazard = None;
@@ -1012,13 +1096,20 @@ impl World {
         let ny = (((b.max.y - b.min.y) / cell).ceil() as usize).max(1);
         let w = &self.water;
         let keep = self.pool.install(|| crate::hazard::column::water_mask(&w.pos, self.params.h(), SPRAY_NEIGHBOURS));
-        let (depth, vel, _) = crate::hazard::column::cell_columns(&w.pos, &w.vel, &keep, self.params.spacing, b.min.truncate(), cell, nx, ny);
+        let (depth, vel, _) =
+            crate::hazard::column::cell_columns(&w.pos, &w.vel, &keep, self.params.spacing, b.min.truncate(), cell, nx, ny);
         let speed: Vec<f32> = vel.iter().map(|v| v.truncate().length()).collect();
         let wet = self.agent_model.wet_depth;
         let hr = depth
             .iter()
             .zip(&speed)
-            .map(|(&d, &u)| if (d as f64) >= wet { crate::agents::stability::fd2320::hazard_rating(d as f64, u as f64, self.land) as f32 } else { 0.0 })
+            .map(|(&d, &u)| {
+                if (d as f64) >= wet {
+                    crate::agents::stability::fd2320::hazard_rating(d as f64, u as f64, self.land) as f32
+                } else {
+                    0.0
+                }
+            })
             .collect();
         (nx, ny, depth, speed, hr)
     }
@@ -1100,21 +1191,30 @@ fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, metho
         ),
         None => {
             let b = solids.domain.bounds;
-            let outer = vec![Vec2::new(b.min.x, b.min.y), Vec2::new(b.max.x, b.min.y), Vec2::new(b.max.x, b.max.y), Vec2::new(b.min.x, b.max.y)];
+            let outer =
+                vec![Vec2::new(b.min.x, b.min.y), Vec2::new(b.max.x, b.min.y), Vec2::new(b.max.x, b.max.y), Vec2::new(b.min.x, b.max.y)];
             let holes = solids.prisms.iter().map(|p| p.footprint.vertices.clone()).collect();
             (outer, holes)
         }
     };
-    let mesh = NavMesh::from_polygons(&outer, &holes)
-        .map_err(|e| FloodcrowdError::Geometry { field: if config.navigation.is_some() { "navigation".into() } else { "buildings (as holes of the walkable area)".into() }, reason: e.to_string() })?;
+    let mesh = NavMesh::from_polygons(&outer, &holes).map_err(|e| FloodcrowdError::Geometry {
+        field: if config.navigation.is_some() { "navigation".into() } else { "buildings (as holes of the walkable area)".into() },
+        reason: e.to_string(),
+    })?;
     for (i, a) in config.agents.iter().enumerate() {
         let p = DVec2::new(a.position[0], a.position[1]);
         if mesh.locate(p).is_none() {
-            return Err(FloodcrowdError::Geometry { field: format!("agents[{i}].position"), reason: format!("({}, {}) is outside the walkable area", p.x, p.y) });
+            return Err(FloodcrowdError::Geometry {
+                field: format!("agents[{i}].position"),
+                reason: format!("({}, {}) is outside the walkable area", p.x, p.y),
+            });
         }
         if let Some(g) = a.goal {
             if mesh.locate(DVec2::new(g[0], g[1])).is_none() {
-                return Err(FloodcrowdError::Geometry { field: format!("agents[{i}].goal"), reason: format!("({}, {}) is outside the walkable area", g[0], g[1]) });
+                return Err(FloodcrowdError::Geometry {
+                    field: format!("agents[{i}].goal"),
+                    reason: format!("({}, {}) is outside the walkable area", g[0], g[1]),
+                });
             }
         }
         agents.push(a, solids.ground_height(p.x as f32, p.y as f32) as f64);
@@ -1123,7 +1223,10 @@ fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, metho
     for i in 0..agents.len() {
         agents.plan(i, &mesh, &f, method);
     }
-    let walls = Walls::new(mesh.walls.clone(), (2.0 * config.agents.iter().map(|a| a.radius).fold(0.0, f64::max) + model.interaction_cutoff).max(1.0));
+    let walls = Walls::new(
+        mesh.walls.clone(),
+        (2.0 * config.agents.iter().map(|a| a.radius).fold(0.0, f64::max) + model.interaction_cutoff).max(1.0),
+    );
     Ok((agents, Some(mesh), walls))
 }
 
@@ -1132,7 +1235,11 @@ fn argmax(v: &[Vec3]) -> usize {
         .enumerate()
         .fold((0, -1.0f32), |(bi, bv), (i, x)| {
             let l = if x.is_finite() { x.length_squared() } else { f32::INFINITY };
-            if l > bv { (i, l) } else { (bi, bv) }
+            if l > bv {
+                (i, l)
+            } else {
+                (bi, bv)
+            }
         })
         .0
 }
@@ -1148,10 +1255,26 @@ mod tests {
         // the child (1.21 m, 22 kg) from 0.96 m/s; polygon 0 holds 0.4 m at 1.2 m/s,
         // polygon 1 a 3 cm film at 3 m/s (below wet_depth), polygon 2 0.4 m at 2 m/s
         let mut a = Agents::default();
-        let spec = |h: f64, m: f64| AgentSpec { position: [0.0, 0.0], goal: None, radius: 0.25, height: h, mass: m, speed: 1.34, age: 35.0, group: 0, arrival: Arrival::Safe, seek_safety: false, known_zones: vec![] };
+        let spec = |h: f64, m: f64| AgentSpec {
+            position: [0.0, 0.0],
+            goal: None,
+            radius: 0.25,
+            height: h,
+            mass: m,
+            speed: 1.34,
+            age: 35.0,
+            group: 0,
+            arrival: Arrival::Safe,
+            seek_safety: false,
+            known_zones: vec![],
+        };
         a.push(&spec(1.71, 68.7), 0.0);
         a.push(&spec(1.21, 22.0), 0.0);
-        let f = RouteFilter { base: QueryFilter::uniform(3), water: vec![vec![(0.1, 0.2), (0.4, 1.2)], vec![(0.03, 3.0)], vec![(0.4, 2.0)]], wet_depth: 0.05 };
+        let f = RouteFilter {
+            base: QueryFilter::uniform(3),
+            water: vec![vec![(0.1, 0.2), (0.4, 1.2)], vec![(0.03, 3.0)], vec![(0.4, 2.0)]],
+            wet_depth: 0.05,
+        };
         assert_eq!(f.for_agent(&a, 0, None).passable, vec![true, true, false]);
         assert_eq!(f.for_agent(&a, 1, None).passable, vec![false, true, false]);
         // the polygon the child stands in stays open: it may leave it

@@ -94,9 +94,10 @@ pub fn sample_solids(solids: &Solids, spacing: f32) -> Vec<Vec3> {
     let b = solids.domain.bounds;
     let buried = |p: Vec3| {
         p.z < solids.ground_height(p.x, p.y) - spacing
-            || solids.prisms.iter().any(|pr| {
-                p.z > pr.z_min + spacing && p.z < pr.z_max - spacing && pr.footprint.contains(Vec2::new(p.x, p.y))
-            })
+            || solids
+                .prisms
+                .iter()
+                .any(|pr| p.z > pr.z_min + spacing && p.z < pr.z_max - spacing && pr.footprint.contains(Vec2::new(p.x, p.y)))
     };
     for face in Face::ALL {
         if !solids.domain.is_closed(face) {
@@ -191,13 +192,8 @@ mod tests {
             }
         }
         let expected = 1000.0 / delta;
-        let interior: Vec<f32> = bnd
-            .pos
-            .iter()
-            .zip(&bnd.psi)
-            .filter(|(p, _)| p.x > 0.05 && p.x < 0.35 && p.y > 0.05 && p.y < 0.35)
-            .map(|(_, &v)| v)
-            .collect();
+        let interior: Vec<f32> =
+            bnd.pos.iter().zip(&bnd.psi).filter(|(p, _)| p.x > 0.05 && p.x < 0.35 && p.y > 0.05 && p.y < 0.35).map(|(_, &v)| v).collect();
         assert!(!interior.is_empty());
         for v in interior {
             assert!((v - expected).abs() / expected < 1e-4, "{v} vs {expected}");
@@ -257,7 +253,11 @@ pub fn rest_distance<K: Kernel>(support_factor: f32, boundary_factor: f32) -> f3
     let (mut lo, mut hi) = (0.2f64, h);
     for _ in 0..50 {
         let mid = 0.5 * (lo + hi);
-        if density(mid) > 1.0 { lo = mid } else { hi = mid }
+        if density(mid) > 1.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     (0.5 * (lo + hi)) as f32
 }

@@ -252,7 +252,19 @@ impl Dfsph {
     /// solver (error `Dρ̃/Dt`, update `e α / dt`, measured as `dt · e`).
     /// Returns (iterations, final mean compression).
     #[allow(clippy::too_many_arguments)]
-    fn solve(&mut self, nb: &Neighbors, vel: &mut [Vec3], kappa: &mut [f32], kind: &[u8], dt: f32, tol: f32, min_it: u32, max_it: u32, density: bool, warm: f32) -> (u32, f32) {
+    fn solve(
+        &mut self,
+        nb: &Neighbors,
+        vel: &mut [Vec3],
+        kappa: &mut [f32],
+        kind: &[u8],
+        dt: f32,
+        tol: f32,
+        min_it: u32,
+        max_it: u32,
+        density: bool,
+        warm: f32,
+    ) -> (u32, f32) {
         let n = vel.len();
         if n == 0 {
             return (0, 0.0);
@@ -318,7 +330,8 @@ impl Dfsph {
         // warm start with the same velocity change as last time: κ_v dt is what carries over
         let warm = if self.last_div_dt > 0.0 { 0.5 * self.last_div_dt / dt } else { 0.0 };
         self.last_div_dt = dt;
-        let r = self.solve(nb, vel, kappa_v, kind, dt, params.divergence_tolerance, params.min_iterations, params.max_iterations, false, warm);
+        let r =
+            self.solve(nb, vel, kappa_v, kind, dt, params.divergence_tolerance, params.min_iterations, params.max_iterations, false, warm);
         self.iterations.0 = r.0;
         self.residuals.0 = r.1;
         self.totals.0 += r.0 as u64;
@@ -388,7 +401,9 @@ mod tests {
         grid.build(&raw);
         let mut pos = Vec::new();
         permute(grid.permutation(), &raw, &mut pos);
-        let vel: Vec<Vec3> = (0..pos.len()).map(|_| Vec3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1))).collect();
+        let vel: Vec<Vec3> = (0..pos.len())
+            .map(|_| Vec3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1)))
+            .collect();
         let mut nb = Neighbors::default();
         nb.build(&grid, &pos, &bnd, h);
         let mut s = Dfsph::default();
@@ -397,7 +412,7 @@ mod tests {
         s.rate(&nb, &vel);
         let rate = s.err.clone();
         let eps = 1e-3f32; // displacements below 2e-4 m = h / 200: linear, above f32 rounding
-        // central differences: the second-order terms cancel
+                           // central differences: the second-order terms cancel
         let shifted = |e: f32| {
             let moved: Vec<Vec3> = pos.iter().zip(&vel).map(|(x, v)| *x + *v * e).collect();
             let mut nb2 = Neighbors::default();

@@ -337,11 +337,7 @@ impl WaterParams {
             return Err(FloodcrowdError::invalid("water.support_factor", self.support_factor, "a number in [1.2, 4]"));
         }
         if !(self.boundary_spacing_factor.is_finite() && (0.25..=1.0).contains(&self.boundary_spacing_factor)) {
-            return Err(FloodcrowdError::invalid(
-                "water.boundary_spacing_factor",
-                self.boundary_spacing_factor,
-                "a number in [0.25, 1]",
-            ));
+            return Err(FloodcrowdError::invalid("water.boundary_spacing_factor", self.boundary_spacing_factor, "a number in [0.25, 1]"));
         }
         if !self.gravity.is_finite() {
             return Err(FloodcrowdError::invalid("water.gravity", self.gravity, "three finite numbers [m/s²]"));
@@ -359,7 +355,11 @@ impl WaterParams {
             return Err(FloodcrowdError::invalid("water.max_iterations", self.max_iterations, "an integer in [1, 10000]"));
         }
         if self.min_iterations > self.max_iterations {
-            return Err(FloodcrowdError::invalid("water.min_iterations", self.min_iterations, format!("an integer <= max_iterations ({})", self.max_iterations)));
+            return Err(FloodcrowdError::invalid(
+                "water.min_iterations",
+                self.min_iterations,
+                format!("an integer <= max_iterations ({})", self.max_iterations),
+            ));
         }
         match self.time_step {
             TimeStepMode::Adaptive { cfl, max_dt, min_dt } => {

@@ -415,11 +415,19 @@ impl Inlet {
         let speed = v.length();
         let b = Aabb::new(config.min, config.max);
         if !b.is_valid() || !solids.domain.bounds.contains(0.5 * (config.min + config.max)) {
-            return Err(FloodcrowdError::invalid(f("min"), format!("min {} max {}", config.min, config.max), "a box with positive size whose centre lies in the domain"));
+            return Err(FloodcrowdError::invalid(
+                f("min"),
+                format!("min {} max {}", config.min, config.max),
+                "a box with positive size whose centre lies in the domain",
+            ));
         }
         let thick = config.max[axis] - config.min[axis];
         if thick < h {
-            return Err(FloodcrowdError::invalid(f("max"), thick, format!("a buffer at least one support radius ({h:.3} m) thick along the flow")));
+            return Err(FloodcrowdError::invalid(
+                f("max"),
+                thick,
+                format!("a buffer at least one support radius ({h:.3} m) thick along the flow"),
+            ));
         }
         if !(config.start.is_finite() && config.start >= 0.0) {
             return Err(FloodcrowdError::invalid(f("start"), config.start, "a time >= 0 [s]"));
@@ -447,7 +455,10 @@ impl Inlet {
         if slots.is_empty() {
             return Err(FloodcrowdError::Geometry {
                 field: f("surface"),
-                reason: format!("the buffer holds no water: its level {} m is less than a spacing above the bed everywhere in it", config.surface),
+                reason: format!(
+                    "the buffer holds no water: its level {} m is less than a spacing above the bed everywhere in it",
+                    config.surface
+                ),
             });
         }
         Ok(Inlet { config, axis, sign, speed, u0, u1, slots, travelled: 0.5 * spacing, emitted: 0, filled: false })

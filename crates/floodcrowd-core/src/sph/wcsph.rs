@@ -196,7 +196,11 @@ impl Neighbors {
     /// Mean number of fluid neighbours per particle (self included).
     pub fn mean_fluid_neighbors(&self) -> f32 {
         let (s, n) = self.chunks.iter().fold((0usize, 0usize), |(s, n), c| (s + c.fluid.len(), n + c.fluid_off.len() - 1));
-        if n == 0 { 0.0 } else { s as f32 / n as f32 }
+        if n == 0 {
+            0.0
+        } else {
+            s as f32 / n as f32
+        }
     }
 
     /// Fill `out[i]` for each particle from its neighbour lists, in parallel chunks.
@@ -251,16 +255,7 @@ pub fn pressure(params: &WaterParams, rho: &[f32], p: &mut [f32]) {
 ///
 /// Every fluid pair term is antisymmetric, so fluid–fluid forces conserve momentum.
 #[allow(clippy::too_many_arguments)]
-pub fn forces(
-    nb: &Neighbors,
-    params: &WaterParams,
-    pos: &[Vec3],
-    vel: &[Vec3],
-    rho: &[f32],
-    p: &[f32],
-    bnd: &Boundary,
-    acc: &mut [Vec3],
-) {
+pub fn forces(nb: &Neighbors, params: &WaterParams, pos: &[Vec3], vel: &[Vec3], rho: &[f32], p: &[f32], bnd: &Boundary, acc: &mut [Vec3]) {
     let h = params.h();
     let m = params.particle_mass();
     let mu = params.mu();
@@ -392,7 +387,8 @@ mod tests {
     fn neighbour_lists_equal_the_naive_search() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
         let h = 0.05f32;
-        let raw: Vec<Vec3> = (0..3000).map(|_| Vec3::new(rng.random_range(0.0..0.5), rng.random_range(0.0..0.3), rng.random_range(0.0..0.2))).collect();
+        let raw: Vec<Vec3> =
+            (0..3000).map(|_| Vec3::new(rng.random_range(0.0..0.5), rng.random_range(0.0..0.3), rng.random_range(0.0..0.2))).collect();
         let bsamples: Vec<Vec3> = (0..1500).map(|_| Vec3::new(rng.random_range(0.0..0.5), rng.random_range(0.0..0.3), 0.0)).collect();
         let bnd = Boundary::from_samples(bsamples, h, 1000.0);
         let mut grid = CellGrid::new(h);
@@ -431,17 +427,24 @@ mod force_tests {
         for solver in ["paper", "wcsph"] {
             let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
             let mut params: WaterParams = serde_json::from_value(serde_json::json!({
-                "spacing": 0.02, "solver": solver, "boundary_viscosity": 0.3})).unwrap();
+                "spacing": 0.02, "solver": solver, "boundary_viscosity": 0.3}))
+            .unwrap();
             params.viscosity = Some(0.7);
             let h = params.h();
-            let raw: Vec<Vec3> = (0..800).map(|_| Vec3::new(rng.random_range(0.0..0.2), rng.random_range(0.0..0.2), rng.random_range(0.0..0.1))).collect();
-            let bnd = Boundary::from_samples((0..400).map(|_| Vec3::new(rng.random_range(0.0..0.2), rng.random_range(0.0..0.2), 0.0)).collect(), h, 1000.0);
+            let raw: Vec<Vec3> =
+                (0..800).map(|_| Vec3::new(rng.random_range(0.0..0.2), rng.random_range(0.0..0.2), rng.random_range(0.0..0.1))).collect();
+            let bnd = Boundary::from_samples(
+                (0..400).map(|_| Vec3::new(rng.random_range(0.0..0.2), rng.random_range(0.0..0.2), 0.0)).collect(),
+                h,
+                1000.0,
+            );
             let mut grid = CellGrid::new(h);
             grid.build(&raw);
             let mut pos = Vec::new();
             permute(grid.permutation(), &raw, &mut pos);
             let n = pos.len();
-            let vel: Vec<Vec3> = (0..n).map(|_| Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect();
+            let vel: Vec<Vec3> =
+                (0..n).map(|_| Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0))).collect();
             let rho: Vec<f32> = (0..n).map(|_| rng.random_range(900.0..1100.0)).collect();
             let p: Vec<f32> = (0..n).map(|_| rng.random_range(0.0..5000.0)).collect();
             let mut nb = Neighbors::default();
@@ -457,7 +460,11 @@ mod force_tests {
                     if j == i || r >= h {
                         continue;
                     }
-                    let coef = if solver == "paper" { m * (p[i] + p[j]) / (2.0 * rho[j]) } else { m * rho[i] * (p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j])) };
+                    let coef = if solver == "paper" {
+                        m * (p[i] + p[j]) / (2.0 * rho[j])
+                    } else {
+                        m * rho[i] * (p[i] / (rho[i] * rho[i]) + p[j] / (rho[j] * rho[j]))
+                    };
                     fpr -= spiky.grad(d, r) * coef;
                     f += (vel[j] - vel[i]) * (mu * m / rho[j] * visc.laplacian(r));
                 }

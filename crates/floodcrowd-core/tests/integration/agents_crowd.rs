@@ -20,12 +20,21 @@ fn spawn(seed: u64) -> Vec<[f64; 2]> {
 }
 
 pub fn bottleneck(seed: u64) -> World {
-    let agents: Vec<_> = spawn(seed)
-        .into_iter()
-        .map(|p| json!({"position": p, "goal": [15.75, 5.0], "arrival": "exit"}))
-        .collect();
-    let outer = json!([[0.0, 0.0], [10.0, 0.0], [10.0, 4.5], [10.25, 4.5], [10.25, 0.0], [16.25, 0.0], [16.25, 10.0],
-                       [10.25, 10.0], [10.25, 5.5], [10.0, 5.5], [10.0, 10.0], [0.0, 10.0]]);
+    let agents: Vec<_> = spawn(seed).into_iter().map(|p| json!({"position": p, "goal": [15.75, 5.0], "arrival": "exit"})).collect();
+    let outer = json!([
+        [0.0, 0.0],
+        [10.0, 0.0],
+        [10.0, 4.5],
+        [10.25, 4.5],
+        [10.25, 0.0],
+        [16.25, 0.0],
+        [16.25, 10.0],
+        [10.25, 10.0],
+        [10.25, 5.5],
+        [10.0, 5.5],
+        [10.0, 10.0],
+        [0.0, 10.0]
+    ]);
     let cfg = json!({
         "domain": {"bounds": {"min": [-1.0, -1.0, 0.0], "max": [17.0, 11.0, 3.0]}, "closed": []},
         "water": {"spacing": 0.1},
@@ -83,7 +92,10 @@ fn bottleneck_flow_is_in_the_published_range_and_bodies_do_not_overlap() {
     assert!(worst_overlap <= 0.10, "bodies overlapped by {worst_overlap:.3} R");
     // nobody is left stopped by the crowd density (SPEC §S5.5); the peak density
     // the kernel reads at this door is printed for docs/agents.md
-    eprintln!("jam: up to {jam_peak} agents stopped at once, {jam_released} releases; peak density {:.2}/m²", w.agents.density.iter().cloned().fold(0.0, f64::max));
+    eprintln!(
+        "jam: up to {jam_peak} agents stopped at once, {jam_released} releases; peak density {:.2}/m²",
+        w.agents.density.iter().cloned().fold(0.0, f64::max)
+    );
     assert!(w.agents.jammed.iter().all(|&j| !j));
 }
 
@@ -122,7 +134,11 @@ fn a_jam_forms_in_a_packed_crowd_and_releases_as_it_thins() {
         w.step(None).unwrap();
         released += (0..before.len()).filter(|&i| before[i] && !w.agents.jammed[i]).count();
     }
-    eprintln!("packed crowd: peak density {peak:.2}/m², {first} of {} jammed at the start, {released} releases, none left jammed at t = {:.1} s", w.agents.len(), w.time);
+    eprintln!(
+        "packed crowd: peak density {peak:.2}/m², {first} of {} jammed at the start, {released} releases, none left jammed at t = {:.1} s",
+        w.agents.len(),
+        w.time
+    );
     assert!(peak >= w.agent_model.density_stop && first >= 10, "peak {peak:.2}, {first} jammed");
     assert!(w.agents.jammed.iter().all(|&j| !j) && released >= first);
 }

@@ -61,7 +61,10 @@ fn the_sph_pressure_on_a_resolved_body_in_still_water_is_archimedes() {
         }
         let (lift, surf) = (lift / n as f64, surf / n as f64);
         let want = 1000.0 * 9.81 * std::f64::consts::PI * 0.25 * 0.25 * (surf - bottom);
-        eprintln!("{solver}: surface {surf:.3} m, bottom {bottom:.3} m: SPH lift {lift:.1} N vs Archimedes {want:.1} N ({:+.1} %)", 100.0 * (lift / want - 1.0));
+        eprintln!(
+            "{solver}: surface {surf:.3} m, bottom {bottom:.3} m: SPH lift {lift:.1} N vs Archimedes {want:.1} N ({:+.1} %)",
+            100.0 * (lift / want - 1.0)
+        );
         assert!((lift - want).abs() <= 0.10 * want, "{solver}: lift {lift:.1} N vs {want:.1} N");
     }
 }

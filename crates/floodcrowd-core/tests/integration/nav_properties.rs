@@ -238,7 +238,14 @@ fn invalid_rings_are_rejected_with_their_reason() {
 #[test]
 fn min_rotation_goes_straight_when_the_goal_is_visible_and_turns_at_a_bend() {
     // an L-shaped corridor
-    let outer = vec![Vec2::new(0.0, 0.0), Vec2::new(20.0, 0.0), Vec2::new(20.0, 20.0), Vec2::new(16.0, 20.0), Vec2::new(16.0, 4.0), Vec2::new(0.0, 4.0)];
+    let outer = vec![
+        Vec2::new(0.0, 0.0),
+        Vec2::new(20.0, 0.0),
+        Vec2::new(20.0, 20.0),
+        Vec2::new(16.0, 20.0),
+        Vec2::new(16.0, 4.0),
+        Vec2::new(0.0, 4.0),
+    ];
     // Measured 2026-12-13 (rotation min_rotation / midpoint / funnel, rad): merged
     // polygons 1.332 / 1.571 / 1.332, bare triangles 2.122 / 1.571 / 1.332: on the
     // finer corridor the paper's claim of least rotation does not hold.
@@ -254,7 +261,10 @@ fn min_rotation_goes_straight_when_the_goal_is_visible_and_turns_at_a_bend() {
         let mr = measure(&mesh, &smooth(Method::MinRotation, &c, 0.25));
         let mp = measure(&mesh, &smooth(Method::Midpoint, &c, 0.25));
         let fu = measure(&mesh, &smooth(Method::Funnel, &c, 0.25));
-        eprintln!("merge {merge}: rotation min_rotation {:.3}, midpoint {:.3}, funnel {:.3} rad", mr.total_rotation, mp.total_rotation, fu.total_rotation);
+        eprintln!(
+            "merge {merge}: rotation min_rotation {:.3}, midpoint {:.3}, funnel {:.3} rad",
+            mr.total_rotation, mp.total_rotation, fu.total_rotation
+        );
         assert!(mr.turns >= 1 && fu.turns >= 1);
         assert!(mr.total_rotation >= fu.total_rotation - 1e-9 && mp.total_rotation >= fu.total_rotation - 1e-9);
         assert!(fu.total_rotation > 1.0, "the bend forces a turn");

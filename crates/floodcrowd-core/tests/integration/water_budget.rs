@@ -52,9 +52,14 @@ fn blocks_hold_their_nominal_volume() {
         });
         let w = world(v);
         let d = w.params.spacing;
-        let nominal = block_nominal_volume(&serde_json::from_value(json!({"min": [0.0, 2.5, 0.0], "max": [4.0, 6.5, 0.5]})).unwrap(), d, &w.solids);
+        let nominal =
+            block_nominal_volume(&serde_json::from_value(json!({"min": [0.0, 2.5, 0.0], "max": [4.0, 6.5, 0.5]})).unwrap(), d, &w.solids);
         let volume = w.water.len() as f64 * (d as f64).powi(3);
-        eprintln!("{solver}: {} particles, {volume:.3} m³ vs nominal {nominal:.3} m³ ({:+.1} %)", w.water.len(), 100.0 * (volume / nominal - 1.0));
+        eprintln!(
+            "{solver}: {} particles, {volume:.3} m³ vs nominal {nominal:.3} m³ ({:+.1} %)",
+            w.water.len(),
+            100.0 * (volume / nominal - 1.0)
+        );
         assert!((volume / nominal - 1.0).abs() < 0.05, "{solver}: {volume} vs {nominal}");
         let c = w.params.rest_distance();
         let closest = w.water.pos.iter().map(|p| p.z - w.solids.ground_height(p.x, p.y)).fold(f32::MAX, f32::min);

@@ -86,7 +86,11 @@ fn dam_break_never_gains_energy() {
             worst = worst.max(mechanical_energy(&w) - e0);
         }
         let e1 = mechanical_energy(&w);
-        eprintln!("{solver}: E0 {e0:.3} J, largest rise {worst:.4} J ({:.3} % of {released:.3} J), E(1.2 s) − E0 = {:.3} J", 100.0 * worst / released, e1 - e0);
+        eprintln!(
+            "{solver}: E0 {e0:.3} J, largest rise {worst:.4} J ({:.3} % of {released:.3} J), E(1.2 s) − E0 = {:.3} J",
+            100.0 * worst / released,
+            e1 - e0
+        );
         assert!(worst <= 0.01 * released, "{solver}: energy rose by {worst} J");
         assert!(e1 < e0, "{solver}: the collapse must dissipate energy");
     }

@@ -29,8 +29,20 @@ pub fn debris_factor(d: f64, v: f64, land: LandUse) -> f64 {
     }
     let high = d > 0.75 || v > 2.0;
     match land {
-        LandUse::Pasture => if high { 0.5 } else { 0.0 },
-        LandUse::Woodland => if high { 1.0 } else { 0.5 },
+        LandUse::Pasture => {
+            if high {
+                0.5
+            } else {
+                0.0
+            }
+        }
+        LandUse::Woodland => {
+            if high {
+                1.0
+            } else {
+                0.5
+            }
+        }
         LandUse::Urban => 1.0,
     }
 }

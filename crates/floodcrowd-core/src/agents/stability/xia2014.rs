@@ -36,7 +36,17 @@ pub struct XiaCoefficients {
 
 impl Default for XiaCoefficients {
     fn default() -> Self {
-        XiaCoefficients { alpha_s: 7.975, beta_s: 0.018, alpha_t: 3.472, beta_t: 0.188, a1: 0.633, b1: 0.367, a2: 1.015e-3, b2: -4.927e-3, rho_f: 1000.0 }
+        XiaCoefficients {
+            alpha_s: 7.975,
+            beta_s: 0.018,
+            alpha_t: 3.472,
+            beta_t: 0.188,
+            a1: 0.633,
+            b1: 0.367,
+            a2: 1.015e-3,
+            b2: -4.927e-3,
+            rho_f: 1000.0,
+        }
     }
 }
 
@@ -113,7 +123,12 @@ mod tests {
         for (d, as_, at, cs, ct) in TABLE {
             let a = x.incipient(1.71, 68.7, d);
             let c = x.incipient(1.21, 22.0, d);
-            for (got, want, what) in [(a.sliding, as_, "adult sliding"), (a.toppling, at, "adult toppling"), (c.sliding, cs, "child sliding"), (c.toppling, ct, "child toppling")] {
+            for (got, want, what) in [
+                (a.sliding, as_, "adult sliding"),
+                (a.toppling, at, "adult toppling"),
+                (c.sliding, cs, "child sliding"),
+                (c.toppling, ct, "child toppling"),
+            ] {
                 assert!((got - want).abs() <= 0.01 + 1e-9, "{what} at {d} m: {got:.4} vs {want}");
             }
         }

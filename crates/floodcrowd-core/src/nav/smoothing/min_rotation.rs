@@ -71,7 +71,11 @@ pub fn min_rotation(c: &Corridor, radius: f64) -> Vec<DVec2> {
             let dir = goal - cur;
             let ang = |p: DVec2| {
                 let v = p - cur;
-                if v.length_squared() < 1e-24 { 0.0 } else { dir.angle_to(v).abs() }
+                if v.length_squared() < 1e-24 {
+                    0.0
+                } else {
+                    dir.angle_to(v).abs()
+                }
             };
             let c2 = if ang(a) <= ang(b) { a } else { b };
             trace.push(c2);

@@ -86,8 +86,12 @@ mod tests {
         // radial integral of W is 1 (quadrature, also valid for singular kernels)
         let n = 200_000;
         let dr = h / n as f32;
-        let integral: f64 =
-            (0..n).map(|i| { let r = (i as f32 + 0.5) * dr; (4.0 * std::f32::consts::PI * r * r * k.w(r) * dr) as f64 }).sum();
+        let integral: f64 = (0..n)
+            .map(|i| {
+                let r = (i as f32 + 0.5) * dr;
+                (4.0 * std::f32::consts::PI * r * r * k.w(r) * dr) as f64
+            })
+            .sum();
         assert!((integral - 1.0).abs() < 1e-3, "{name}: ∫W dV = {integral}");
         // dW/dr agrees with a finite difference of W
         for f in [0.2f32, 0.5, 0.8] {
