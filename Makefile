@@ -11,7 +11,7 @@ RUST_SRC := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml $(w
 
 VIEWER_SRC := $(wildcard viewer/src/*.ts) viewer/index.html viewer/vite.config.ts viewer/tsconfig.json
 
-.PHONY: all demo test test-rust test-python build venv clean bench viewer
+.PHONY: all demo test test-rust test-python lint build venv clean bench viewer
 
 all: build
 
@@ -52,7 +52,14 @@ test-python: build
 	tools/ensure-chromium.sh
 	$(PY) -m pytest -q tests
 
-test: test-rust test-python
+# formatting and lints: rustfmt, clippy (warnings are errors), ruff
+lint: $(VENV)/.deps
+	cargo fmt --all --check
+	cargo clippy --workspace --release --all-targets --quiet -- -D warnings
+	$(VENV)/bin/ruff check python tests benchmarks
+	$(VENV)/bin/ruff format --check --quiet python tests benchmarks
+
+test: lint test-rust test-python
 
 bench: build
 	$(PY) benchmarks/sph_vs_splishsplash.py

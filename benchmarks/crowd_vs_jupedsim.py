@@ -158,8 +158,10 @@ def main() -> int:
     ours = {n: ours_throughput(np.array(positions[str(n)]), args.threads) for n in sizes}
     flows, walls = ours_bottleneck(args.seeds)
 
-    print(f"\nCrowd throughput, 200 m x 200 m room, 1.5 persons/m², dt 0.01 s, 500 steps "
-          f"({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)")
+    print(
+        f"\nCrowd throughput, 200 m x 200 m room, 1.5 persons/m², dt 0.01 s, 500 steps "
+        f"({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)"
+    )
     print(f"| agents | floodcrowd ({args.threads} threads) agent-steps/s | JuPedSim SFM (1 thread) | ratio | JuPedSim CFSM (1 thread) | ratio |")
     print("|---|---|---|---|---|---|")
     for n in sizes:
@@ -168,12 +170,16 @@ def main() -> int:
             print(f"| {n:,} | {ours[n]:,.0f} | {sfm:,.0f} | {ours[n] / sfm:.2f} | {cfsm:,.0f} | {ours[n] / cfsm:.2f} |")
         else:
             print(f"| {n:,} | {ours[n]:,.0f} | | | | |")
-    print(f"\nBottleneck, 100 agents, 1 m door, {args.seeds} seeds: floodcrowd J = {np.mean(flows):.2f} ± {np.std(flows):.2f} p/s, "
-          f"{np.mean(walls):.2f} s wall per run (150 s simulated)")
+    print(
+        f"\nBottleneck, 100 agents, 1 m door, {args.seeds} seeds: floodcrowd J = {np.mean(flows):.2f} ± {np.std(flows):.2f} p/s, "
+        f"{np.mean(walls):.2f} s wall per run (150 s simulated)"
+    )
     if anchor:
         b = anchor["bottleneck"]
-        print(f"JuPedSim CFSM defaults: J = {np.nanmean(b['flows']):.2f} ± {np.nanstd(b['flows']):.2f} p/s, "
-              f"{np.mean(b['walls']):.2f} s wall per run (until empty)")
+        print(
+            f"JuPedSim CFSM defaults: J = {np.nanmean(b['flows']):.2f} ± {np.nanstd(b['flows']):.2f} p/s, "
+            f"{np.mean(b['walls']):.2f} s wall per run (until empty)"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps({"ours": ours, "anchor": anchor, "flows": flows}, indent=2))
     return 0

@@ -48,8 +48,12 @@ def run_anchor(pairs: int) -> tuple[dict, np.ndarray, np.ndarray]:
         subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--silent"], cwd=ANCHOR_DIR, check=True)
     dump = ANCHOR_DIR / "dump"
     out = ANCHOR_DIR / "result.json"
-    subprocess.run(["node", "bench_recast.mjs", "--pairs", str(pairs), "--repeats", "3", "--wait-idle", "0",
-                    "--dump", str(dump), "--json", str(out)], cwd=ANCHOR_DIR, check=True, stdout=subprocess.DEVNULL)
+    subprocess.run(
+        ["node", "bench_recast.mjs", "--pairs", str(pairs), "--repeats", "3", "--wait-idle", "0", "--dump", str(dump), "--json", str(out)],
+        cwd=ANCHOR_DIR,
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
     res = json.loads(out.read_text())
     raw = (dump / "pairs.bin").read_bytes()
     (n,) = struct.unpack("<i", raw[:4])
@@ -117,14 +121,20 @@ def main() -> int:
         wasm_qps = by_name["findPath+findStraightPath"]["median_qps"]
         wasm_fp = by_name["findPath"]["median_qps"]
 
-    print(f"\nNavigation queries, village 400 m x 400 m, {len(vil.holes)} buildings, {len(s)} pairs "
-          f"(mean straight-line distance {dist:.0f} m) ({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)")
-    print(f"floodcrowd mesh: {len(mesh.triangles)} triangles merged into {len(mesh)} convex polygons, built in {build_s:.3f} s; "
-          f"mean corridor {mean_corridor:.1f} polygons")
+    print(
+        f"\nNavigation queries, village 400 m x 400 m, {len(vil.holes)} buildings, {len(s)} pairs "
+        f"(mean straight-line distance {dist:.0f} m) ({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)"
+    )
+    print(
+        f"floodcrowd mesh: {len(mesh.triangles)} triangles merged into {len(mesh)} convex polygons, built in {build_s:.3f} s; "
+        f"mean corridor {mean_corridor:.1f} polygons"
+    )
     if anchor is not None:
         nm = anchor["navmesh"]
-        print(f"Recast/Detour (WASM) mesh: {nm['polygons']} polygons, built in {anchor['build_ms_median_after_first'] / 1000:.2f} s "
-              f"(floodcrowd {anchor['build_ms_median_after_first'] / 1000 / build_s:.0f}x faster); Detour findPath alone {wasm_fp:,} q/s")
+        print(
+            f"Recast/Detour (WASM) mesh: {nm['polygons']} polygons, built in {anchor['build_ms_median_after_first'] / 1000:.2f} s "
+            f"(floodcrowd {anchor['build_ms_median_after_first'] / 1000 / build_s:.0f}x faster); Detour findPath alone {wasm_fp:,} q/s"
+        )
     print("| method | queries/s, 1 thread | queries/s, all cores | ratio vs Detour WASM (same run) | ratio vs Detour native (RESULTS.md) |")
     print("|---|---|---|---|---|")
     for method, q1, qn in rows:

@@ -74,8 +74,17 @@ def _world(size: str, threads: int, water: dict):
 
 
 def ours_dfsph(size: str, until: float, threads: int) -> dict:
-    w, load = _world(size, threads, {"solver": "dfsph", "density_tolerance": 1e-4, "divergence_tolerance": 1e-3,
-                                     "viscosity": 10.0, "time_step": {"mode": "adaptive", "cfl": 0.2, "max_dt": 0.005, "min_dt": 1e-4}})
+    w, load = _world(
+        size,
+        threads,
+        {
+            "solver": "dfsph",
+            "density_tolerance": 1e-4,
+            "divergence_tolerance": 1e-3,
+            "viscosity": 10.0,
+            "time_step": {"mode": "adaptive", "cfl": 0.2, "max_dt": 0.005, "min_dt": 1e-4},
+        },
+    )
     w.step()  # warm-up, as the anchor's first step
     t_start, s0 = w.time, w.step_count
     t0 = time.perf_counter()
@@ -83,11 +92,22 @@ def ours_dfsph(size: str, until: float, threads: int) -> dict:
     wall = time.perf_counter() - t0
     st = w.solver_stats()
     steps = w.step_count - s0
-    return {"engine": "floodcrowd DFSPH", "size": size, "fluid": w.num_particles, "boundary": w.num_boundary, "steps": steps,
-            "wall_s": wall, "load_s": load, "sim_s": w.time - t_start, "sim_per_wall": (w.time - t_start) / wall,
-            "dt_mean": (w.time - t_start) / steps, "front_x": _front(w.positions()),
-            "pressure_iters_mean": st["density_iterations_total"] / st["solves"],
-            "divergence_iters_mean": st["divergence_iterations_total"] / st["solves"], "stages_s": w.timers()}
+    return {
+        "engine": "floodcrowd DFSPH",
+        "size": size,
+        "fluid": w.num_particles,
+        "boundary": w.num_boundary,
+        "steps": steps,
+        "wall_s": wall,
+        "load_s": load,
+        "sim_s": w.time - t_start,
+        "sim_per_wall": (w.time - t_start) / wall,
+        "dt_mean": (w.time - t_start) / steps,
+        "front_x": _front(w.positions()),
+        "pressure_iters_mean": st["density_iterations_total"] / st["solves"],
+        "divergence_iters_mean": st["divergence_iterations_total"] / st["solves"],
+        "stages_s": w.timers(),
+    }
 
 
 def ours(size: str, steps: int, threads: int) -> dict:
@@ -127,12 +147,11 @@ def anchor_python(explicit: str | None) -> str:
 def _run_anchor(py: str, scene: str, args: list[str], threads: int) -> dict:
     """One pySPlisHSPlasH run through the anchor's bench_sph.py; its RESULT line."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    res = subprocess.run([py, "bench_sph.py", str(ANCHOR_DIR / "scenes" / scene), *args], cwd=ANCHOR_DIR, env=env,
-                         capture_output=True, text=True)
-    line = next((l for l in res.stdout.splitlines() if l.startswith("RESULT ")), None)
+    res = subprocess.run([py, "bench_sph.py", str(ANCHOR_DIR / "scenes" / scene), *args], cwd=ANCHOR_DIR, env=env, capture_output=True, text=True)
+    line = next((x for x in res.stdout.splitlines() if x.startswith("RESULT ")), None)
     if line is None:
         raise RuntimeError(f"pySPlisHSPlasH run failed:\n{res.stdout[-2000:]}\n{res.stderr[-2000:]}")
-    return json.loads(line[len("RESULT "):])
+    return json.loads(line[len("RESULT ") :])
 
 
 def anchor(py: str, size: str, steps: int, threads: int) -> dict:
@@ -152,10 +171,20 @@ def anchor(py: str, size: str, steps: int, threads: int) -> dict:
 
 def anchor_dfsph(py: str, size: str, until: float, threads: int) -> dict:
     r = _run_anchor(py, f"dambreak_dfsph_cfl_{size}.json", ["--until", str(until)], threads)
-    return {"engine": "pySPlisHSPlasH 2.19.0 DFSPH", "size": size, "fluid": r["n_fluid"], "boundary": r["n_boundary"], "steps": r["steps"],
-            "wall_s": r["stepping_wall_s"], "sim_s": r["sim_time_end"] - r["sim_time_start"], "sim_per_wall": r["sim_seconds_per_wall_second"],
-            "dt_mean": r["dt_mean"], "front_x": r["front_x"], "pressure_iters_mean": r["pressure_iters_mean"],
-            "divergence_iters_mean": r["divergence_iters_mean"]}
+    return {
+        "engine": "pySPlisHSPlasH 2.19.0 DFSPH",
+        "size": size,
+        "fluid": r["n_fluid"],
+        "boundary": r["n_boundary"],
+        "steps": r["steps"],
+        "wall_s": r["stepping_wall_s"],
+        "sim_s": r["sim_time_end"] - r["sim_time_start"],
+        "sim_per_wall": r["sim_seconds_per_wall_second"],
+        "dt_mean": r["dt_mean"],
+        "front_x": r["front_x"],
+        "pressure_iters_mean": r["pressure_iters_mean"],
+        "divergence_iters_mean": r["divergence_iters_mean"],
+    }
 
 
 def main() -> int:
@@ -177,10 +206,22 @@ def main() -> int:
         fig = figures.setdefault(size, {})
         # (comparison, our run, the anchor's, the figure compared, its JSON key, rows)
         runs = [
-            ("wcsph", lambda: ours(size, args.steps, args.threads), lambda: anchor(py, size, args.steps, args.threads),
-             "particle_steps_per_s", "wcsph_ratio", rows),
-            ("dfsph", lambda: ours_dfsph(size, args.until, args.threads), lambda: anchor_dfsph(py, size, args.until, args.threads),
-             "sim_per_wall", "dfsph_sim_per_wall_ratio", drows),
+            (
+                "wcsph",
+                lambda: ours(size, args.steps, args.threads),
+                lambda: anchor(py, size, args.steps, args.threads),
+                "particle_steps_per_s",
+                "wcsph_ratio",
+                rows,
+            ),
+            (
+                "dfsph",
+                lambda: ours_dfsph(size, args.until, args.threads),
+                lambda: anchor_dfsph(py, size, args.until, args.threads),
+                "sim_per_wall",
+                "dfsph_sim_per_wall_ratio",
+                drows,
+            ),
         ]
         for name, run_ours, run_anchor, metric, key, out in runs:
             if args.only not in (None, name):
@@ -194,22 +235,28 @@ def main() -> int:
                 if name == "dfsph":
                     fig["dfsph_front_diff"] = o["front_x"] / a["front_x"] - 1 if a["front_x"] and o["front_x"] else None
     print(f"\nWCSPH dam break, {args.steps} steps, dt 0.0005 s, {args.threads} threads ({time.strftime('%Y-%m-%d')}, {os.uname().nodename})")
-    print(f"| engine | size | fluid particles | boundary particles | steps/s | particle-steps/s | ratio ours/anchor | front x at end [m] |")
+    print("| engine | size | fluid particles | boundary particles | steps/s | particle-steps/s | ratio ours/anchor | front x at end [m] |")
     print("|---|---|---|---|---|---|---|---|")
     for r in rows:
         ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
         fx = f"{r['front_x']:.2f}" if r.get("front_x") is not None else ""
-        print(f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['boundary']:,} | {r['steps_per_s']:.2f} | "
-              f"{r['particle_steps_per_s']:.3g} | {ratio} | {fx} |")
+        print(
+            f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['boundary']:,} | {r['steps_per_s']:.2f} | {r['particle_steps_per_s']:.3g} | {ratio} | {fx} |"
+        )
     if drows:
         print(f"\nDFSPH dam break to t = {args.until} s, CFL steps, tolerances 0.01 % / 0.1 %, {args.threads} threads")
-        print("| engine | size | fluid particles | steps | mean dt [ms] | iterations density / divergence | simulated s per wall s | ratio ours/anchor | front x at end [m] |")
+        print(
+            "| engine | size | fluid particles | steps | mean dt [ms] | iterations density / divergence "
+            "| simulated s per wall s | ratio ours/anchor | front x at end [m] |"
+        )
         print("|---|---|---|---|---|---|---|---|---|")
         for r in drows:
             ratio = f"{r['ratio']:.2f}" if "ratio" in r else ""
             fx = f"{r['front_x']:.3f}" if r.get("front_x") is not None else ""
-            print(f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['steps']} | {1000 * r['dt_mean']:.2f} | "
-                  f"{r['pressure_iters_mean']:.1f} / {r['divergence_iters_mean']:.1f} | {r['sim_per_wall']:.4f} | {ratio} | {fx} |")
+            print(
+                f"| {r['engine']} | {r['size']} | {r['fluid']:,} | {r['steps']} | {1000 * r['dt_mean']:.2f} | "
+                f"{r['pressure_iters_mean']:.1f} / {r['divergence_iters_mean']:.1f} | {r['sim_per_wall']:.4f} | {ratio} | {fx} |"
+            )
     for r in rows + drows:
         if "stages_s" in r:
             tot = sum(r["stages_s"].values())

@@ -32,9 +32,9 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import subprocess
 import os
 import platform
+import subprocess
 import sys
 import tempfile
 import time
@@ -53,7 +53,6 @@ def main() -> int:
     args = ap.parse_args()
 
     from distributed import Client, LocalCluster
-
     from floodcrowd.runs import run_to_dir
     from floodcrowd.scenario import load_scenario
     from floodcrowd.simulation import Simulation
@@ -63,8 +62,11 @@ def main() -> int:
     spec, _ = load_sweep(spec_dict)
     scen = base_scenario(spec, None)
     ms = members(spec)
-    print(f"sweep: {len(ms)} members of {scen.name} ({args.duration} s simulated each), one thread per member; "
-          f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python {platform.python_version()}", flush=True)
+    print(
+        f"sweep: {len(ms)} members of {scen.name} ({args.duration} s simulated each), one thread per member; "
+        f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}, Python {platform.python_version()}",
+        flush=True,
+    )
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -81,8 +83,10 @@ def main() -> int:
 
         def two_processes(tag):
             # the machine's ceiling: the members over two OS processes at once, no Dask
-            code = ("import json, sys; from floodcrowd.sweeps import run_member; a = json.loads(sys.argv[1]); "
-                    "[run_member(m, a['text'], a['source'], a['out'], 1) for m in a['members']]")
+            code = (
+                "import json, sys; from floodcrowd.sweeps import run_member; a = json.loads(sys.argv[1]); "
+                "[run_member(m, a['text'], a['source'], a['out'], 1) for m in a['members']]"
+            )
             t0 = time.perf_counter()
             arg = lambda k: json.dumps({"text": scen.read_text(), "source": str(scen), "out": str(tmp / tag), "members": [m.model_dump() for m in ms[k::2]]})
             procs = [subprocess.Popen([sys.executable, "-c", code, arg(k)]) for k in (0, 1)]
@@ -123,15 +127,23 @@ def main() -> int:
 
     n = len(ms)
     print()
-    print("| cycle | plain, one after the other [s] (before / after) | sweep, 1 worker [s] | sweep, 2 workers [s] | two plain processes at once [s] | speed-up 2 vs 1 worker | ceiling: plain / two processes | overhead per member, 1 worker vs plain [s] |")
+    print(
+        "| cycle | plain, one after the other [s] (before / after) | sweep, 1 worker [s] | sweep, 2 workers [s] "
+        "| two plain processes at once [s] | speed-up 2 vs 1 worker | ceiling: plain / two processes "
+        "| overhead per member, 1 worker vs plain [s] |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for k, c in enumerate(cycles, 1):
-        print(f"| {k} | {c['plain_first']:.1f} / {c['plain_last']:.1f} | {c['one']:.1f} | {c['two']:.1f} | {c['procs']:.1f} | {c['one'] / c['two']:.2f}x | "
-              f"{c['plain'] / c['procs']:.2f}x | {(c['one'] - c['plain']) / n:+.2f} ({100 * (c['one'] - c['plain']) / c['plain']:+.1f}%) |")
+        print(
+            f"| {k} | {c['plain_first']:.1f} / {c['plain_last']:.1f} | {c['one']:.1f} | {c['two']:.1f} | {c['procs']:.1f} | {c['one'] / c['two']:.2f}x | "
+            f"{c['plain'] / c['procs']:.2f}x | {(c['one'] - c['plain']) / n:+.2f} ({100 * (c['one'] - c['plain']) / c['plain']:+.1f}%) |"
+        )
     sp = sorted(c["one"] / c["two"] for c in cycles)
     print()
-    print(f"speed-up 2 workers vs 1, median over {len(cycles)} cycles: {sp[len(sp) // 2]:.2f}x (range {sp[0]:.2f}-{sp[-1]:.2f}; goal >= 1.8x; "
-          f"members {cycles[0]['plain'] / n:.1f} s each); cluster start-up <= {max(c['start'] for c in cycles):.2f} s")
+    print(
+        f"speed-up 2 workers vs 1, median over {len(cycles)} cycles: {sp[len(sp) // 2]:.2f}x (range {sp[0]:.2f}-{sp[-1]:.2f}; goal >= 1.8x; "
+        f"members {cycles[0]['plain'] / n:.1f} s each); cluster start-up <= {max(c['start'] for c in cycles):.2f} s"
+    )
     return 0
 
 

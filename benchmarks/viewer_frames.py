@@ -27,7 +27,6 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def synthetic_run(d: Path, n: int, frames: int = 20) -> Path:
     import pandas as pd
-
     from floodcrowd.simulation import STATES
 
     rng = np.random.default_rng(0)
@@ -36,18 +35,43 @@ def synthetic_run(d: Path, n: int, frames: int = 20) -> Path:
     index, rows = [], []
     for k in range(frames):
         p = base + rng.normal(0, 0.02, base.shape).astype(np.float32)
-        np.savez(d / "water" / f"frame_{k:05d}.npz", positions=p, speed=rng.uniform(0, 5, n).astype(np.float16),
-                 ids=np.arange(n, dtype=np.uint32), time=np.float64(0.1 * k))
+        np.savez(
+            d / "water" / f"frame_{k:05d}.npz",
+            positions=p,
+            speed=rng.uniform(0, 5, n).astype(np.float16),
+            ids=np.arange(n, dtype=np.uint32),
+            time=np.float64(0.1 * k),
+        )
         index.append({"frame": k, "time": 0.1 * k, "particles": n})
         for a in range(100):
-            rows.append({"id": a, "frame": k, "time": 0.1 * k, "x": 2 + 0.16 * a, "y": 5 + 0.1 * k, "z": 0.0, "vx": 0.0, "vy": 1.0,
-                         "state": "walking", "depth": 0.5, "flow_speed": 1.0, "hazard": 1.0})
+            rows.append(
+                {
+                    "id": a,
+                    "frame": k,
+                    "time": 0.1 * k,
+                    "x": 2 + 0.16 * a,
+                    "y": 5 + 0.1 * k,
+                    "z": 0.0,
+                    "vx": 0.0,
+                    "vy": 1.0,
+                    "state": "walking",
+                    "depth": 0.5,
+                    "flow_speed": 1.0,
+                    "hazard": 1.0,
+                }
+            )
     (d / "water" / "index.json").write_text(json.dumps(index))
     df = pd.DataFrame(rows)
     df["state"] = pd.Categorical(df["state"], categories=list(STATES))
     df.to_parquet(d / "agents.parquet", index=False)
-    sc = {"meta": {"name": "viewer-benchmark"}, "run": {"duration": 2.0, "output_rate": 10.0}, "domain": {"min": [0, 0, 0], "max": [20, 20, 2]},
-          "terrain": {"kind": "flat"}, "buildings": [], "safe_zones": []}
+    sc = {
+        "meta": {"name": "viewer-benchmark"},
+        "run": {"duration": 2.0, "output_rate": 10.0},
+        "domain": {"min": [0, 0, 0], "max": [20, 20, 2]},
+        "terrain": {"kind": "flat"},
+        "buildings": [],
+        "safe_zones": [],
+    }
     (d / "scenario.resolved.json").write_text(json.dumps(sc))
     (d / "metadata.json").write_text(json.dumps({"scenario": "viewer-benchmark", "status": "complete", "water_params": {"spacing": 0.1}}))
     return d
@@ -70,9 +94,11 @@ def main() -> int:
         finally:
             srv.shutdown()
     res = json.loads(r.stdout.strip().splitlines()[-1])
-    print(f"{res['particles']:,} water particles + 100 agents per frame, headless Chromium with SwiftShader (no GPU): "
-          f"{res['ms_per_frame_switch']:.0f} ms per frame switch (fetch, upload, one render), {res['fps_switch']:.1f} frames/s when stepping through frames; "
-          f"of that, fetch + buffer upload {res['load_ms']:.0f} ms, one render (WebGL call, software) {res['render_ms']:.0f} ms")
+    print(
+        f"{res['particles']:,} water particles + 100 agents per frame, headless Chromium with SwiftShader (no GPU): "
+        f"{res['ms_per_frame_switch']:.0f} ms per frame switch (fetch, upload, one render), {res['fps_switch']:.1f} frames/s when stepping through frames; "
+        f"of that, fetch + buffer upload {res['load_ms']:.0f} ms, one render (WebGL call, software) {res['render_ms']:.0f} ms"
+    )
     return 0
 
 

@@ -3,7 +3,6 @@
 import numpy as np
 import pandas as pd
 import pytest
-
 from floodcrowd.errors import ScenarioError
 from floodcrowd.runs import run_to_dir
 from floodcrowd.scenario import load_scenario
@@ -13,11 +12,16 @@ ROOM = {
     "run": {"duration": 3.0, "output_rate": 10.0, "seed": 3},
     "domain": {"min": [-1.0, -1.0, 0.0], "max": [11.0, 11.0, 3.0], "closed": []},
     "navigation": {"outer": [[0, 0], [10, 0], [10, 10], [0, 10]]},
-    "agents": [{
-        "count": 30, "spawn": [[0.5, 0.5], [6, 0.5], [6, 9.5], [0.5, 9.5]], "goal": [9.0, 5.0], "arrival": "exit",
-        "mass": {"distribution": "normal", "mean": 70, "sd": 10, "min": 45, "max": 110},
-        "speed": {"distribution": "uniform", "min": 1.0, "max": 1.5},
-    }],
+    "agents": [
+        {
+            "count": 30,
+            "spawn": [[0.5, 0.5], [6, 0.5], [6, 9.5], [0.5, 9.5]],
+            "goal": [9.0, 5.0],
+            "arrival": "exit",
+            "mass": {"distribution": "normal", "mean": 70, "sd": 10, "min": 45, "max": 110},
+            "speed": {"distribution": "uniform", "min": 1.0, "max": 1.5},
+        }
+    ],
 }
 
 
@@ -36,12 +40,15 @@ def test_groups_are_seeded_spaced_and_bounded():
     assert (m >= 45).all() and (m <= 110).all() and (s >= 1.0).all() and (s <= 1.5).all()
 
 
-@pytest.mark.parametrize("change, field", [
-    ({"count": 5000}, "agents[0].count"),
-    ({"mass": {"distribution": "normal", "mean": 70}}, "agents[0].mass"),
-    ({"spawn": [[0, 0], [5, 5], [5, 0], [0, 5]]}, "agents[0].spawn"),
-    ({"goal": [9.0, 5.0], "goal_line": [[0, 0], [1, 1]]}, "agents[0]"),
-])
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        ({"count": 5000}, "agents[0].count"),
+        ({"mass": {"distribution": "normal", "mean": 70}}, "agents[0].mass"),
+        ({"spawn": [[0, 0], [5, 5], [5, 0], [0, 5]]}, "agents[0].spawn"),
+        ({"goal": [9.0, 5.0], "goal_line": [[0, 0], [1, 1]]}, "agents[0]"),
+    ],
+)
 def test_bad_groups_name_their_field(change, field):
     g = {**ROOM["agents"][0], **change}
     with pytest.raises(ScenarioError) as e:
@@ -99,10 +106,9 @@ def test_run_directory_has_pedpy_style_trajectories(tmp_path):
 
 
 def test_load_run_reads_back_and_pedpy_computes_a_density(tmp_path):
+    import floodcrowd
     import pedpy
     import shapely
-
-    import floodcrowd
 
     sc = load_scenario(ROOM, overrides=["run.duration=4", "run.output_rate=10"])
     run_to_dir(Simulation(sc), tmp_path / "room", progress=False)

@@ -1,10 +1,9 @@
 """Decisions in the flood (issue 6): target choice by sight, sharing, capacity,
 hazard fields from a run; the detectors on real SPH flows (issue 13)."""
 
+import floodcrowd
 import numpy as np
 import pytest
-
-import floodcrowd
 from floodcrowd.scenario import scenario_path
 from floodcrowd.studies import study
 
@@ -71,8 +70,11 @@ def _drain_basin(duration, spin=0.4):
         "run": {"duration": duration, "seed": 0},
         "domain": {"min": [0.0, 0.0, -0.8], "max": [6.0, 6.0, 1.0]},
         "terrain": {"kind": "basin", "cell": 0.1, "center": [3.0, 3.0], "radius": 2.5, "depth": 0.6, "flat_radius": 0.4},
-        "water": {"spacing": 0.1, "blocks": [{"min": [0.5, 0.5, -0.6], "max": [5.5, 5.5, -0.1], "spin": spin, "spin_center": [3.0, 3.0]}],
-                  "sinks": [{"min": [2.75, 2.75, -0.8], "max": [3.25, 3.25, -0.45]}]},
+        "water": {
+            "spacing": 0.1,
+            "blocks": [{"min": [0.5, 0.5, -0.6], "max": [5.5, 5.5, -0.1], "spin": spin, "spin_center": [3.0, 3.0]}],
+            "sinks": [{"min": [2.75, 2.75, -0.8], "max": [3.25, 3.25, -0.45]}],
+        },
         "hazard": {"cell": 0.5, "interval": 0.25},
     }
 
@@ -119,11 +121,14 @@ def test_the_same_drain_without_spin_is_no_whirlpool():
     assert n == 0
 
 
-@pytest.mark.parametrize("name,over,until", [
-    ("river", ["water.spacing=0.2"], 3.0),                       # a straight channel
-    ("dam_break", ["water.spacing=0.025"], 0.5),                 # the dam break (a/10)
-    ("level_drop", ["water.spacing=0.15", "agents[0].count=1"], 6.0),  # the level-drop channel
-])
+@pytest.mark.parametrize(
+    "name,over,until",
+    [
+        ("river", ["water.spacing=0.2"], 3.0),  # a straight channel
+        ("dam_break", ["water.spacing=0.025"], 0.5),  # the dam break (a/10)
+        ("level_drop", ["water.spacing=0.15", "agents[0].count=1"], 6.0),  # the level-drop channel
+    ],
+)
 def test_flows_without_a_vortex_raise_no_whirlpool_anywhere(name, over, until):
     sc = floodcrowd.load_scenario(scenario_path(name), overrides=over + ["hazard.interval=0.25"])
     sim = floodcrowd.Simulation(sc)
@@ -138,6 +143,7 @@ def test_the_whirlpool_strategy_gets_more_people_out_of_the_whirlpool_area():
     on, off = study("whirlpool", overrides=coarse)
     assert on["reacted_to_whirlpool"] > 0 and off["reacted_to_whirlpool"] == 0
     assert on["left_region"] > off["left_region"] or (
-        on["left_region"] == off["left_region"] and on["mean_time_to_leave_region_s"] < off["mean_time_to_leave_region_s"]), (on, off)
+        on["left_region"] == off["left_region"] and on["mean_time_to_leave_region_s"] < off["mean_time_to_leave_region_s"]
+    ), (on, off)
     for r in (on, off):
         assert r["worst_overlap_R"] <= 0.10 and r["positions_inside_buildings"] == 0 and not r["over_capacity"]

@@ -2,8 +2,8 @@
 imposed depth and speed, and loses footing above Xia 2014's onset only. Coarse
 cells (0.6 m deep, d = 0.12 m: 5 layers); the full grid is
 ``floodcrowd validate flume`` (docs/agents.md)."""
-import pytest
 
+import pytest
 from floodcrowd.flume import run_cell, xia_onset
 
 

@@ -8,10 +8,9 @@ import subprocess
 import sys
 import time
 
+import floodcrowd
 import numpy as np
 import pytest
-
-import floodcrowd
 from floodcrowd.runs import IncompleteRunWarning, load_water_frames
 
 SCENE = (
@@ -27,8 +26,9 @@ def _start(tmp_path):
     scen = tmp_path / "long.toml"
     scen.write_text(SCENE)
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     return proc, out
 
 
@@ -52,8 +52,7 @@ def _frames_written(out):
         return 0
 
 
-@pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)],
-                         ids=["SIGINT", "SIGTERM", "SIGHUP"])
+@pytest.mark.parametrize("sig,status", [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGINT", "SIGTERM", "SIGHUP"])
 def test_stop_signal_leaves_a_loadable_run_marked_interrupted(tmp_path, sig, status):
     proc, out = _start(tmp_path)
     _wait(proc, lambda: _frames_written(out) >= 12, "frames")
@@ -113,8 +112,9 @@ def full_run(tmp_path_factory):
     scen = tmp_path / "full.toml"
     scen.write_text(RESUME_SCENE)
     out = tmp_path / "full"
-    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q", "--threads", "2"],
-                         capture_output=True, text=True, timeout=600)
+    res = subprocess.run(
+        [sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q", "--threads", "2"], capture_output=True, text=True, timeout=600
+    )
     assert res.returncode == 0, res.stderr
     return out
 
@@ -125,8 +125,12 @@ def test_resume_gives_the_uninterrupted_run(tmp_path, full_run, sig):
     scen = tmp_path / "cut.toml"
     scen.write_text(RESUME_SCENE)
     out = tmp_path / "cut"
-    proc = subprocess.Popen([sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q", "--threads", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q", "--threads", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     _wait(proc, lambda: (out / "checkpoint.json").exists(), "checkpoint")
     proc.send_signal(sig)
     proc.communicate(timeout=60)

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
-from matplotlib.path import Path as MplPath
-
 from floodcrowd.maps import bent_corridor, load_map, village
 from floodcrowd.nav import METHODS, Costs, NavError, NavMesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from matplotlib.path import Path as MplPath
 
 SQUARE = [(0, 0), (20, 0), (20, 20), (0, 20)]
 HOLE = [(8, 8), (12, 8), (12, 12), (8, 12)]
@@ -114,10 +114,10 @@ def test_paths_compare_writes_figure_and_table(tmp_path):
     import subprocess
     import sys
 
-    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "paths", "compare", "-o", str(tmp_path), "--pairs", "60"],
-                         capture_output=True, text=True)
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "paths", "compare", "-o", str(tmp_path), "--pairs", "60"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
-    rows = list(csv.DictReader(open(tmp_path / "path_metrics.csv")))
+    with open(tmp_path / "path_metrics.csv") as f:
+        rows = list(csv.DictReader(f))
     assert {r["map"] for r in rows} == {"corridor", "village", "obstacles"} and len(rows) == 9
     for m in {r["map"] for r in rows}:
         by = {r["method"]: r for r in rows if r["map"] == m}

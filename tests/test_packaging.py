@@ -13,7 +13,6 @@ import urllib.request
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT
 
 
@@ -25,14 +24,15 @@ def fresh(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("wheel")
     maturin = Path(sys.executable).parent / "maturin"
     env = {**os.environ, "VIRTUAL_ENV": str(Path(sys.executable).parents[1])}
-    subprocess.run([str(maturin), "build", "--release", "--quiet", "-o", str(tmp / "dist")], cwd=ROOT, env=env, check=True,
-                   capture_output=True, timeout=900)
+    subprocess.run([str(maturin), "build", "--release", "--quiet", "-o", str(tmp / "dist")], cwd=ROOT, env=env, check=True, capture_output=True, timeout=900)
     wheel = next((tmp / "dist").glob("floodcrowd-*.whl"))
     venv = tmp / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
     py = venv / "bin" / "python"
     subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--no-deps", "--no-index", str(wheel)], check=True, timeout=300)
-    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True, check=True).stdout.strip()
+    site = subprocess.run(
+        [str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True, check=True
+    ).stdout.strip()
     (Path(site) / "_dev_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
     work = tmp / "elsewhere"
     work.mkdir()
@@ -46,9 +46,17 @@ def _fc(venv, work, *args, timeout=600):
 
 def test_wheel_is_self_contained(fresh):
     venv, work = fresh
-    where = subprocess.run([str(venv / "bin" / "python"), "-c", "import floodcrowd, floodcrowd.viewer as v, floodcrowd.scenario as s; "
-                            "print(floodcrowd.__file__); print(v.DIST); print(s.SCENARIO_DIR)"],
-                           cwd=work, capture_output=True, text=True, check=True).stdout.split()
+    where = subprocess.run(
+        [
+            str(venv / "bin" / "python"),
+            "-c",
+            "import floodcrowd, floodcrowd.viewer as v, floodcrowd.scenario as s; print(floodcrowd.__file__); print(v.DIST); print(s.SCENARIO_DIR)",
+        ],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
     assert all(str(venv) in w for w in where), where  # nothing read from the checkout
     res = _fc(venv, work, "scenarios")
     assert res.returncode == 0, res.stderr
@@ -64,8 +72,13 @@ def test_wheel_runs_the_demo_and_serves_the_viewer(fresh):
     run = work / "runs" / "demo" / "river_crossing"
     assert json.loads((run / "summary.json").read_text())["status"] == "complete"
     assert (run / "agents.parquet").exists() and "water validation" in res.stdout
-    proc = subprocess.Popen([str(venv / "bin" / "floodcrowd"), "view", str(run), "--port", "0", "--no-browser"], cwd=work,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        [str(venv / "bin" / "floodcrowd"), "view", str(run), "--port", "0", "--no-browser"],
+        cwd=work,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     try:
         url = None
         lines = []
@@ -79,7 +92,7 @@ def test_wheel_runs_the_demo_and_serves_the_viewer(fresh):
         while time.time() < deadline and url is None:
             for line in lines:
                 if "http://127.0.0.1:" in line:
-                    url = line[line.index("http://"):].split()[0]
+                    url = line[line.index("http://") :].split()[0]
             time.sleep(0.2)
         assert url, "".join(lines)
         page = urllib.request.urlopen(url, timeout=10).read().decode()

@@ -4,12 +4,10 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ET
 
+import floodcrowd
 import meshio
 import numpy as np
-import pandas as pd
 import pytest
-
-import floodcrowd
 from floodcrowd.export import export_vtk
 from floodcrowd.report import make_report
 from floodcrowd.runs import run_to_dir
@@ -46,7 +44,7 @@ def test_vtk_export_reads_back_with_meshio(run_dir):
     frames = list(run.water_frames())
     water = sorted(out.glob("water_*.vtu"))
     assert len(water) == len(frames)
-    for (t, p, speed, ids), f in zip(frames, water):
+    for (_t, p, speed, _ids), f in zip(frames, water):
         m = meshio.read(f)
         assert np.allclose(m.points, p) and np.allclose(m.point_data["speed"].ravel(), speed.astype(np.float32))
     traj = run.agents()
@@ -77,6 +75,7 @@ def test_hazard_fields_bound_what_the_agents_met(run_dir):
     # (urban debris factor) for the block as it was set up
     assert abs(hz["max_depth"].max() - 0.4) <= 0.04, hz["max_depth"].max()
     from floodcrowd._floodcrowd import hazard_rating
+
     assert (hz["max_hr"] >= 0).all() and hz["max_hr"].max() >= 0.95 * hazard_rating(0.4, 0.5, "urban")
 
 
@@ -87,9 +86,14 @@ def test_geotiff_heightfield_with_its_georeference(tmp_path):
     h = np.array([[3.0, 3.0, 3.0, 3.0], [2.0, 2.0, 2.0, 2.0], [1.0, 1.0, 1.0, 1.0]], dtype=np.float32)
     tags = [(33550, "d", 3, (2.0, 2.0, 0.0), False), (33922, "d", 6, (0.0, 0.0, 0.0, 99.0, 206.0, 0.0), False)]
     tifffile.imwrite(tmp_path / "dem.tif", h, extratags=tags)
-    sc = floodcrowd.load_scenario({
-        "run": {"duration": 1.0}, "domain": {"min": [100.0, 200.0, 0.0], "max": [106.0, 204.0, 5.0]},
-        "terrain": {"kind": "heightfield", "file": str(tmp_path / "dem.tif")}, "water": {"spacing": 0.2}})
+    sc = floodcrowd.load_scenario(
+        {
+            "run": {"duration": 1.0},
+            "domain": {"min": [100.0, 200.0, 0.0], "max": [106.0, 204.0, 5.0]},
+            "terrain": {"kind": "heightfield", "file": str(tmp_path / "dem.tif")},
+            "water": {"spacing": 0.2},
+        }
+    )
     hf = sc.heightfield()
     assert hf["cell"] == 2.0 and hf["origin"] == [100.0, 201.0]
     grid = np.array(hf["heights"]).reshape(hf["ny"], hf["nx"])

@@ -4,7 +4,6 @@ FD2320 gives the river as set up; in deep, fast water each one is knocked over
 or swept, in the river (not on the bank)."""
 
 import pytest
-
 from floodcrowd._floodcrowd import hazard_rating
 from floodcrowd.studies import river_crossing
 

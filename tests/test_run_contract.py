@@ -5,11 +5,10 @@ from the run directory alone (the scenario file deleted after the run)."""
 import subprocess
 import sys
 
+import floodcrowd
 import meshio
 import numpy as np
 import pytest
-
-import floodcrowd
 from floodcrowd.export import export_vtk
 from floodcrowd.report import _terrain, make_report
 from floodcrowd.viewer import RunData
@@ -36,8 +35,16 @@ positions = [[4.0, 0.4], [4.5, 2.6]]
 goal = [5.5, 0.4]
 """
 
-OVERRIDES = ['terrain.kind="channel"', "terrain.cell=0.25", "terrain.bed_width=1.0", "terrain.bank_height=0.5",
-             "terrain.bank_slope_width=0.5", "terrain.bed_z=-0.5", "agents[0].radius=0.19", "agents[0].height=1.23"]
+OVERRIDES = [
+    'terrain.kind="channel"',
+    "terrain.cell=0.25",
+    "terrain.bed_width=1.0",
+    "terrain.bank_height=0.5",
+    "terrain.bank_slope_width=0.5",
+    "terrain.bed_z=-0.5",
+    "agents[0].radius=0.19",
+    "agents[0].height=1.23",
+]
 
 
 @pytest.fixture(scope="module")

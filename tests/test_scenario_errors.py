@@ -5,10 +5,8 @@ import subprocess
 import sys
 import textwrap
 
-import pytest
-
 import floodcrowd
-from conftest import ROOT
+import pytest
 
 BASE = """
 [meta]
@@ -34,10 +32,25 @@ CASES = [
     ("unknown key with suggestion", "spacing = 0.05", "spacing = 0.05\nstifness = 100.0", "stiffness"),
     ("bad face", "max = [1.0, 1.0, 1.0]", 'max = [1.0, 1.0, 1.0]\nclosed = ["x-", "up"]', "domain.closed"),
     ("inverted domain", "max = [1.0, 1.0, 1.0]", "max = [1.0, -1.0, 1.0]", "domain"),
-    ("emitter outside", None, "[[water.emitters]]\ncenter = [5.0, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nwidth = 0.2\nheight = 0.2\nspeed = 1.0\n", "water.emitters[0].center"),
-    ("emitter speed and rate", None, "[[water.emitters]]\ncenter = [0.5, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nwidth = 0.2\nheight = 0.2\nspeed = 1.0\nrate = 2.0\n", "water.emitters"),
+    (
+        "emitter outside",
+        None,
+        "[[water.emitters]]\ncenter = [5.0, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nwidth = 0.2\nheight = 0.2\nspeed = 1.0\n",
+        "water.emitters[0].center",
+    ),
+    (
+        "emitter speed and rate",
+        None,
+        "[[water.emitters]]\ncenter = [0.5, 0.5, 0.5]\ndirection = [1.0, 0.0, 0.0]\nwidth = 0.2\nheight = 0.2\nspeed = 1.0\nrate = 2.0\n",
+        "water.emitters",
+    ),
     ("self-intersecting building", None, "[[buildings]]\npolygon = [[0.0, 0.0], [0.5, 0.2], [0.5, 0.0], [0.0, 0.4]]\nz_max = 1.0\n", "buildings[0].polygon"),
-    ("block outside domain", "max = [0.3, 0.3, 0.3]", "max = [0.3, 0.3, 0.3]\n[[water.blocks]]\nmin = [3.0, 3.0, 3.0]\nmax = [4.0, 4.0, 4.0]", "water.blocks[1]"),
+    (
+        "block outside domain",
+        "max = [0.3, 0.3, 0.3]",
+        "max = [0.3, 0.3, 0.3]\n[[water.blocks]]\nmin = [3.0, 3.0, 3.0]\nmax = [4.0, 4.0, 4.0]",
+        "water.blocks[1]",
+    ),
     ("absurd resolution", "spacing = 0.05", "spacing = 0.0001", "water.spacing"),
     ("unreadable heightfield", None, '[terrain]\nkind = "heightfield"\nfile = "missing_dem.npy"\ncell = 1.0\n', "terrain.file"),
     ("support factor out of range", "spacing = 0.05", "spacing = 0.05\nsupport_factor = 9.0", "water.support_factor"),
@@ -45,10 +58,15 @@ CASES = [
     ("unknown eos", "spacing = 0.05", 'spacing = 0.05\neos = "vdw"', "water.eos"),
     ("not TOML", "[meta]", "[meta", "TOML"),
     ("safe zone outside the domain", None, "[[safe_zones]]\npolygon = [[0.5, 0.5], [3.0, 0.5], [3.0, 0.9]]\ncapacity = 10\n", "safe_zones[0].polygon"),
-    ("agent inside a building", None, "[[buildings]]\npolygon = [[0.4, 0.4], [0.8, 0.4], [0.8, 0.8], [0.4, 0.8]]\nz_max = 1.0\n[[agents]]\npositions = [[0.1, 0.1], [0.6, 0.6]]\n", "agents[0].positions[1]"),
+    (
+        "agent inside a building",
+        None,
+        "[[buildings]]\npolygon = [[0.4, 0.4], [0.8, 0.4], [0.8, 0.8], [0.4, 0.8]]\nz_max = 1.0\n[[agents]]\npositions = [[0.1, 0.1], [0.6, 0.6]]\n",
+        "agents[0].positions[1]",
+    ),
     ("agent group without a place", None, "[[agents]]\ncount = 3\n", "agents[0]"),
-    ("bad distribution", None, "[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = \"normal\", mean = 70.0 }\n", "agents[0].mass"),
-    ("unknown buoyancy model", None, "[agent_model]\nbuoyancy = \"magic\"\n", "agent_model.buoyancy"),
+    ("bad distribution", None, '[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = "normal", mean = 70.0 }\n', "agents[0].mass"),
+    ("unknown buoyancy model", None, '[agent_model]\nbuoyancy = "magic"\n', "agent_model.buoyancy"),
     ("zero capacity", None, "[[safe_zones]]\npolygon = [[0.5, 0.5], [0.9, 0.5], [0.9, 0.9]]\ncapacity = 0\n", "safe_zones[0].capacity"),
 ]
 
@@ -59,23 +77,45 @@ HARMFUL = [
     ("absolute name", 'name = "t"', 'name = "/tmp/escaped_run"', "meta.name"),
     ("infinite duration", "duration = 0.1", "duration = inf", "run.duration"),
     ("safe zone inside a building", None, BLD + "[[safe_zones]]\npolygon = [[0.5, 0.5], [0.7, 0.5], [0.7, 0.7]]\n", "safe_zones[0].polygon"),
-    ("unreachable safe zone", None,
-     "[[buildings]]\npolygon = [[0.5, 0.0], [0.6, 0.0], [0.6, 1.0], [0.5, 1.0]]\nz_max = 1.0\n"
-     "[[safe_zones]]\npolygon = [[0.7, 0.2], [0.9, 0.2], [0.9, 0.8]]\n[[agents]]\npositions = [[0.1, 0.1]]\nseek_safety = true\n", "safe_zones[0].polygon"),
+    (
+        "unreachable safe zone",
+        None,
+        "[[buildings]]\npolygon = [[0.5, 0.0], [0.6, 0.0], [0.6, 1.0], [0.5, 1.0]]\nz_max = 1.0\n"
+        "[[safe_zones]]\npolygon = [[0.7, 0.2], [0.9, 0.2], [0.9, 0.8]]\n[[agents]]\npositions = [[0.1, 0.1]]\nseek_safety = true\n",
+        "safe_zones[0].polygon",
+    ),
     ("inverted divergence window", None, "[hazard]\ndivergence_low = 0.0\ndivergence_high = -0.1\n", "hazard.divergence_low"),
     ("goal inside a building", None, BLD + "[[agents]]\npositions = [[0.1, 0.1]]\ngoal = [0.6, 0.6]\n", "agents[0].goal"),
     ("goal outside the domain", None, "[[agents]]\npositions = [[0.1, 0.1]]\ngoal = [5.0, 0.5]\n", "agents[0].goal"),
-    ("navigation hole outside the outer ring", None,
-     "[navigation]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\nholes = [[[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]]\n", "navigation.holes[0]"),
+    (
+        "navigation hole outside the outer ring",
+        None,
+        "[navigation]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\nholes = [[[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]]\n",
+        "navigation.holes[0]",
+    ),
     ("seed beyond u64", "duration = 0.1", "duration = 0.1\nseed = 123456789012345678901234567890", "run.seed"),
     ("seed as a huge float", "duration = 0.1", "duration = 0.1\nseed = 1.2345678901234568e+29", "run.seed"),
-    ("distribution min above max", None, '[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = "uniform", min = 80.0, max = 60.0 }\n', "agents[0].mass"),
-    ("distribution with negative sd", None, '[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = "normal", mean = 70.0, sd = -1.0 }\n', "agents[0].mass"),
+    (
+        "distribution min above max",
+        None,
+        '[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = "uniform", min = 80.0, max = 60.0 }\n',
+        "agents[0].mass",
+    ),
+    (
+        "distribution with negative sd",
+        None,
+        '[[agents]]\npositions = [[0.1, 0.1]]\nmass = { distribution = "normal", mean = 70.0, sd = -1.0 }\n',
+        "agents[0].mass",
+    ),
     ("known zone that does not exist", None, "[[agents]]\npositions = [[0.1, 0.1]]\nknown_zones = [3]\n", "agents[0].known_zones[0]"),
     ("spawn area outside the domain", None, "[[agents]]\ncount = 2\nspawn = [[0.1, 0.1], [4.0, 0.1], [4.0, 0.9]]\n", "agents[0].spawn[1]"),
 ]
-FAULT = {"distribution min above max": "max = 60.0 is below min = 80.0", "distribution with negative sd": "sd = -1.0",
-         "seed beyond u64": "less than or equal to 18446744073709551615", "unreachable safe zone": "reachable"}
+FAULT = {
+    "distribution min above max": "max = 60.0 is below min = 80.0",
+    "distribution with negative sd": "sd = -1.0",
+    "seed beyond u64": "less than or equal to 18446744073709551615",
+    "unreachable safe zone": "reachable",
+}
 
 
 def _write(tmp_path, desc, a, b):
@@ -106,7 +146,7 @@ def test_error_names_the_line(tmp_path):
     p = _write(tmp_path, "neg", "spacing = 0.05", "spacing = -0.05")
     with pytest.raises(floodcrowd.ScenarioError) as ei:
         floodcrowd.load_scenario(p)
-    line = next(i + 1 for i, l in enumerate(p.read_text().splitlines()) if l.startswith("spacing"))
+    line = next(i + 1 for i, text in enumerate(p.read_text().splitlines()) if text.startswith("spacing"))
     assert ei.value.line == line and f"line {line}" in str(ei.value)
 
 

@@ -5,13 +5,10 @@ plain run with its seed."""
 import json
 import logging
 
-import numpy as np
+import distributed
+import floodcrowd
 import pandas as pd
 import pytest
-
-import distributed
-
-import floodcrowd
 from floodcrowd.cli import main
 
 ROOM = """
@@ -72,8 +69,7 @@ def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base,
     assert len(df) == 8 and (df["status"] == "complete").all(), df[["member", "status", "error"]]
     assert df.attrs["ran"] == 8 and df.attrs["skipped"] == 0
     # parameters, seeds and figures: the grid is complete and each member carries its own values
-    assert sorted(zip(df["agents[0].count"], df["agents[0].speed"], df["seed"])) == sorted(
-        (c, s, seed) for c in (4, 6) for s in (1.0, 1.4) for seed in (3, 4))
+    assert sorted(zip(df["agents[0].count"], df["agents[0].speed"], df["seed"])) == sorted((c, s, seed) for c in (4, 6) for s in (1.0, 1.4) for seed in (3, 4))
     assert (df["agents"] == df["agents[0].count"]).all()
     assert df["evacuated_fraction"].between(0, 1).all() and (df["casualties"] == 0).all()
     # slower walkers take longer to get out, on average over the replicates and counts
@@ -106,7 +102,7 @@ def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base,
     assert main(["report", str(out)]) == 0
     page = (out / "report" / "report.html").read_text()
     assert page.count("<img") == 3 and "Sensitivity to agents[0].speed" in page and "Sensitivity to agents[0].count" in page
-    assert "src='http" not in page and "src=\"http" not in page
+    assert "src='http" not in page and 'src="http' not in page
 
 
 def test_an_invalid_member_is_reported_and_the_others_finish(tmp_path, base, capsys):
@@ -154,7 +150,11 @@ def test_sweep_files_are_checked(tmp_path, base):
     # random draws are seeded: the same points twice
     from floodcrowd.sweeps import load_sweep
 
-    spec, _ = load_sweep({"sweep": {"scenario": str(base), "design": "random", "samples": 4, "draw_seed": 7},
-                          "parameters": [{"key": "agents[0].speed", "uniform": [0.8, 1.5]}, {"key": "agents[0].count", "values": [3, 4], "integer": True}]})
+    spec, _ = load_sweep(
+        {
+            "sweep": {"scenario": str(base), "design": "random", "samples": 4, "draw_seed": 7},
+            "parameters": [{"key": "agents[0].speed", "uniform": [0.8, 1.5]}, {"key": "agents[0].count", "values": [3, 4], "integer": True}],
+        }
+    )
     pts = spec.points()
     assert pts == spec.points() and len(pts) == 4 and all(0.8 <= p["agents[0].speed"] <= 1.5 for p in pts)

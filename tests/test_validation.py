@@ -4,9 +4,8 @@ import json
 import subprocess
 import sys
 
-import numpy as np
-
 import floodcrowd
+import numpy as np
 from conftest import ROOT
 from floodcrowd.validate import front_position, martin_moyce_table
 
@@ -25,8 +24,7 @@ def test_front_ignores_isolated_spray():
 
 
 def test_dam_break_front_matches_martin_moyce(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "validate", "dam-break", "-o", str(tmp_path)],
-                         capture_output=True, text=True)
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "validate", "dam-break", "-o", str(tmp_path)], capture_output=True, text=True)
     assert res.returncode == 0, res.stdout + res.stderr
     fig = json.loads((tmp_path / "dam_break_front.json").read_text())
     print(res.stdout)

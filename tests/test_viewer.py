@@ -4,16 +4,13 @@ Screenshots are kept in runs/test-artifacts/."""
 
 import json
 import os
-import shutil
 import subprocess
 import threading
 from pathlib import Path
 
-
 import floodcrowd
 from floodcrowd.runs import run_to_dir
 from floodcrowd.viewer import DIST, serve
-
 from test_product import SMALL
 
 ROOT = Path(__file__).resolve().parents[1]

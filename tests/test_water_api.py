@@ -4,10 +4,9 @@ import json
 import subprocess
 import sys
 
+import floodcrowd
 import numpy as np
 import pytest
-
-import floodcrowd
 from conftest import ROOT, small_box
 from floodcrowd.runs import load_water_frames, run_to_dir
 
@@ -63,9 +62,9 @@ def test_run_directory_round_trip(tmp_path):
 def test_cli_run_writes_frames(tmp_path):
     out = tmp_path / "r"
     res = subprocess.run(
-        [sys.executable, "-m", "floodcrowd.cli", "run", str(ROOT / "scenarios" / "dam_break.toml"), "-o", str(out),
-         "--duration", "0.04", "-q"],
-        capture_output=True, text=True,
+        [sys.executable, "-m", "floodcrowd.cli", "run", str(ROOT / "scenarios" / "dam_break.toml"), "-o", str(out), "--duration", "0.04", "-q"],
+        capture_output=True,
+        text=True,
     )
     assert res.returncode == 0, res.stderr
     assert "status: complete" in res.stdout

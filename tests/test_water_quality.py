@@ -10,11 +10,7 @@
 - A spin-up runs the water alone first, is recorded, and the clock starts at 0.
 """
 
-import json
-
-import numpy as np
 import pytest
-
 from floodcrowd.quality import Audit, bounds
 from floodcrowd.scenario import ScenarioError, load_scenario
 from floodcrowd.simulation import Simulation
@@ -55,8 +51,7 @@ def test_river_holds_its_depth_and_speed(scenarios_dir):
 def test_spin_up_runs_the_water_first_and_the_clock_starts_at_zero(scenarios_dir, tmp_path):
     from floodcrowd.runs import load_run, run_to_dir
 
-    sc = load_scenario(scenarios_dir / "river_crossing.toml",
-                       overrides=["water.spacing=0.2", "run.duration=0.5", "run.spin_up=1.0", "agents[0].count=3"])
+    sc = load_scenario(scenarios_dir / "river_crossing.toml", overrides=["water.spacing=0.2", "run.duration=0.5", "run.spin_up=1.0", "agents[0].count=3"])
     sim = Simulation(sc)
     n0 = sim.world.num_particles
     summary = run_to_dir(sim, tmp_path / "run", progress=False)

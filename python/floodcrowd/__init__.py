@@ -18,8 +18,8 @@ Quick start::
 
 from floodcrowd._floodcrowd import World, __version__
 from floodcrowd.errors import BlowUpError, FloodcrowdError, ScenarioError, SceneTooLargeError
-from floodcrowd.scenario import Scenario, load_scenario
 from floodcrowd.runs import Run, load_run
+from floodcrowd.scenario import Scenario, load_scenario
 from floodcrowd.simulation import AgentView, Simulation, WaterView
 from floodcrowd.sweeps import sweep
 

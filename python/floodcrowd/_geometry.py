@@ -19,12 +19,7 @@ def segments_intersect(a, b, c, d) -> bool:
     d1, d2, d3, d4 = _orient(c, d, a), _orient(c, d, b), _orient(a, b, c), _orient(a, b, d)
     if ((d1 > 0 > d2) or (d1 < 0 < d2)) and ((d3 > 0 > d4) or (d3 < 0 < d4)):
         return True
-    return (
-        (d1 == 0 and _on_segment(c, d, a))
-        or (d2 == 0 and _on_segment(c, d, b))
-        or (d3 == 0 and _on_segment(a, b, c))
-        or (d4 == 0 and _on_segment(a, b, d))
-    )
+    return (d1 == 0 and _on_segment(c, d, a)) or (d2 == 0 and _on_segment(c, d, b)) or (d3 == 0 and _on_segment(a, b, c)) or (d4 == 0 and _on_segment(a, b, d))
 
 
 def signed_area(ring: Sequence) -> float:

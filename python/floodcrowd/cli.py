@@ -16,12 +16,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
+import tomllib
 
-from floodcrowd.scenario import SCENARIO_DIR, scenario_path as _builtin
+from floodcrowd.scenario import SCENARIO_DIR
+from floodcrowd.scenario import scenario_path as _builtin
 
 
 def cmd_run(args) -> int:
@@ -53,8 +54,11 @@ def cmd_run(args) -> int:
         sc.run.output_rate = args.output_rate
     out = Path(args.output or f"runs/{sc.meta.name}")
     sim = Simulation(sc, args.threads)
-    print(f"{sc.meta.name}: {sim.world.num_particles} water particles, {sim.world.num_boundary} boundary samples, "
-          f"h = {sim.world.support_radius:.4f} m, {sim.world.num_agents} agents, {sim.world.threads} threads -> {out}", file=sys.stderr)
+    print(
+        f"{sc.meta.name}: {sim.world.num_particles} water particles, {sim.world.num_boundary} boundary samples, "
+        f"h = {sim.world.support_radius:.4f} m, {sim.world.num_agents} agents, {sim.world.threads} threads -> {out}",
+        file=sys.stderr,
+    )
     try:
         summary = run_to_dir(sim, out, progress=not args.quiet)
     except KeyboardInterrupt as e:
@@ -68,10 +72,12 @@ def cmd_run(args) -> int:
 
 def _print_summary(s: dict) -> None:
     b = s["water_budget"]
-    print(f"status: {s['status']}; simulated {s['simulated_time_s']:.3f} s in {s['wall_time_s']:.1f} s wall "
-          f"({s['steps']} steps, {s['steps_per_s']:.1f} steps/s); {s['frames']} frames")
-    print(f"water: {b['initial']} initial + {b['emitted']} emitted - {sum(b['removed_by_sink']) + b['removed_open'] + sum(b.get('removed_by_outlet', [])) + b.get('removed_by_bodies', 0)} removed "
-          f"= {b['present']} present")
+    removed = sum(b["removed_by_sink"]) + b["removed_open"] + sum(b.get("removed_by_outlet", [])) + b.get("removed_by_bodies", 0)
+    print(
+        f"status: {s['status']}; simulated {s['simulated_time_s']:.3f} s in {s['wall_time_s']:.1f} s wall "
+        f"({s['steps']} steps, {s['steps_per_s']:.1f} steps/s); {s['frames']} frames"
+    )
+    print(f"water: {b['initial']} initial + {b['emitted']} emitted - {removed} removed = {b['present']} present")
     if s.get("spin_up"):
         su = s["spin_up"]
         print(f"spin-up: the water ran {su['duration_s']:.1f} s alone first ({su['steps']} steps, {su['wall_s']:.1f} s wall)")
@@ -90,12 +96,14 @@ def cmd_check(args) -> int:
 
     sc = load_scenario(_builtin(args.scenario))
     sc.world_config()  # resolves the terrain too, so an unreadable file fails here
-    sc.check_world()   # and the core's geometry checks (emitters, inlets, agents on the walkable area)
+    sc.check_world()  # and the core's geometry checks (emitters, inlets, agents on the walkable area)
     w = sc.water_or_default
     n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
-    print(f"{args.scenario}: OK ({sc.meta.name}: {len(w.blocks)} water blocks, {len(w.emitters)} emitters, "
-          f"{len(w.inlets)} inlets, {len(w.outlets)} outlets, {len(w.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
-          f"spacing {w.spacing} m, {n_agents} agents in {len(sc.agents)} groups)")
+    print(
+        f"{args.scenario}: OK ({sc.meta.name}: {len(w.blocks)} water blocks, {len(w.emitters)} emitters, "
+        f"{len(w.inlets)} inlets, {len(w.outlets)} outlets, {len(w.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
+        f"spacing {w.spacing} m, {n_agents} agents in {len(sc.agents)} groups)"
+    )
     if args.print_resolved:
         print(json.dumps(sc.resolved(), indent=2))
     return 0
@@ -117,11 +125,25 @@ def cmd_validate(args) -> int:
     r = dam_break(spacing=args.spacing, threads=args.threads, solver=args.solver)
     out = Path(args.output)
     png = r.plot(out / "dam_break_front.png")
-    (out / "dam_break_front.json").write_text(json.dumps(
-        {"rms_Z": r.rms, "a_m": r.a, "spacing_m": r.spacing, "particles": r.particles, "steps": r.steps,
-         "wall_s": r.wall_s, "T": r.T.tolist(), "Z": r.Z.tolist()}, indent=2))
-    print(f"dam break vs Martin & Moyce 1952 (n^2 = 2): RMS error in Z over T in [0, {r.table_T[-1]:.2f}] = {r.rms:.3f} "
-          f"({r.particles} particles, d = {r.spacing} m, {r.steps} steps, {r.wall_s:.1f} s); plot: {png}")
+    (out / "dam_break_front.json").write_text(
+        json.dumps(
+            {
+                "rms_Z": r.rms,
+                "a_m": r.a,
+                "spacing_m": r.spacing,
+                "particles": r.particles,
+                "steps": r.steps,
+                "wall_s": r.wall_s,
+                "T": r.T.tolist(),
+                "Z": r.Z.tolist(),
+            },
+            indent=2,
+        )
+    )
+    print(
+        f"dam break vs Martin & Moyce 1952 (n^2 = 2): RMS error in Z over T in [0, {r.table_T[-1]:.2f}] = {r.rms:.3f} "
+        f"({r.particles} particles, d = {r.spacing} m, {r.steps} steps, {r.wall_s:.1f} s); plot: {png}"
+    )
     return 0 if r.rms <= (args.tolerance if args.tolerance is not None else 0.25) else 1
 
 
@@ -130,8 +152,10 @@ def _validate_river_flow(args) -> int:
     from floodcrowd.validate import river_flow
 
     r = river_flow(args.scenario or "river_crossing", spacing=args.spacing, duration=args.duration or 8.0, threads=args.threads)
-    print(f"{r.scenario} at d = {r.spacing} m, reach {r.x_range[0]:.1f}-{r.x_range[1]:.1f} m, last half of {r.simulated_s:.0f} s "
-          f"({r.particles} particles, {r.wall_s:.0f} s wall with the spin-up, {r.simulated_s / r.wall_s:.3f}x real time):")
+    print(
+        f"{r.scenario} at d = {r.spacing} m, reach {r.x_range[0]:.1f}-{r.x_range[1]:.1f} m, last half of {r.simulated_s:.0f} s "
+        f"({r.particles} particles, {r.wall_s:.0f} s wall with the spin-up, {r.simulated_s / r.wall_s:.3f}x real time):"
+    )
     print(f"  cross-section {r.area:.3f} m² vs {r.nominal_area:.3f} m² at the stated depth ({100 * r.area_error:+.1f} %)")
     print(f"  mean streamwise speed {r.speed:.2f} m/s vs {r.stated_speed:.2f} m/s stated ({100 * r.speed_error:+.1f} %)")
     print("  " + describe(r.quality))
@@ -152,18 +176,19 @@ def _validate_flume(args) -> int:
     print(format_flume(r))
     png = plot_flume(r, Path(args.output) / "flume.png")
     f = lambda v: "-" if v is None else f"{100 * v:.1f} %"  # noqa: E731
-    print(f"sensed vs imposed: depth {f(r['depth_error_max'])}, speed {f(r['speed_error_max'])} at worst; "
-          f"onset vs Xia 2014 {f(r['onset_error_max'])} at worst; {r['false_losses']} losses of footing below the curve; "
-          f"body force vs the analytic drag at the imposed flow {f(r.get('drag_error_max'))}, at the flow upstream "
-          f"{f(r.get('drag_error_vs_upstream_max'))} at worst "
-          f"({r['choked_cells']} choked cells judged against their upstream flow: depth {f(r['depth_error_vs_upstream_max'])}, "
-          f"speed {f(r['speed_error_vs_upstream_max'])}); plot: {png}")
+    print(
+        f"sensed vs imposed: depth {f(r['depth_error_max'])}, speed {f(r['speed_error_max'])} at worst; "
+        f"onset vs Xia 2014 {f(r['onset_error_max'])} at worst; {r['false_losses']} losses of footing below the curve; "
+        f"body force vs the analytic drag at the imposed flow {f(r.get('drag_error_max'))}, at the flow upstream "
+        f"{f(r.get('drag_error_vs_upstream_max'))} at worst "
+        f"({r['choked_cells']} choked cells judged against their upstream flow: depth {f(r['depth_error_vs_upstream_max'])}, "
+        f"speed {f(r['speed_error_vs_upstream_max'])}); plot: {png}"
+    )
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(r, indent=2))
     within = lambda v: v is None or v <= 0.10  # noqa: E731  (None: no cell to judge)
-    ok = (within(r["depth_error_max"]) and within(r["speed_error_max"]) and r["false_losses"] == 0
-          and within(r["onset_error_max"]))
+    ok = within(r["depth_error_max"]) and within(r["speed_error_max"]) and r["false_losses"] == 0 and within(r["onset_error_max"])
     return 0 if ok else 1
 
 
@@ -180,8 +205,10 @@ def _validate_convergence(args) -> int:
     print("| d [m] | particles | lost footing | mean first loss [s] | median highest HR | wall [s] |")
     print("|---|---|---|---|---|---|")
     for row in r["resolutions"]:
-        print(f"| {row['spacing_m']:.3f} | {row['particles']} | {f(row['share_lost_footing'])} | {f(row['mean_first_loss_s'])} | "
-              f"{f(row['median_max_hazard'])} | {row['wall_s']:.0f} |")
+        print(
+            f"| {row['spacing_m']:.3f} | {row['particles']} | {f(row['share_lost_footing'])} | {f(row['mean_first_loss_s'])} | "
+            f"{f(row['median_max_hazard'])} | {row['wall_s']:.0f} |"
+        )
     ch = ", ".join(f"{k} {100 * v:.0f} %" for k, v in r["changes_finest"].items())
     print(f"change between the two finest: {ch}; largest {100 * r['max_change_finest']:.0f} %")
     if args.json:
@@ -201,8 +228,10 @@ def _validate_bottleneck(args) -> int:
         rows.append(f"| {r.seed} | {len(r.crossings)} | {r.flow:.2f} | {r.crossings[-1]:.1f} | {r.worst_overlap:.3f} | {r.wall_s:.1f} |")
     flows = np.array([r.flow for r in results])
     print("\n".join(rows))
-    print(f"steady flow over {len(results)} seeds: {flows.mean():.2f} ± {flows.std():.2f} p/s "
-          f"(experiments 1.3–1.9 p/s for a 1 m door; JuPedSim CFSM defaults 1.04, time_gap 0.5 s: 1.77)")
+    print(
+        f"steady flow over {len(results)} seeds: {flows.mean():.2f} ± {flows.std():.2f} p/s "
+        f"(experiments 1.3–1.9 p/s for a 1 m door; JuPedSim CFSM defaults 1.04, time_gap 0.5 s: 1.77)"
+    )
     with (out / "bottleneck_series.csv").open("w") as f:
         f.write("seed,time_s,crossings,flow_last_5s_p_s\n")
         for r in results:
@@ -224,8 +253,10 @@ def _validate_river(args) -> int:
     ]
     print(format_crossing(runs))
     for r in runs:
-        print(f"{r.name}: {r.crossed}/{len(r.rows)} crossed, {r.unstable} lost their footing "
-              f"({r.particles} water particles at d = {spacing} m, {r.simulated_s:.0f} s simulated in {r.wall_s:.0f} s wall)")
+        print(
+            f"{r.name}: {r.crossed}/{len(r.rows)} crossed, {r.unstable} lost their footing "
+            f"({r.particles} water particles at d = {spacing} m, {r.simulated_s:.0f} s simulated in {r.wall_s:.0f} s wall)"
+        )
     csv_path = write_crossing_csv(runs, Path(args.output) / "river_crossing.csv")
     print(f"table: {csv_path}")
     calm, fast = runs
@@ -235,10 +266,8 @@ def _validate_river(args) -> int:
 def cmd_report(args) -> int:
     from floodcrowd.report import make_report, make_study_report
 
-    if (Path(args.run) / "study.parquet").exists():
-        page = make_study_report(args.run, args.output)
-    else:
-        page = make_report(args.run, args.output)
+    study = (Path(args.run) / "study.parquet").exists()
+    page = make_study_report(args.run, args.output) if study else make_report(args.run, args.output)
     print(f"report: {page} (PNGs beside it)")
     return 0
 
@@ -319,8 +348,10 @@ def cmd_demo(args) -> int:
     sc = load_scenario(SCENARIO_DIR / "river_crossing.toml", overrides=DEMO_OVERRIDES)
     sim = Simulation(sc)
     run_dir = out / "river_crossing"
-    print(f"demo: {sc.meta.description} (demo resolution: {', '.join(DEMO_OVERRIDES)}); "
-          f"{sim.world.num_particles} water particles, {sim.world.num_agents} agents -> {run_dir}")
+    print(
+        f"demo: {sc.meta.description} (demo resolution: {', '.join(DEMO_OVERRIDES)}); "
+        f"{sim.world.num_particles} water particles, {sim.world.num_agents} agents -> {run_dir}"
+    )
     summary = run_to_dir(sim, run_dir, progress=not args.quiet)
     _print_summary(summary)
     page = make_report(run_dir)
@@ -351,14 +382,23 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a scenario and write a run directory")
     r.add_argument("scenario", nargs="?", help="scenario TOML file, or the name of a built-in scenario")
     r.add_argument("-o", "--output", help="run directory (default runs/<name>)")
-    r.add_argument("--resume", metavar="RUN_DIR", default=None,
-                   help="go on with an interrupted or killed run from its last checkpoint (run.checkpoint_interval); same threads, same result")
+    r.add_argument(
+        "--resume",
+        metavar="RUN_DIR",
+        default=None,
+        help="go on with an interrupted or killed run from its last checkpoint (run.checkpoint_interval); same threads, same result",
+    )
     r.add_argument("--threads", type=int, default=None, help="worker threads (default: the scenario's, 0 = all cores)")
     r.add_argument("--duration", type=float, default=None, help="override the simulated duration [s]")
     r.add_argument("--output-rate", type=float, default=None, help="override the frame rate [frames per simulated s]")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario value, e.g. --set agents[0].count=100 --set water.spacing=0.15 (repeatable)")
+    r.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario value, e.g. --set agents[0].count=100 --set water.spacing=0.15 (repeatable)",
+    )
     r.set_defaults(func=cmd_run)
     c = sub.add_parser("check", help="validate a scenario file without running it")
     c.add_argument("scenario")
@@ -372,7 +412,13 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("-o", "--output", default="runs/validation", help="where the plot and figures go")
     v.add_argument("--spacing", type=float, default=None, help="override the particle spacing [m]; convergence: the finest (2 d, √2 d and d are run)")
     v.add_argument("--threads", type=int, default=None)
-    v.add_argument("--tolerance", type=float, default=None, help="dam break: exit 1 if the RMS error in Z is above this (0.25); bottleneck: widen 1.2–2.0 p/s by this; convergence: the largest allowed change (0.10)")
+    v.add_argument(
+        "--tolerance",
+        type=float,
+        default=None,
+        help="dam break: exit 1 if the RMS error in Z is above this (0.25); bottleneck: widen 1.2–2.0 p/s by this; "
+        "convergence: the largest allowed change (0.10)",
+    )
     v.add_argument("--solver", default=None, choices=["paper", "wcsph", "dfsph"], help="dam break: the water solver (default the scenario's, paper)")
     v.add_argument("--seeds", type=int, default=5, help="bottleneck: seeds to run")
     v.add_argument("--agents", type=int, default=10, help="river crossing: agents per river")

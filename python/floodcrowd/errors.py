@@ -8,8 +8,8 @@ from floodcrowd._floodcrowd import (  # noqa: F401  (re-exported)
     BlowUpError,
     FloodcrowdError,
     SceneTooLargeError,
-    ScenarioError as _NativeScenarioError,
 )
+from floodcrowd._floodcrowd import ScenarioError as _NativeScenarioError
 
 
 class ScenarioError(_NativeScenarioError):

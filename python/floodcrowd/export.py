@@ -25,8 +25,14 @@ import numpy as np
 
 from floodcrowd.runs import Run, load_run
 
-_VTK_TYPES = {np.dtype(np.float32): "Float32", np.dtype(np.float64): "Float64", np.dtype(np.int32): "Int32",
-              np.dtype(np.int64): "Int64", np.dtype(np.uint8): "UInt8", np.dtype(np.uint32): "UInt32"}
+_VTK_TYPES = {
+    np.dtype(np.float32): "Float32",
+    np.dtype(np.float64): "Float64",
+    np.dtype(np.int32): "Int32",
+    np.dtype(np.int64): "Int64",
+    np.dtype(np.uint8): "UInt8",
+    np.dtype(np.uint32): "UInt32",
+}
 
 
 def _b64(a: np.ndarray) -> str:
@@ -42,8 +48,7 @@ def _array(name: str, a: np.ndarray, ncomp: int = 1) -> str:
     return f'<DataArray type="{t}" Name="{name}" NumberOfComponents="{ncomp}" format="binary">{_b64(a)}</DataArray>'
 
 
-def write_vtu(path: Path, points: np.ndarray, cells: Optional[np.ndarray] = None, cell_type: int = 1,
-              point_data: Optional[dict] = None) -> Path:
+def write_vtu(path: Path, points: np.ndarray, cells: Optional[np.ndarray] = None, cell_type: int = 1, point_data: Optional[dict] = None) -> Path:
     """An UnstructuredGrid: ``points [(N, 3)]``; ``cells [(M, k)]`` vertex indices of
     VTK type ``cell_type`` (default one vertex per point)."""
     pts = np.asarray(points, dtype=np.float32).reshape(-1, 3)
@@ -114,13 +119,26 @@ def export_vtk(run_dir, out: Optional[Path] = None) -> Path:
         for f, d in traj.groupby("frame", sort=True):
             name = f"agents_{int(f):05d}.vtu"
             vel = np.column_stack([d["vx"], d["vy"], np.zeros(len(d))]).astype(np.float32)
-            write_vtu(out / name, d[["x", "y", "z"]].to_numpy(), point_data={
-                "state": d["state"].cat.codes.to_numpy().astype(np.int32) if hasattr(d["state"], "cat") else d["state"].to_numpy().astype(np.int32),
-                "velocity": vel, "depth": d["depth"].to_numpy().astype(np.float32),
-                "flow_speed": d["flow_speed"].to_numpy().astype(np.float32), "hazard": d["hazard"].to_numpy().astype(np.float32),
-                "id": d["id"].to_numpy().astype(np.int32),
-                **({} if bodies is None else {"radius": bodies["radius"].to_numpy()[d["id"].to_numpy()].astype(np.float32),
-                                              "height": bodies["height"].to_numpy()[d["id"].to_numpy()].astype(np.float32)})})
+            write_vtu(
+                out / name,
+                d[["x", "y", "z"]].to_numpy(),
+                point_data={
+                    "state": d["state"].cat.codes.to_numpy().astype(np.int32) if hasattr(d["state"], "cat") else d["state"].to_numpy().astype(np.int32),
+                    "velocity": vel,
+                    "depth": d["depth"].to_numpy().astype(np.float32),
+                    "flow_speed": d["flow_speed"].to_numpy().astype(np.float32),
+                    "hazard": d["hazard"].to_numpy().astype(np.float32),
+                    "id": d["id"].to_numpy().astype(np.int32),
+                    **(
+                        {}
+                        if bodies is None
+                        else {
+                            "radius": bodies["radius"].to_numpy()[d["id"].to_numpy()].astype(np.float32),
+                            "height": bodies["height"].to_numpy()[d["id"].to_numpy()].astype(np.float32),
+                        }
+                    ),
+                },
+            )
             agents.append((float(d["time"].iloc[0]), name))
         write_pvd(out / "agents.pvd", agents)
     return out

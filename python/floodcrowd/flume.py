@@ -23,11 +23,12 @@ Karvonen et al. 2000: d·v = 0.6–2.1 m²/s at instability).
 Resolution: spacing ``d = D / layers`` (default 5 layers, at least
 ``min_spacing``, 0.05 m: 4 layers at 0.2 m), so every depth is resolved alike.
 """
+
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Optional, Sequence
 
@@ -46,8 +47,16 @@ ADULT_DV_BAND = (0.6, 2.1)
 """d·v at instability of the adult flume tests compiled by Cox (REFERENCES §1.2) [m²/s]."""
 
 
-def flume_text(depth: float, speed: float, spacing: float, duration: float, spin_up: float, body: dict = BODY,
-               sensing_time: Optional[float] = None, width: Optional[float] = None) -> str:
+def flume_text(
+    depth: float,
+    speed: float,
+    spacing: float,
+    duration: float,
+    spin_up: float,
+    body: dict = BODY,
+    sensing_time: Optional[float] = None,
+    width: Optional[float] = None,
+) -> str:
     """The TOML text of one flume cell: ``depth`` [m], ``speed`` [m/s], water
     ``spacing`` [m], flume ``width`` [m] (default: at least 16 body radii, a
     blockage of 1/8: a narrower flume speeds the flow past the body up by
@@ -158,9 +167,18 @@ def choked(depth: float, speed: float, width: float, radius: float, g: float = 9
     return depth * speed * width / (width - 2 * radius) > math.sqrt(g) * (2 * e / 3) ** 1.5
 
 
-def run_cell(depth: float, speed: float, layers: int = 5, min_spacing: float = 0.05, duration: float = 3.0,
-             spin_up: float = 1.5, settle: float = 0.5, threads: Optional[int] = None, body: dict = BODY,
-             spacing: Optional[float] = None) -> FlumeCell:
+def run_cell(
+    depth: float,
+    speed: float,
+    layers: int = 5,
+    min_spacing: float = 0.05,
+    duration: float = 3.0,
+    spin_up: float = 1.5,
+    settle: float = 0.5,
+    threads: Optional[int] = None,
+    body: dict = BODY,
+    spacing: Optional[float] = None,
+) -> FlumeCell:
     """Run one cell of the flume grid (see the module docs)."""
     d = spacing or max(min_spacing, depth / layers)
     sc = loads_scenario(flume_text(depth, speed, d, duration, spin_up, body), source=f"flume_{depth}_{speed}.toml")
@@ -180,8 +198,14 @@ def run_cell(depth: float, speed: float, layers: int = 5, min_spacing: float = 0
             cell.lost_footing_t = inst["time"] - start[0]
             cell.how = "sliding" if inst["speed"] >= inst["sliding"] else "toppling"
         if s.time - start[0] >= settle and cell.lost_footing_t is None:
-            samples.append((float(s.agents.depth[0]), float(np.linalg.norm(s.agents.flow[0, :2])), float(s.agents.water_force[0, 0]),
-                            float(np.linalg.norm(s.agents.velocities[0, :2]))))
+            samples.append(
+                (
+                    float(s.agents.depth[0]),
+                    float(np.linalg.norm(s.agents.flow[0, :2])),
+                    float(s.agents.water_force[0, 0]),
+                    float(np.linalg.norm(s.agents.velocities[0, :2])),
+                )
+            )
         if s.time - start[0] >= settle:
             # the approach flow as a flume measures it: the water of the middle half of
             # the cross-section 0.6-1.6 m upstream of the person (volume per area, mean
@@ -190,7 +214,7 @@ def run_cell(depth: float, speed: float, layers: int = 5, min_spacing: float = 0
             p, v = s.water.positions, s.water.velocities
             m = (p[:, 0] > x0 - 1.6) & (p[:, 0] < x0 - 0.6) & (np.abs(p[:, 1] - y0) < 0.25 * width)
             if m.any():
-                upstream.append((m.sum() * d ** 3 / (1.0 * 0.5 * width), float(v[m, 0].mean())))
+                upstream.append((m.sum() * d**3 / (1.0 * 0.5 * width), float(v[m, 0].mean())))
 
     t0 = time.perf_counter()
     sim.run(progress=False, on_frame=frame)
@@ -203,7 +227,7 @@ def run_cell(depth: float, speed: float, layers: int = 5, min_spacing: float = 0
     if upstream:
         a = np.asarray(upstream)
         cell.upstream_depth, cell.upstream_speed = float(a[:, 0].mean()), float(a[:, 1].mean())
-        cell.upstream_drag_n = 0.5 * 1000.0 * c_d * 2 * body["radius"] * min(cell.upstream_depth, body["height"]) * cell.upstream_speed ** 2
+        cell.upstream_drag_n = 0.5 * 1000.0 * c_d * 2 * body["radius"] * min(cell.upstream_depth, body["height"]) * cell.upstream_speed**2
     if samples:
         a = np.asarray(samples)
         cell.sensed_depth, cell.sensed_speed = float(a[:, 0].mean()), float(a[:, 1].mean())
@@ -217,9 +241,18 @@ def run_cell(depth: float, speed: float, layers: int = 5, min_spacing: float = 0
     return cell
 
 
-def flume(depths: Sequence[float] = DEPTHS, speeds: Sequence[float] = SPEEDS, bisect: int = 2, layers: int = 5,
-          min_spacing: float = 0.05, duration: float = 3.0, spin_up: float = 1.5, threads: Optional[int] = None,
-          body: dict = BODY, log=None) -> dict:
+def flume(
+    depths: Sequence[float] = DEPTHS,
+    speeds: Sequence[float] = SPEEDS,
+    bisect: int = 2,
+    layers: int = 5,
+    min_spacing: float = 0.05,
+    duration: float = 3.0,
+    spin_up: float = 1.5,
+    threads: Optional[int] = None,
+    body: dict = BODY,
+    log=None,
+) -> dict:
     """The flume grid, the simulated onset per depth and the error figures
     (``depth_error_max``, ``speed_error_max``, ``onset_error_max``, ``false_losses``)."""
     cells: list[FlumeCell] = []
@@ -228,9 +261,12 @@ def flume(depths: Sequence[float] = DEPTHS, speeds: Sequence[float] = SPEEDS, bi
         c = run_cell(dp, u, layers, min_spacing, duration, spin_up, threads=threads, body=body)
         if log:
             up = "-" if c.upstream_depth is None else f"{c.upstream_depth:.3f} m, {c.upstream_speed:.3f} m/s"
-            log(f"D = {dp:g} m, U = {u:g} m/s (d = {c.spacing:g} m, {c.particles} particles{', choked' if c.choked else ''}): sensed {c.sensed_depth:.3f} m, "
-                f"{c.sensed_speed:.3f} m/s; upstream {up}; " + (f"lost footing ({c.how}) after {c.lost_footing_t:.2f} s" if c.lost else "stood")
-                + f" [Xia onset {c.xia_onset:.2f} m/s; {c.wall_s:.0f} s wall]")
+            log(
+                f"D = {dp:g} m, U = {u:g} m/s (d = {c.spacing:g} m, {c.particles} particles{', choked' if c.choked else ''}): sensed {c.sensed_depth:.3f} m, "
+                f"{c.sensed_speed:.3f} m/s; upstream {up}; "
+                + (f"lost footing ({c.how}) after {c.lost_footing_t:.2f} s" if c.lost else "stood")
+                + f" [Xia onset {c.xia_onset:.2f} m/s; {c.wall_s:.0f} s wall]"
+            )
         return c
 
     onsets = []
@@ -267,22 +303,38 @@ def flume(depths: Sequence[float] = DEPTHS, speeds: Sequence[float] = SPEEDS, bi
     up_speed_err = max((rel(c.sensed_speed, c.upstream_speed) for c in up), default=None)
     onset_err = max((rel(o["simulated_onset_m_s"], o["xia_onset_m_s"]) for o in onsets if o["simulated_onset_m_s"] is not None), default=None)
     false_losses = sum(1 for c in cells if c.lost and c.speed < c.xia_onset)
-    return {"body": body, "layers": layers, "duration_s": duration, "spin_up_s": spin_up,
-            "cells": [asdict(c) for c in cells], "onsets": onsets,
-            "depth_error_max": depth_err, "speed_error_max": speed_err, "onset_error_max": onset_err, "false_losses": false_losses,
-            "choked_cells": sum(c.choked for c in cells), "drag_error_max": drag_err, "drag_error_vs_upstream_max": drag_up_err,
-            "depth_error_vs_upstream_max": up_depth_err, "speed_error_vs_upstream_max": up_speed_err}
+    return {
+        "body": body,
+        "layers": layers,
+        "duration_s": duration,
+        "spin_up_s": spin_up,
+        "cells": [asdict(c) for c in cells],
+        "onsets": onsets,
+        "depth_error_max": depth_err,
+        "speed_error_max": speed_err,
+        "onset_error_max": onset_err,
+        "false_losses": false_losses,
+        "choked_cells": sum(c.choked for c in cells),
+        "drag_error_max": drag_err,
+        "drag_error_vs_upstream_max": drag_up_err,
+        "depth_error_vs_upstream_max": up_depth_err,
+        "speed_error_vs_upstream_max": up_speed_err,
+    }
 
 
 def format_flume(res: dict) -> str:
     """A Markdown table, one row per cell, then the onsets."""
     f = lambda v, p=2: "" if v is None else f"{v:.{p}f}"  # noqa: E731
-    lines = ["| D [m] | U [m/s] | d [m] | choked | upstream D [m] | upstream U [m/s] | sensed D [m] | sensed U [m/s] | Xia onset [m/s] | lost footing after [s] |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| D [m] | U [m/s] | d [m] | choked | upstream D [m] | upstream U [m/s] | sensed D [m] | sensed U [m/s] | Xia onset [m/s] | lost footing after [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for c in sorted(res["cells"], key=lambda c: (c["depth"], c["speed"])):
         lost = f"{c['lost_footing_t']:.2f} ({c['how']})" if c["lost_footing_t"] is not None else "stood"
-        lines.append(f"| {c['depth']:g} | {c['speed']:.3g} | {c['spacing']:g} | {'yes' if c['choked'] else ''} | {f(c['upstream_depth'], 3)} | "
-                     f"{f(c['upstream_speed'], 3)} | {f(c['sensed_depth'], 3)} | {f(c['sensed_speed'], 3)} | {c['xia_onset']:.2f} | {lost} |")
+        lines.append(
+            f"| {c['depth']:g} | {c['speed']:.3g} | {c['spacing']:g} | {'yes' if c['choked'] else ''} | {f(c['upstream_depth'], 3)} | "
+            f"{f(c['upstream_speed'], 3)} | {f(c['sensed_depth'], 3)} | {f(c['sensed_speed'], 3)} | {c['xia_onset']:.2f} | {lost} |"
+        )
     lines += ["", "| D [m] | simulated onset [m/s] | Xia 2014 onset [m/s] |", "|---|---|---|"]
     for o in res["onsets"]:
         lines.append(f"| {o['depth_m']:g} | {f(o['simulated_onset_m_s'])} | {o['xia_onset_m_s']:.2f} |")
@@ -315,8 +367,7 @@ def plot_flume(res: dict, path: Path) -> Path:
     if on:
         a = np.asarray(on)
         ax.plot(a[:, 0], a[:, 1], "r-", lw=2, label="simulated onset")
-    ax.set(xlabel="depth D [m]", ylabel="speed U [m/s]", ylim=(0, 4.5), xlim=(0.1, 1.3),
-           title=f"Flume: {body['height']} m, {body['mass']} kg")
+    ax.set(xlabel="depth D [m]", ylabel="speed U [m/s]", ylim=(0, 4.5), xlim=(0.1, 1.3), title=f"Flume: {body['height']} m, {body['mass']} kg")
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2)
     from floodcrowd.report import save_figure
 

@@ -12,11 +12,11 @@ Map file format::
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import tomllib
 
 MAP_DIR = Path(__file__).resolve().parent / "scenarios" / "maps"
 
@@ -52,8 +52,7 @@ def load_map(name_or_path) -> Map:
     if not p.exists():
         p = MAP_DIR / f"{name_or_path}.toml"
     d = tomllib.loads(p.read_text())["map"]
-    return Map(d.get("name", p.stem), [tuple(v) for v in d["outer"]], [[tuple(v) for v in h] for h in d.get("holes", [])],
-               d.get("description", ""))
+    return Map(d.get("name", p.stem), [tuple(v) for v in d["outer"]], [[tuple(v) for v in h] for h in d.get("holes", [])], d.get("description", ""))
 
 
 def mulberry32(seed: int):
@@ -73,8 +72,7 @@ def mulberry32(seed: int):
     return nxt
 
 
-def village(size: float = 400.0, buildings: int = 400, min_side: float = 3.0, max_side: float = 12.0,
-            gap: float = 2.5, seed: int = 1) -> Map:
+def village(size: float = 400.0, buildings: int = 400, min_side: float = 3.0, max_side: float = 12.0, gap: float = 2.5, seed: int = 1) -> Map:
     """Rectangular buildings (sides in [min_side, max_side] m), at least ``gap`` m
     apart and from the border, by rejection sampling: the same scene as the
     Recast anchor's ``makeBuildings`` for the same seed."""
@@ -91,8 +89,12 @@ def village(size: float = 400.0, buildings: int = 400, min_side: float = 3.0, ma
         if all(not (b[0] < o[2] + gap and o[0] < b[2] + gap and b[1] < o[3] + gap and o[1] < b[3] + gap) for o in out):
             out.append(b)
     holes = [[(x0, y0), (x1, y0), (x1, y1), (x0, y1)] for x0, y0, x1, y1 in out]
-    return Map("village", [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)], holes,
-               f"{size:.0f} m square village, {len(out)} buildings {min_side}-{max_side} m, >= {gap} m apart (seed {seed})")
+    return Map(
+        "village",
+        [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)],
+        holes,
+        f"{size:.0f} m square village, {len(out)} buildings {min_side}-{max_side} m, >= {gap} m apart (seed {seed})",
+    )
 
 
 def obstacle_field(size: float = 100.0, n: int = 60, seed: int = 2) -> Map:
@@ -110,8 +112,9 @@ def obstacle_field(size: float = 100.0, n: int = 60, seed: int = 2) -> Map:
             continue
         holes.append([(float(c[0] + r * np.cos(a)), float(c[1] + r * np.sin(a))) for a in ang])
         centers.append((c, r))
-    return Map("obstacles", [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)], holes,
-               f"{size:.0f} m square field of {n} random convex obstacles (seed {seed})")
+    return Map(
+        "obstacles", [(0.0, 0.0), (size, 0.0), (size, size), (0.0, size)], holes, f"{size:.0f} m square field of {n} random convex obstacles (seed {seed})"
+    )
 
 
 def bent_corridor() -> Map:

@@ -111,8 +111,7 @@ class NavMesh:
         self.terrain = terrain
 
     @classmethod
-    def from_polygons(cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None,
-                      merge: bool = True) -> "NavMesh":
+    def from_polygons(cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None, merge: bool = True) -> "NavMesh":
         """From an outer ring and holes (sequences of (x, y) [m] or shapely Polygons).
         ``terrain`` (a :class:`Terrain` or a dict with origin, cell, heights) lifts
         path points to 3D; ``merge=False`` keeps the bare triangles as polygons.
@@ -191,8 +190,7 @@ class NavMesh:
         d = self._native.find_path(tuple(map(float, start[:2])), tuple(map(float, goal[:2])), method, float(radius), c, p)
         return self._path(d)
 
-    def find_paths(self, starts, goals, method: str = "min_rotation", radius: float = 0.25, costs=None, passable=None,
-                   threads: int = 0) -> list:
+    def find_paths(self, starts, goals, method: str = "min_rotation", radius: float = 0.25, costs=None, passable=None, threads: int = 0) -> list:
         """Batched :meth:`find_path`, in parallel over ``threads`` (0 = all cores).
         A query without any path (start or goal outside) gives a :class:`NavError` in its slot."""
         c, p = self._filter(costs, passable)
@@ -204,11 +202,12 @@ class NavMesh:
             pts = np.column_stack([pts, self.terrain.height(pts)])
         polys, go = d["polygons"], d["polygon_offsets"].tolist()
         partial, cost, errors = d["partial"].tolist(), d["cost"].tolist(), d["errors"]
-        return [NavError(errors[i]) if i in errors else Path(pts[po[i]:po[i + 1]], polys[go[i]:go[i + 1]], partial[i], cost[i], self)
-                for i in range(len(partial))]
+        return [
+            NavError(errors[i]) if i in errors else Path(pts[po[i] : po[i + 1]], polys[go[i] : go[i + 1]], partial[i], cost[i], self)
+            for i in range(len(partial))
+        ]
 
-    def costs_from_crowd_and_water(self, agents, water_positions, water_velocities, alpha: float = 1.0, beta: float = 1.0,
-                                   wet_cell: float = 0.1) -> np.ndarray:
+    def costs_from_crowd_and_water(self, agents, water_positions, water_velocities, alpha: float = 1.0, beta: float = 1.0, wet_cell: float = 0.1) -> np.ndarray:
         """Per-polygon costs of SPEC eq. 14: α · agents per m² + β · mean water speed
         [m/s] × wet fraction (water columns counted on a ``wet_cell`` [m] grid)."""
         a = np.ascontiguousarray(np.asarray(agents, dtype=np.float64).reshape(-1, 2))

@@ -70,7 +70,10 @@ def write_table(rows: list[dict], path: Path) -> None:
 
 
 def format_table(rows: list[dict]) -> str:
-    head = "| map | method | pairs | length mean/median [m] | rotation mean/median [rad] | turns mean/median | max turn mean [rad] | min clearance mean [m] | least rotation | shortest |"
+    head = (
+        "| map | method | pairs | length mean/median [m] | rotation mean/median [rad] | turns mean/median "
+        "| max turn mean [rad] | min clearance mean [m] | least rotation | shortest |"
+    )
     lines = [head, "|" + "---|" * 10]
     for r in rows:
         lines.append(
@@ -82,8 +85,7 @@ def format_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25,
-            merge: bool = True) -> Path:
+def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25, merge: bool = True) -> Path:
     """The three methods on one map (the paper's Fig. 2)."""
     import matplotlib
 
@@ -100,8 +102,15 @@ def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5
     colors = {"min_rotation": "tab:red", "midpoint": "tab:blue", "funnel": "tab:green"}
     for method in METHODS:
         p = mesh.find_path(start, goal, method=method, radius=radius)
-        ax.plot(p.points[:, 0], p.points[:, 1], "-o", ms=2.5, lw=1.6, color=colors[method],
-                label=f"{method}: {p.length:.1f} m, rotation {p.total_rotation:.2f} rad, {p.turns} turns")
+        ax.plot(
+            p.points[:, 0],
+            p.points[:, 1],
+            "-o",
+            ms=2.5,
+            lw=1.6,
+            color=colors[method],
+            label=f"{method}: {p.length:.1f} m, rotation {p.total_rotation:.2f} rad, {p.turns} turns",
+        )
     ax.plot(*start, "ks")
     ax.plot(*goal, "k*", ms=12)
     ax.set_aspect("equal")

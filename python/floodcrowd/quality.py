@@ -35,11 +35,11 @@ SHARE_LIMIT = 0.005
 
 @dataclass
 class Bounds:
-    speed_scale: float   # U [m/s]
-    z_top: float         # highest initial surface [m]
-    z_bed: float         # lowest bed [m]
-    speed_bound: float   # [m/s]
-    surface_bound: float # [m]
+    speed_scale: float  # U [m/s]
+    z_top: float  # highest initial surface [m]
+    z_bed: float  # lowest bed [m]
+    speed_bound: float  # [m/s]
+    surface_bound: float  # [m]
 
 
 def bounds(scenario, config: dict) -> Bounds:
@@ -124,7 +124,9 @@ def describe(q: dict) -> str:
     # the plausible surface or faster than the bound
     ok = q["share_above_surface"] <= SHARE_LIMIT and q["share_faster_than_bound"] <= SHARE_LIMIT
     lone = " (a few particles exceed the bound)" if ok and q["max_speed"] > q["speed_bound"] else ""
-    return (f"water quality: fastest particle {q['max_speed']:.2f} m/s (plausible bound {q['speed_bound']:.2f}); "
-            f"worst frame {100 * q['share_above_surface']:.2f} % above the plausible surface z = {q['surface_bound']:.2f} m, "
-            f"{100 * q['share_faster_than_bound']:.2f} % faster than the bound; spray {100 * q['share_spray']:.2f} %"
-            f" -> {'plausible' if ok else 'SUSPECT (over 0.5 % of the particles in a frame)'}{lone}")
+    return (
+        f"water quality: fastest particle {q['max_speed']:.2f} m/s (plausible bound {q['speed_bound']:.2f}); "
+        f"worst frame {100 * q['share_above_surface']:.2f} % above the plausible surface z = {q['surface_bound']:.2f} m, "
+        f"{100 * q['share_faster_than_bound']:.2f} % faster than the bound; spray {100 * q['share_spray']:.2f} %"
+        f" -> {'plausible' if ok else 'SUSPECT (over 0.5 % of the particles in a frame)'}{lone}"
+    )

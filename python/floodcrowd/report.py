@@ -194,14 +194,23 @@ def save_figure(fig, path, dpi: int = 110) -> Path:
     return path
 
 
-
 def _html(run: Run, figs: list[tuple[str, Path]], out: Path) -> Path:
     s = run.summary or {}
     a = s.get("agents") or {}
-    rows = [("scenario", run.metadata.get("scenario")), ("status", run.status), ("simulated", f"{s.get('simulated_time_s', 0):.2f} s"),
-            ("wall time", f"{s.get('wall_time_s', 0):.1f} s"), ("steps", s.get("steps")), ("water particles (end)", s.get("particles"))]
+    rows = [
+        ("scenario", run.metadata.get("scenario")),
+        ("status", run.status),
+        ("simulated", f"{s.get('simulated_time_s', 0):.2f} s"),
+        ("wall time", f"{s.get('wall_time_s', 0):.1f} s"),
+        ("steps", s.get("steps")),
+        ("water particles (end)", s.get("particles")),
+    ]
     if a:
-        rows += [("agents", a["agents"])] + [(f"  {k}", v) for k, v in a["by_state"].items() if v] + [("events", a["events"]), ("highest HR met", f"{a['max_hazard_met']:.2f}")]
+        rows += (
+            [("agents", a["agents"])]
+            + [(f"  {k}", v) for k, v in a["by_state"].items() if v]
+            + [("events", a["events"]), ("highest HR met", f"{a['max_hazard_met']:.2f}")]
+        )
     return _page(out, f"floodcrowd report: {run.metadata.get('scenario')}", f"Run directory: {run.dir}", rows, figs)
 
 
@@ -211,11 +220,11 @@ def _page(out: Path, title: str, intro: str, rows: list[tuple], figs: list[tuple
     reference). Returns its path."""
     table = "".join(f"<tr><th>{html.escape(str(k))}</th><td>{html.escape(str(v))}</td></tr>" for k, v in rows)
     body = "".join(
-        f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>"
-        for t, p in figs
+        f"<h2>{html.escape(t)}</h2><img alt='{html.escape(t)}' src='data:image/png;base64,{base64.b64encode(p.read_bytes()).decode()}'/>" for t, p in figs
     )
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
-<style>body{{font-family:system-ui,sans-serif;max-width:{width}px;margin:2em auto;color:#222}} img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
+<style>body{{font-family:system-ui,sans-serif;max-width:{width}px;margin:2em auto;color:#222}}
+img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
 <body><h1>{html.escape(title)}</h1><p>{html.escape(intro)}</p>
 <table>{table}</table>{extra}{body}</body></html>"""
     path = out / "report.html"
@@ -306,8 +315,13 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
                 xs = np.array(keys, dtype=float) if numeric else np.arange(len(keys))
                 if not numeric:
                     ax.set_xticks(xs, [str(g) for g in keys], rotation=30)
-                ax.scatter(np.repeat(xs, [len(groups.get_group(g)) for g in keys]), np.concatenate([groups.get_group(g).astype(float).to_numpy() for g in keys]),
-                           s=12, color="#969696", label="members")
+                ax.scatter(
+                    np.repeat(xs, [len(groups.get_group(g)) for g in keys]),
+                    np.concatenate([groups.get_group(g).astype(float).to_numpy() for g in keys]),
+                    s=12,
+                    color="#969696",
+                    label="members",
+                )
             if len(stats):
                 st = np.array(stats)
                 ax.plot(xs, st[:, 0], "o-", color="#2b8cbe", label="mean")
@@ -317,8 +331,14 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
         axes[0].legend(fontsize=8)
         safe = "".join(c if c.isalnum() else "_" for c in p)
         figs.append((f"Sensitivity to {p}", save_figure(fig, out / f"sensitivity_{safe}.png")))
-    rows = [("members", len(df)), ("complete", len(done)), ("failed", int((df["status"] == "failed").sum())),
-            ("not run", int((df["status"] == "not run").sum())), ("design", design), ("varied", ", ".join(params) or "(seeds only)")]
+    rows = [
+        ("members", len(df)),
+        ("complete", len(done)),
+        ("failed", int((df["status"] == "failed").sum())),
+        ("not run", int((df["status"] == "not run").sum())),
+        ("design", design),
+        ("varied", ", ".join(params) or "(seeds only)"),
+    ]
     for k in METRICS:
         if len(done):
             m, lo, hi = _mean_ci(done[k].astype(float).to_numpy())

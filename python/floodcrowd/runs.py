@@ -133,8 +133,14 @@ class RunRecorder:
         nav = sim.world.navmesh()
         if nav is not None:
             v, flat, off = nav
-            _write_json(self.dir / "navmesh.json", {"vertices": v.tolist(), "polygons": [flat[off[i]:off[i + 1]].tolist() for i in range(len(off) - 1)],
-                                                    "paths": [p.tolist() for p in sim.agents.paths]})
+            _write_json(
+                self.dir / "navmesh.json",
+                {
+                    "vertices": v.tolist(),
+                    "polygons": [flat[off[i] : off[i + 1]].tolist() for i in range(len(off) - 1)],
+                    "paths": [p.tolist() for p in sim.agents.paths],
+                },
+            )
 
     def frame(self, sim: Simulation, k: int) -> None:
         """Write output frame ``k``; every ``run.block_frames`` frames, the block
@@ -179,12 +185,22 @@ class RunRecorder:
             os.replace(tmp, self.dir / "checkpoint_hazard.npz")
         import hashlib
 
-        _write_json(self.dir / "checkpoint.json", {
-            "frame": k, "time": self.sim.time, "steps": self.sim.step_count, "bytes": len(data),
-            "sha1": hashlib.sha1(data).hexdigest(), "frames": self.frames, "water_frames": len(self.index),
-            "audit": self.audit.state() if self.audit is not None else None,
-            "wall_s": self.wall_before + time.time() - self.t_start, "spin_up": self.sim.spin_up_info, "hazard_time": self.hazard_time,
-        })
+        _write_json(
+            self.dir / "checkpoint.json",
+            {
+                "frame": k,
+                "time": self.sim.time,
+                "steps": self.sim.step_count,
+                "bytes": len(data),
+                "sha1": hashlib.sha1(data).hexdigest(),
+                "frames": self.frames,
+                "water_frames": len(self.index),
+                "audit": self.audit.state() if self.audit is not None else None,
+                "wall_s": self.wall_before + time.time() - self.t_start,
+                "spin_up": self.sim.spin_up_info,
+                "hazard_time": self.hazard_time,
+            },
+        )
         self.last_checkpoint = self.sim.time
 
     def _resume(self, ck: dict) -> None:
@@ -265,12 +281,22 @@ class RunRecorder:
         p, v, st = a.positions, a.velocities, a.state_codes
         alive = st != 5  # exited agents leave the trajectory
         n = int(alive.sum())
-        self.agent_rows.append({
-            "id": np.arange(len(a), dtype=np.int64)[alive], "frame": np.full(n, k, dtype=np.int64),
-            "time": np.full(n, sim.time), "x": p[alive, 0], "y": p[alive, 1], "z": p[alive, 2],
-            "vx": v[alive, 0], "vy": v[alive, 1], "state": st[alive], "depth": a.depth[alive],
-            "flow_speed": a.flow_speed[alive], "hazard": a.hazard[alive],
-        })
+        self.agent_rows.append(
+            {
+                "id": np.arange(len(a), dtype=np.int64)[alive],
+                "frame": np.full(n, k, dtype=np.int64),
+                "time": np.full(n, sim.time),
+                "x": p[alive, 0],
+                "y": p[alive, 1],
+                "z": p[alive, 2],
+                "vx": v[alive, 0],
+                "vy": v[alive, 1],
+                "state": st[alive],
+                "depth": a.depth[alive],
+                "flow_speed": a.flow_speed[alive],
+                "hazard": a.hazard[alive],
+            }
+        )
 
     def _agent_table(self, rows: list[dict]):
         import pandas as pd
@@ -327,8 +353,12 @@ class RunRecorder:
         for sub in ("agents.parts", "events.parts"):
             shutil.rmtree(self.dir / sub, ignore_errors=True)
         st = self.sim.agents.states
-        return {"agents": int(w.num_agents), "by_state": {s: int((st == s).sum()) for s in STATES},
-                "events": int(w.num_events), "max_hazard_met": float(np.max(self.sim.agents.max_hazard))}
+        return {
+            "agents": int(w.num_agents),
+            "by_state": {s: int((st == s).sum()) for s in STATES},
+            "events": int(w.num_events),
+            "max_hazard_met": float(np.max(self.sim.agents.max_hazard)),
+        }
 
     def finish(self, status: str, error: Optional[str] = None) -> dict:
         """Write the summary and the final status; returns the summary."""
@@ -355,12 +385,19 @@ class RunRecorder:
         if stats["solves"]:
             summary["dfsph_mean_iterations"] = {
                 "divergence": stats["divergence_iterations_total"] / stats["solves"],
-                "density": stats["density_iterations_total"] / stats["solves"]}
+                "density": stats["density_iterations_total"] / stats["solves"],
+            }
         if error:
             summary["error"] = error
         _write_json(self.dir / "summary.json", summary)
-        self.meta.update(spin_up=self.sim.spin_up_info, status=status, finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"), wall_time_s=wall,
-                         stage_timings_s=w.timers(), error=error)
+        self.meta.update(
+            spin_up=self.sim.spin_up_info,
+            status=status,
+            finished=time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            wall_time_s=wall,
+            stage_timings_s=w.timers(),
+            error=error,
+        )
         _write_json(self.dir / "metadata.json", self.meta)
         return summary
 
@@ -389,8 +426,10 @@ def resume_run(run_dir, threads: Optional[int] = None, progress: bool = True) ->
         raise FloodcrowdError(f"{run_dir}: the run is complete; nothing to resume")
     ck_path, bin_path = run_dir / "checkpoint.json", run_dir / "checkpoint.bin"
     if not ck_path.exists() or not bin_path.exists() or not (run_dir / "world.json").exists():
-        raise FloodcrowdError(f"{run_dir}: no checkpoint to resume from (checkpoints are written every run.checkpoint_interval "
-                              f"= {run.scenario['run'].get('checkpoint_interval')} s of simulated time; rerun it from the start)")
+        raise FloodcrowdError(
+            f"{run_dir}: no checkpoint to resume from (checkpoints are written every run.checkpoint_interval "
+            f"= {run.scenario['run'].get('checkpoint_interval')} s of simulated time; rerun it from the start)"
+        )
     ck = json.loads(ck_path.read_text())
     data = bin_path.read_bytes()
     if len(data) != ck["bytes"] or hashlib.sha1(data).hexdigest() != ck["sha1"]:

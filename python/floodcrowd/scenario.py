@@ -15,11 +15,11 @@ import difflib
 import json
 import math
 import re
-import tomllib
 from pathlib import Path
 from typing import Literal, Optional, Union
 
 import numpy as np
+import tomllib
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from floodcrowd import terrain as _terrain
@@ -43,6 +43,8 @@ def scenario_path(name_or_path: Union[str, Path], base: Optional[Path] = None) -
         return p
     builtin = SCENARIO_DIR / f"{name_or_path}.toml"
     return builtin if builtin.exists() else p
+
+
 FACES = ("x-", "x+", "y-", "y+", "z-", "z+")
 
 
@@ -59,8 +61,10 @@ def safe_name(v: str) -> str:
     """``v`` if it is a safe file name (see :data:`SAFE_NAME`), else a ValueError
     saying what would be valid (run and study directories are made from it)."""
     if not SAFE_NAME.match(v) or ".." in v:
-        raise ValueError("a plain file name (letters, digits, '_', '-', '.'; no '/', no '..', not absolute, "
-                         "at most 100 characters): run and study directories are named after it")
+        raise ValueError(
+            "a plain file name (letters, digits, '_', '-', '.'; no '/', no '..', not absolute, "
+            "at most 100 characters): run and study directories are named after it"
+        )
     return v
 
 
@@ -71,13 +75,12 @@ def read_toml_text(path: Path, what: str = "scenario") -> str:
     try:
         raw = path.read_bytes()
     except OSError as e:
-        raise ScenarioError(f"{path}: cannot read the {what} file ({e.strerror}).", file=str(path))
+        raise ScenarioError(f"{path}: cannot read the {what} file ({e.strerror}).", file=str(path)) from None
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         kind = "it starts with a UTF-16 byte-order mark" if raw[:2] in (b"\xff\xfe", b"\xfe\xff") else f"byte {e.start} is not UTF-8"
-        raise ScenarioError(f"{path}: not a UTF-8 text file ({kind}); TOML files must be UTF-8: save the {what} as UTF-8.",
-                            file=str(path)) from None
+        raise ScenarioError(f"{path}: not a UTF-8 text file ({kind}); TOML files must be UTF-8: save the {what} as UTF-8.", file=str(path)) from None
 
 
 def _finite(v):
@@ -106,8 +109,18 @@ class RunSettings(_Model):
     seed: int = Field(default=0, ge=0, le=2**64 - 1, description="random seed (0 to 2^64 - 1)")
     threads: int = Field(default=0, ge=0, le=4096, description="worker threads; 0 = one per core")
     spin_up: float = Field(default=0.0, ge=0, description="the water runs this long alone before the people are placed and the clock starts [s]")
-    block_frames: int = Field(default=25, ge=1, le=100_000, description="frames per block of trajectories written while the run goes on (a run killed outright loses at most one block)")
-    checkpoint_interval: float = Field(default=10.0, ge=0, description="a checkpoint of the world after the first block that ends this long after the last one [s] of simulated time, for `floodcrowd run --resume`; 0 = none")
+    block_frames: int = Field(
+        default=25,
+        ge=1,
+        le=100_000,
+        description="frames per block of trajectories written while the run goes on (a run killed outright loses at most one block)",
+    )
+    checkpoint_interval: float = Field(
+        default=10.0,
+        ge=0,
+        description="a checkpoint of the world after the first block that ends this long after the last one [s] of simulated time, "
+        "for `floodcrowd run --resume`; 0 = none",
+    )
 
     _fin_ck = field_validator("checkpoint_interval")(lambda cls, v: _finite(v))
 
@@ -157,9 +170,11 @@ class TerrainSpec(_Model):
 
     @model_validator(mode="after")
     def _needs(self):
-        need = {"heightfield": ["file"] + ([] if str(self.file or "").lower().endswith((".tif", ".tiff")) else ["cell"]),
-                "channel": ["bed_width", "bank_height", "bank_slope_width", "cell"],
-                "basin": ["center", "radius", "depth", "cell"]}
+        need = {
+            "heightfield": ["file"] + ([] if str(self.file or "").lower().endswith((".tif", ".tiff")) else ["cell"]),
+            "channel": ["bed_width", "bank_height", "bank_slope_width", "cell"],
+            "basin": ["center", "radius", "depth", "cell"],
+        }
         for f in need.get(self.kind, []):
             if getattr(self, f) is None:
                 raise ValueError(f"terrain kind '{self.kind}' needs '{f}'")
@@ -274,15 +289,13 @@ class WaterSpec(_Model):
     inlets: list[InletSpec] = []
     outlets: list[OutletSpec] = []
 
-    _fin = field_validator(
-        "spacing", "stiffness", "sound_speed", "viscosity", "gravity", "cfl", "max_dt", "rest_density"
-    )(lambda cls, v: _finite(v))
+    _fin = field_validator("spacing", "stiffness", "sound_speed", "viscosity", "gravity", "cfl", "max_dt", "rest_density")(lambda cls, v: _finite(v))
 
     @field_validator("time_step")
     @classmethod
     def _ts(cls, v):
         if isinstance(v, float) and not (math.isfinite(v) and v > 0):
-            raise ValueError("must be \"adaptive\" or a positive fixed step [s]")
+            raise ValueError('must be "adaptive" or a positive fixed step [s]')
         return v
 
 
@@ -304,8 +317,7 @@ class Dist(_Model):
             raise ValueError("a uniform distribution needs 'min' and 'max'")
         if self.min is not None and self.max is not None and self.max < self.min:
             raise ValueError(f"max = {self.max} is below min = {self.min}")
-        if self.distribution == "normal" and self.min is not None and self.max is not None and self.mean is not None \
-                and not self.min <= self.mean <= self.max:
+        if self.distribution == "normal" and self.min is not None and self.max is not None and self.mean is not None and not self.min <= self.mean <= self.max:
             raise ValueError(f"mean = {self.mean} outside [min, max] = [{self.min}, {self.max}]")
         return self
 
@@ -538,8 +550,15 @@ class Scenario(_Model):
             origin, cell = (d.min[0], d.min[1]), t.cell
             grid = dict(length=d.max[0] - d.min[0], width=d.max[1] - d.min[1], cell=t.cell, origin=origin)
             if t.kind == "channel":
-                h = _terrain.channel(**grid, bed_width=t.bed_width, bank_height=t.bank_height, bank_slope_width=t.bank_slope_width,
-                                     bed_z=t.bed_z, step_x=t.step_x, step_height=t.step_height)
+                h = _terrain.channel(
+                    **grid,
+                    bed_width=t.bed_width,
+                    bank_height=t.bank_height,
+                    bank_slope_width=t.bank_slope_width,
+                    bed_z=t.bed_z,
+                    step_x=t.step_x,
+                    step_height=t.step_height,
+                )
             else:
                 h = _terrain.basin(**grid, center=t.center, radius=t.radius, depth=t.depth, flat_radius=t.flat_radius, rim_z=t.bed_z)
         else:
@@ -548,9 +567,9 @@ class Scenario(_Model):
             try:
                 h = _terrain.load_heights(path) * t.height_scale + t.height_offset
             except FileNotFoundError:
-                raise _err(self._source, "terrain.file", t.file, f"a readable heightfield file (not found: {path})")
+                raise _err(self._source, "terrain.file", t.file, f"a readable heightfield file (not found: {path})") from None
             except Exception as e:  # unreadable or malformed: name the file and the reason
-                raise _err(self._source, "terrain.file", t.file, f"a readable .npy/.csv/.png height grid ({e})")
+                raise _err(self._source, "terrain.file", t.file, f"a readable .npy/.csv/.png height grid ({e})") from None
             origin, cell = t.origin, t.cell
             if path.suffix.lower() in (".tif", ".tiff") and t.cell is None:
                 geo = _terrain.geotiff_transform(path)
@@ -563,11 +582,7 @@ class Scenario(_Model):
     def world_config(self, threads: Optional[int] = None) -> dict:
         """The resolved configuration for the core (``floodcrowd._floodcrowd.World``)."""
         w = self.water_or_default
-        ts = (
-            {"mode": "adaptive", "cfl": w.cfl, "max_dt": w.max_dt}
-            if w.time_step == "adaptive"
-            else {"mode": "fixed", "dt": float(w.time_step)}
-        )
+        ts = {"mode": "adaptive", "cfl": w.cfl, "max_dt": w.max_dt} if w.time_step == "adaptive" else {"mode": "fixed", "dt": float(w.time_step)}
         water = {
             "solver": w.solver,
             "eos": w.eos,
@@ -603,8 +618,9 @@ class Scenario(_Model):
             "threads": self.run.threads if threads is None else threads,
             "agents": self.expand_agents(),
             "agent_model": self.agent_model.model_dump(mode="json"),
-            "navigation": None if self.navigation is None else {
-                "outer": [list(p) for p in self.navigation.outer], "holes": [[list(p) for p in h] for h in self.navigation.holes]},
+            "navigation": None
+            if self.navigation is None
+            else {"outer": [list(p) for p in self.navigation.outer], "holes": [[list(p) for p in h] for h in self.navigation.holes]},
             "seed": self.run.seed,
             "safe_zones": [{"polygon": [list(p) for p in z.polygon], "capacity": z.capacity, "name": z.name} for z in self.safe_zones],
             "hazard": self.hazard.model_dump(mode="json"),
@@ -633,15 +649,17 @@ class Scenario(_Model):
                     raise _err(self._source, f"agents[{gi}].{k}", float(body[k][bad][0]), f"values in ({lo}, {hi}] (bound the distribution with min/max)")
             goals = g.goals(pos)
             for k in range(n):
-                out.append({
-                    "position": [float(pos[k, 0]), float(pos[k, 1])],
-                    "goal": goals[k],
-                    **{key: float(body[key][k]) for key in body},
-                    "group": gi,
-                    "arrival": g.arrival,
-                    "seek_safety": g.seek_safety,
-                    "known_zones": list(g.known_zones),
-                })
+                out.append(
+                    {
+                        "position": [float(pos[k, 0]), float(pos[k, 1])],
+                        "goal": goals[k],
+                        **{key: float(body[key][k]) for key in body},
+                        "group": gi,
+                        "arrival": g.arrival,
+                        "seek_safety": g.seek_safety,
+                        "known_zones": list(g.known_zones),
+                    }
+                )
         return out
 
     def resolved(self) -> dict:
@@ -667,9 +685,13 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarr
     # random sequential addition jams at about 55% cover of disks of diameter min_d
     fits = int(0.5 * usable / (np.pi * min_d * min_d / 4.0))
     if count > max(fits, 1):
-        raise _err(source, f"{field}.count", count,
-                   f"at most about {fits} agents: the spawn polygon has {usable:.1f} m² usable for agents "
-                   f"{min_d} m apart and {wall_d} m from its edges (enlarge it or lower min_distance)")
+        raise _err(
+            source,
+            f"{field}.count",
+            count,
+            f"at most about {fits} agents: the spawn polygon has {usable:.1f} m² usable for agents "
+            f"{min_d} m apart and {wall_d} m from its edges (enlarge it or lower min_distance)",
+        )
 
     def wall_dist(p):  # (M, 2) -> (M,)
         t = np.clip(np.einsum("mkd,kd->mk", p[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
@@ -681,8 +703,12 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarr
     drawn = 0
     while len(pts) < count:
         if drawn > 400 * count + 20000:
-            raise _err(source, f"{field}.count", count,
-                       f"fewer agents: only {len(pts)} could be placed {min_d} m apart and {wall_d} m from the edges of the spawn polygon")
+            raise _err(
+                source,
+                f"{field}.count",
+                count,
+                f"fewer agents: only {len(pts)} could be placed {min_d} m apart and {wall_d} m from the edges of the spawn polygon",
+            )
         cand = rng.uniform(lo, hi, size=(1024, 2))
         drawn += len(cand)
         cand = cand[path.contains_points(cand)]
@@ -792,8 +818,7 @@ def validation_error(e: ValidationError, source, text, root=None) -> ScenarioErr
         hint = f"; did you mean '{close[0]}'?" if close else ""
         expected = f"one of the known keys ({', '.join(names)}){hint}" if names else "a known key"
         err = _err(source, field, "unknown key", expected, line)
-        err.args = (f"{source or '<scenario>'}{', line ' + str(line) if line else ''}: unknown key '{field}'{hint} "
-                    f"Valid keys here: {', '.join(names)}.",)
+        err.args = (f"{source or '<scenario>'}{', line ' + str(line) if line else ''}: unknown key '{field}'{hint} Valid keys here: {', '.join(names)}.",)
         return err
     if kind == "missing":
         err = _err(source, field, None, "a value (this field is required)", line)
@@ -854,7 +879,7 @@ def loads_scenario(text: str, overrides: Optional[list[str]] = None, source: Opt
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ScenarioError(f"{source or 'scenario'}: not valid TOML: {e}.", file=str(source) if source else None)
+        raise ScenarioError(f"{source or 'scenario'}: not valid TOML: {e}.", file=str(source) if source else None) from None
     return _validate(data, overrides, source, text)
 
 
@@ -897,7 +922,13 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
     for i, e in enumerate(water.emitters):
         c = np.array(e.center)
         if not ((c >= lo) & (c <= hi)).all():
-            raise _err(src, f"water.emitters[{i}].center", list(e.center), f"a point inside the domain {list(lo)}..{list(hi)}", _line_of(text, ("water", "emitters", "center")))
+            raise _err(
+                src,
+                f"water.emitters[{i}].center",
+                list(e.center),
+                f"a point inside the domain {list(lo)}..{list(hi)}",
+                _line_of(text, ("water", "emitters", "center")),
+            )
         if np.linalg.norm(e.direction) == 0:
             raise _err(src, f"water.emitters[{i}].direction", list(e.direction), "a non-zero vector")
         if e.width < water.spacing or e.height < water.spacing:
@@ -915,8 +946,7 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
             src,
             "water.spacing",
             d,
-            f"a coarser spacing: about {n:.3g} particles would need {need / 2**30:.1f} GiB, more than the "
-            f"{avail / 2**30:.1f} GiB available",
+            f"a coarser spacing: about {n:.3g} particles would need {need / 2**30:.1f} GiB, more than the {avail / 2**30:.1f} GiB available",
             _line_of(text, ("water", "spacing")),
         )
     if sc.terrain.kind == "heightfield":
@@ -934,8 +964,13 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
             raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon], f"a simple polygon ({p})", _line_of(text, ("safe_zones", "polygon")))
         zz = np.asarray(z.polygon, dtype=float)
         if (zz < lo[:2]).any() or (zz > hi[:2]).any():
-            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon],
-                       f"a polygon inside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]", _line_of(text, ("safe_zones", "polygon")))
+            raise _err(
+                src,
+                f"safe_zones[{i}].polygon",
+                [list(v) for v in z.polygon],
+                f"a polygon inside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]",
+                _line_of(text, ("safe_zones", "polygon")),
+            )
     if sc.agents and sc.buildings:
         from matplotlib.path import Path as MplPath
 
@@ -943,20 +978,29 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
         for gi, g in enumerate(sc.agents):
             pts = g.positions if g.positions is not None else g.spawn
             for k, q in enumerate(pts):
-                for bi, (b, path) in enumerate(feet):
+                for bi, (_, path) in enumerate(feet):
                     if path.contains_point(q):
                         what = f"agents[{gi}].positions[{k}]" if g.positions is not None else f"agents[{gi}].spawn[{k}]"
-                        raise _err(src, what, list(q), f"a point outside every building (it lies inside buildings[{bi}])",
-                                   _line_of(text, ("agents", "positions" if g.positions is not None else "spawn")))
+                        raise _err(
+                            src,
+                            what,
+                            list(q),
+                            f"a point outside every building (it lies inside buildings[{bi}])",
+                            _line_of(text, ("agents", "positions" if g.positions is not None else "spawn")),
+                        )
     if sc.navigation is not None:
         p = ring_problem(sc.navigation.outer)
         if p:
             raise _err(src, "navigation.outer", [list(v) for v in sc.navigation.outer], f"a simple polygon ({p})", _line_of(text, ("navigation", "outer")))
     h = sc.hazard
     if h.divergence_low >= h.divergence_high:
-        raise _err(src, "hazard.divergence_low", h.divergence_low,
-                   f"a value below hazard.divergence_high = {h.divergence_high} [1/s] (the window DivergenceL < ∇·v < DivergenceH)",
-                   _line_of(text, ("hazard", "divergence_low")))
+        raise _err(
+            src,
+            "hazard.divergence_low",
+            h.divergence_low,
+            f"a value below hazard.divergence_high = {h.divergence_high} [1/s] (the window DivergenceL < ∇·v < DivergenceH)",
+            _line_of(text, ("hazard", "divergence_low")),
+        )
     _check_places(sc, text)
 
 
@@ -978,8 +1022,13 @@ def _check_places(sc: Scenario, text: Optional[str]) -> None:
         for i, hole in enumerate(sc.navigation.holes):
             hp = Polygon(hole) if len(hole) >= 3 else None
             if hp is None or not hp.is_valid or not outer.contains(hp):
-                raise _err(src, f"navigation.holes[{i}]", [list(v) for v in hole],
-                           "a simple polygon of at least 3 points inside navigation.outer", _line_of(text, ("navigation", "holes")))
+                raise _err(
+                    src,
+                    f"navigation.holes[{i}]",
+                    [list(v) for v in hole],
+                    "a simple polygon of at least 3 points inside navigation.outer",
+                    _line_of(text, ("navigation", "holes")),
+                )
             area = area.difference(hp)
     else:
         area = box(lo[0], lo[1], hi[0], hi[1])
@@ -1005,11 +1054,21 @@ def _check_places(sc: Scenario, text: Optional[str]) -> None:
             sp = Polygon(g.spawn)
             for k, q in enumerate(g.spawn):
                 if not (lo[0] <= q[0] <= hi[0] and lo[1] <= q[1] <= hi[1]):
-                    raise _err(src, f"agents[{gi}].spawn[{k}]", list(q), f"a point inside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]",
-                               _line_of(text, ("agents", "spawn")))
+                    raise _err(
+                        src,
+                        f"agents[{gi}].spawn[{k}]",
+                        list(q),
+                        f"a point inside the domain's footprint x {lo[0]}..{hi[0]}, y {lo[1]}..{hi[1]} [m]",
+                        _line_of(text, ("agents", "spawn")),
+                    )
             if sp.intersection(walk).area < 1e-6 * max(sp.area, 1e-12):
-                raise _err(src, f"agents[{gi}].spawn", [list(v) for v in g.spawn], "a polygon that overlaps the walkable area (it lies inside buildings or navigation holes)",
-                           _line_of(text, ("agents", "spawn")))
+                raise _err(
+                    src,
+                    f"agents[{gi}].spawn",
+                    [list(v) for v in g.spawn],
+                    "a polygon that overlaps the walkable area (it lies inside buildings or navigation holes)",
+                    _line_of(text, ("agents", "spawn")),
+                )
             starts += [(gi, j) for j, pp in enumerate(parts) if pp.intersection(sp).area > 0]
         else:
             for k, q in enumerate(g.positions or []):
@@ -1026,8 +1085,13 @@ def _check_places(sc: Scenario, text: Optional[str]) -> None:
                 raise _err(src, f"agents[{gi}].{name}", list(q), f"a point on the walkable area ({why})", _line_of(text, ("agents", name.split("[")[0])))
         for k, z in enumerate(g.known_zones):
             if not 0 <= z < len(sc.safe_zones):
-                raise _err(src, f"agents[{gi}].known_zones[{k}]", z, f"the index of a safe zone (0..{len(sc.safe_zones) - 1})" if sc.safe_zones else "an index of a safe zone (the scenario has none)",
-                           _line_of(text, ("agents", "known_zones")))
+                raise _err(
+                    src,
+                    f"agents[{gi}].known_zones[{k}]",
+                    z,
+                    f"the index of a safe zone (0..{len(sc.safe_zones) - 1})" if sc.safe_zones else "an index of a safe zone (the scenario has none)",
+                    _line_of(text, ("agents", "known_zones")),
+                )
     reached = {j for _, j in starts}
     for i, z in enumerate(sc.safe_zones):
         zp = Polygon(z.polygon)
@@ -1035,12 +1099,22 @@ def _check_places(sc: Scenario, text: Optional[str]) -> None:
         if not on:
             bi = next((bi for bi, bp in enumerate(blds) if bp.intersection(zp).area > 0.5 * zp.area), None)
             why = f"it lies inside buildings[{bi}]" if bi is not None else "it has no walkable ground"
-            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon], f"a polygon with walkable ground in it ({why})",
-                       _line_of(text, ("safe_zones", "polygon")))
+            raise _err(
+                src,
+                f"safe_zones[{i}].polygon",
+                [list(v) for v in z.polygon],
+                f"a polygon with walkable ground in it ({why})",
+                _line_of(text, ("safe_zones", "polygon")),
+            )
         if sc.agents and not reached.intersection(on):
-            raise _err(src, f"safe_zones[{i}].polygon", [list(v) for v in z.polygon],
-                       "a zone reachable on foot from the agents (the walkable ground it lies on is cut off from every agent's start by buildings or navigation holes)",
-                       _line_of(text, ("safe_zones", "polygon")))
+            raise _err(
+                src,
+                f"safe_zones[{i}].polygon",
+                [list(v) for v in z.polygon],
+                "a zone reachable on foot from the agents (the walkable ground it lies on is cut off from every agent's start "
+                "by buildings or navigation holes)",
+                _line_of(text, ("safe_zones", "polygon")),
+            )
 
 
 def _available_memory() -> Optional[float]:

@@ -207,8 +207,7 @@ class Simulation:
             return self.spin_up_info
         t0 = time.perf_counter()
         steps = self.world.spin_up(T)
-        self.spin_up_info = {"duration_s": T, "steps": steps, "wall_s": time.perf_counter() - t0,
-                             "particles": self.world.num_particles}
+        self.spin_up_info = {"duration_s": T, "steps": steps, "wall_s": time.perf_counter() - t0, "particles": self.world.num_particles}
         return self.spin_up_info
 
     @classmethod

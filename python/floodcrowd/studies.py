@@ -135,9 +135,18 @@ class CrossingResult:
         return sum(r["lost_footing_t"] is not None for r in self.rows)
 
 
-def river_crossing(depth: float, speed: float, agents: int = 10, spacing: float = 0.1, duration: float = 12.0,
-                   length: float = 12.0, seed: int = 0, name: Optional[str] = None, threads: Optional[int] = None,
-                   spin_up: Optional[float] = None) -> CrossingResult:
+def river_crossing(
+    depth: float,
+    speed: float,
+    agents: int = 10,
+    spacing: float = 0.1,
+    duration: float = 12.0,
+    length: float = 12.0,
+    seed: int = 0,
+    name: Optional[str] = None,
+    threads: Optional[int] = None,
+    spin_up: Optional[float] = None,
+) -> CrossingResult:
     """The river-crossing scenario with the river ``depth`` [m] flowing at
     ``speed`` [m/s] (initial block, inlet and outlet buffers), ``agents`` people,
     water ``spacing`` [m], a reach ``length`` [m] (the agents spawn along its
@@ -175,32 +184,38 @@ def river_crossing(depth: float, speed: float, agents: int = 10, spacing: float 
     falls = ev[ev["to"].isin(["unstable", "swept"])].groupby("agent").first() if len(ev) else None
     for i, inst in enumerate(sim.agents.instabilities()):  # agent ids are their indices
         where = (float(falls.loc[i, "x"]), float(falls.loc[i, "y"]), float(falls.loc[i, "z"])) if falls is not None and i in falls.index else None
-        res.rows.append({
-            "agent": i,
-            "height_m": float(bodies["height"][i]),
-            "mass_kg": float(bodies["mass"][i]),
-            "final_state": str(states[i]),
-            "lost_footing_t": None if inst is None else inst["time"],
-            "depth_m": None if inst is None else inst["depth"],
-            "speed_m_s": None if inst is None else inst["speed"],
-            "xia_sliding_m_s": None if inst is None else inst["sliding"],
-            "xia_toppling_m_s": None if inst is None else inst["toppling"],
-            "max_hazard": float(sim.agents.max_hazard[i]),
-            "lost_footing_at": where,
-        })
+        res.rows.append(
+            {
+                "agent": i,
+                "height_m": float(bodies["height"][i]),
+                "mass_kg": float(bodies["mass"][i]),
+                "final_state": str(states[i]),
+                "lost_footing_t": None if inst is None else inst["time"],
+                "depth_m": None if inst is None else inst["depth"],
+                "speed_m_s": None if inst is None else inst["speed"],
+                "xia_sliding_m_s": None if inst is None else inst["sliding"],
+                "xia_toppling_m_s": None if inst is None else inst["toppling"],
+                "max_hazard": float(sim.agents.max_hazard[i]),
+                "lost_footing_at": where,
+            }
+        )
     return res
 
 
 def format_crossing(results: list[CrossingResult]) -> str:
     """A Markdown table, one row per agent of every run."""
-    lines = ["| river | agent | H [m] | m [kg] | end state | lost footing at t [s] | depth [m] | flow [m/s] | Xia U_c,s [m/s] | Xia U_c,t [m/s] | max HR |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        "| river | agent | H [m] | m [kg] | end state | lost footing at t [s] | depth [m] | flow [m/s] | Xia U_c,s [m/s] | Xia U_c,t [m/s] | max HR |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     f = lambda v, p=2: "" if v is None else f"{v:.{p}f}"  # noqa: E731
     for r in results:
         for row in r.rows:
-            lines.append(f"| {r.name} | {row['agent']} | {row['height_m']:.2f} | {row['mass_kg']:.0f} | {row['final_state']} | "
-                         f"{f(row['lost_footing_t'], 1)} | {f(row['depth_m'])} | {f(row['speed_m_s'])} | {f(row['xia_sliding_m_s'])} | "
-                         f"{f(row['xia_toppling_m_s'])} | {row['max_hazard']:.2f} |")
+            lines.append(
+                f"| {r.name} | {row['agent']} | {row['height_m']:.2f} | {row['mass_kg']:.0f} | {row['final_state']} | "
+                f"{f(row['lost_footing_t'], 1)} | {f(row['depth_m'])} | {f(row['speed_m_s'])} | {f(row['xia_sliding_m_s'])} | "
+                f"{f(row['xia_toppling_m_s'])} | {row['max_hazard']:.2f} |"
+            )
     return "\n".join(lines)
 
 
@@ -219,8 +234,9 @@ def write_crossing_csv(results: list[CrossingResult], path: Path) -> Path:
     return path
 
 
-def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None, rate: float = 5.0, threads: Optional[int] = None,
-          overrides: Sequence[str] = ()) -> list[dict]:
+def study(
+    scenario, seed: Optional[int] = None, duration: Optional[float] = None, rate: float = 5.0, threads: Optional[int] = None, overrides: Sequence[str] = ()
+) -> list[dict]:
     """Run a scenario and its ``[control]`` (the same seed, one behaviour switched
     off) and return one dict of figures per run: fraction safe (and its series),
     mean time to safety, replans, agents that reacted to a hazard, the largest
@@ -274,33 +290,48 @@ def study(scenario, seed: Optional[int] = None, duration: Optional[float] = None
         arr = sim.agents.arrival_times
         occ = sim.safe_zone_occupants()
         caps = np.array([z.capacity for z in sc.safe_zones])
-        out.append({
-            "run": label, "agents": n, "safe": int(np.sum(sim.agents.state_codes == 4)), "fraction_safe": float(np.mean(sim.agents.state_codes == 4)),
-            "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else None,
-            "replans": int(sim.agents.behaviour["replans"].sum()), "reacted_to_hazard": int((reacted[1] | reacted[2]).sum()),
-            "reacted_to_whirlpool": int(reacted[1].sum()), "reacted_to_drop": int(reacted[2].sum()),
-            "unstable_or_swept": int(sum(1 for x in sim.agents.instabilities() if x is not None)),
-            "worst_overlap_R": worst[0], "positions_inside_buildings": inside[0],
-            "over_capacity": bool((occ > caps).any()) if len(caps) else False,
-            "beyond_x": None if line is None else int(beyond.sum()), "line_x": line,
-            "left_region": None if ctl.region_center is None else int(np.isfinite(left_at).sum()),
-            "mean_time_to_leave_region_s": float(np.nanmean(left_at)) if np.isfinite(left_at).any() else None,
-            "region_radius": ctl.region_radius,
-            "series": series, "wall_s": time.perf_counter() - t0,
-        })
+        out.append(
+            {
+                "run": label,
+                "agents": n,
+                "safe": int(np.sum(sim.agents.state_codes == 4)),
+                "fraction_safe": float(np.mean(sim.agents.state_codes == 4)),
+                "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else None,
+                "replans": int(sim.agents.behaviour["replans"].sum()),
+                "reacted_to_hazard": int((reacted[1] | reacted[2]).sum()),
+                "reacted_to_whirlpool": int(reacted[1].sum()),
+                "reacted_to_drop": int(reacted[2].sum()),
+                "unstable_or_swept": int(sum(1 for x in sim.agents.instabilities() if x is not None)),
+                "worst_overlap_R": worst[0],
+                "positions_inside_buildings": inside[0],
+                "over_capacity": bool((occ > caps).any()) if len(caps) else False,
+                "beyond_x": None if line is None else int(beyond.sum()),
+                "line_x": line,
+                "left_region": None if ctl.region_center is None else int(np.isfinite(left_at).sum()),
+                "mean_time_to_leave_region_s": float(np.nanmean(left_at)) if np.isfinite(left_at).any() else None,
+                "region_radius": ctl.region_radius,
+                "series": series,
+                "wall_s": time.perf_counter() - t0,
+            }
+        )
     return out
 
 
 def format_study(name: str, runs: list[dict]) -> str:
-    keys = [("fraction safe", lambda r: f"{r['fraction_safe']:.2f} ({r['safe']}/{r['agents']})"),
-            ("mean time to safety [s]", lambda r: "" if r["mean_time_to_safety_s"] is None else f"{r['mean_time_to_safety_s']:.1f}"),
-            ("replans", lambda r: str(r["replans"])), ("reacted to a hazard (whirlpool, level drop)", lambda r: f"{r['reacted_to_hazard']} ({r['reacted_to_whirlpool']}, {r['reacted_to_drop']})"),
-            ("lost footing", lambda r: str(r["unstable_or_swept"])),
-            ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"),
-            ("out of the hazard region", lambda r: "" if r["left_region"] is None else f"{r['left_region']}/{r['agents']} (r > {r['region_radius']} m)"),
-            ("mean time to leave it [s]", lambda r: "" if r["mean_time_to_leave_region_s"] is None else f"{r['mean_time_to_leave_region_s']:.1f}"), ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
-            ("positions inside buildings", lambda r: str(r["positions_inside_buildings"])), ("a zone over capacity", lambda r: str(r["over_capacity"])),
-            ("wall [s]", lambda r: f"{r['wall_s']:.1f}")]
+    keys = [
+        ("fraction safe", lambda r: f"{r['fraction_safe']:.2f} ({r['safe']}/{r['agents']})"),
+        ("mean time to safety [s]", lambda r: "" if r["mean_time_to_safety_s"] is None else f"{r['mean_time_to_safety_s']:.1f}"),
+        ("replans", lambda r: str(r["replans"])),
+        ("reacted to a hazard (whirlpool, level drop)", lambda r: f"{r['reacted_to_hazard']} ({r['reacted_to_whirlpool']}, {r['reacted_to_drop']})"),
+        ("lost footing", lambda r: str(r["unstable_or_swept"])),
+        ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"),
+        ("out of the hazard region", lambda r: "" if r["left_region"] is None else f"{r['left_region']}/{r['agents']} (r > {r['region_radius']} m)"),
+        ("mean time to leave it [s]", lambda r: "" if r["mean_time_to_leave_region_s"] is None else f"{r['mean_time_to_leave_region_s']:.1f}"),
+        ("worst overlap [R]", lambda r: f"{r['worst_overlap_R']:.3f}"),
+        ("positions inside buildings", lambda r: str(r["positions_inside_buildings"])),
+        ("a zone over capacity", lambda r: str(r["over_capacity"])),
+        ("wall [s]", lambda r: f"{r['wall_s']:.1f}"),
+    ]
     lines = [f"| {name} | " + " | ".join(r["run"] for r in runs) + " |", "|---|" + "---|" * len(runs)]
     for k, f in keys:
         lines.append(f"| {k} | " + " | ".join(f(r) for r in runs) + " |")

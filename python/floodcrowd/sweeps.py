@@ -28,11 +28,11 @@ import math
 import os
 import shutil
 import time
-import tomllib
 from pathlib import Path
 from typing import Any, Literal, Optional, Union
 
 import numpy as np
+import tomllib
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from floodcrowd.errors import FloodcrowdError, ScenarioError
@@ -180,7 +180,7 @@ def load_sweep(src: Union[str, Path, dict]) -> tuple[SweepSpec, Optional[Path]]:
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
-            raise ScenarioError(f"{path}: not valid TOML: {e}.", file=str(path))
+            raise ScenarioError(f"{path}: not valid TOML: {e}.", file=str(path)) from None
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as e:
@@ -193,8 +193,12 @@ def base_scenario(spec: SweepSpec, sweep_path: Optional[Path]) -> Path:
     s = spec.sweep.scenario
     p = scenario_path(s, sweep_path.parent if sweep_path is not None else None)
     if not p.exists():
-        raise ScenarioError(f"{sweep_path or 'sweep'}: field 'sweep.scenario' = {s!r} is invalid: expected a built-in scenario name "
-                            f"(see `floodcrowd scenarios`) or a TOML file (not found: {p}).", file=str(sweep_path) if sweep_path else None, field="sweep.scenario")
+        raise ScenarioError(
+            f"{sweep_path or 'sweep'}: field 'sweep.scenario' = {s!r} is invalid: expected a built-in scenario name "
+            f"(see `floodcrowd scenarios`) or a TOML file (not found: {p}).",
+            file=str(sweep_path) if sweep_path else None,
+            field="sweep.scenario",
+        )
     return p.resolve()
 
 
@@ -243,7 +247,16 @@ def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir
 
     m = Member.model_validate(member)
     run_dir = Path(study_dir) / "members" / m.name
-    row = {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "failed", "error": None, "host": os.uname().nodename}
+    row = {
+        "member": m.index,
+        "key": m.key,
+        "seed": m.seed,
+        **m.params,
+        "run_dir": f"members/{m.name}",
+        "status": "failed",
+        "error": None,
+        "host": os.uname().nodename,
+    }
     if run_dir.exists():
         shutil.rmtree(run_dir)  # a failed or interrupted earlier try
     run_dir.mkdir(parents=True)
@@ -290,7 +303,10 @@ def _write_table(study_dir: Path, rows: dict[int, dict], ms: list[Member]) -> "A
 
     full = []
     for m in ms:
-        full.append(rows.get(m.index) or {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "not run", "error": None})
+        full.append(
+            rows.get(m.index)
+            or {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "not run", "error": None}
+        )
     df = pd.DataFrame(full)
     # parameter columns holding lists or tables are kept as their TOML text
     for c in df.columns:
@@ -302,8 +318,15 @@ def _write_table(study_dir: Path, rows: dict[int, dict], ms: list[Member]) -> "A
     return df
 
 
-def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optional[str] = None, workers: Optional[int] = None,
-          progress: bool = True, client=None, connect_timeout: float = 20.0):
+def sweep(
+    src: Union[str, Path, dict],
+    out: Union[str, Path],
+    scheduler: Optional[str] = None,
+    workers: Optional[int] = None,
+    progress: bool = True,
+    client=None,
+    connect_timeout: float = 20.0,
+):
     """Run every member of the sweep ``src`` (a sweep TOML path or dict) on
     Dask and return the study table (pandas DataFrame, one row per member;
     also written to ``out/study.parquet``). ``scheduler``: the address of an
@@ -330,10 +353,18 @@ def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optiona
             rows[m.index] = r
         else:
             todo.append(m)
-    (study_dir / "sweep.json").write_text(json.dumps({
-        "sweep_file": str(path) if path else None, "scenario": str(scen), "spec": spec.model_dump(mode="json"),
-        "parameters": [p.key for p in spec.parameters], "members": len(ms),
-    }, indent=2))
+    (study_dir / "sweep.json").write_text(
+        json.dumps(
+            {
+                "sweep_file": str(path) if path else None,
+                "scenario": str(scen),
+                "spec": spec.model_dump(mode="json"),
+                "parameters": [p.key for p in spec.parameters],
+                "members": len(ms),
+            },
+            indent=2,
+        )
+    )
     _write_table(study_dir, rows, ms)
     if todo:
         own = None
@@ -344,8 +375,10 @@ def sweep(src: Union[str, Path, dict], out: Union[str, Path], scheduler: Optiona
                 try:
                     client = own = Client(scheduler, timeout=f"{connect_timeout}s")
                 except (OSError, TimeoutError, ValueError) as e:
-                    raise FloodcrowdError(f"cannot reach the Dask scheduler at {scheduler!r} within {connect_timeout:g} s ({type(e).__name__}: {e}); "
-                                          "give the address a `dask scheduler` prints, e.g. tcp://head:8786") from None
+                    raise FloodcrowdError(
+                        f"cannot reach the Dask scheduler at {scheduler!r} within {connect_timeout:g} s ({type(e).__name__}: {e}); "
+                        "give the address a `dask scheduler` prints, e.g. tcp://head:8786"
+                    ) from None
             else:
                 import logging
 
@@ -369,7 +402,10 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
     from distributed import as_completed
     from tqdm import tqdm
 
-    futures = {client.submit(run_member, m.model_dump(), text, source, str(study_dir.resolve()), threads, key=f"floodcrowd-member-{m.key}-{m.index}", pure=False): m for m in todo}
+    futures = {
+        client.submit(run_member, m.model_dump(), text, source, str(study_dir.resolve()), threads, key=f"floodcrowd-member-{m.key}-{m.index}", pure=False): m
+        for m in todo
+    }
     bar = tqdm(total=len(ms), initial=len(ms) - len(todo), unit="member", desc="sweep", disable=not progress, dynamic_ncols=True)
     failed, written = 0, time.perf_counter()
     try:
@@ -378,7 +414,15 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
             try:
                 row = fut.result()
             except Exception as e:  # the worker died, or the task could not run at all
-                row = {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "failed", "error": f"{type(e).__name__}: {e}"}
+                row = {
+                    "member": m.index,
+                    "key": m.key,
+                    "seed": m.seed,
+                    **m.params,
+                    "run_dir": f"members/{m.name}",
+                    "status": "failed",
+                    "error": f"{type(e).__name__}: {e}",
+                }
             rows[m.index] = row
             failed += row["status"] != "complete"
             bar.set_postfix_str(f"{failed} failed" if failed else "")

@@ -84,9 +84,15 @@ class DamBreakResult:
         return save_figure(fig, path, dpi=120)
 
 
-def dam_break(scenario: Optional[Path] = None, spacing: Optional[float] = None, k: int = 4,
-              samples_per_unit_T: int = 20, progress: bool = False, threads: Optional[int] = None,
-              solver: Optional[str] = None) -> DamBreakResult:
+def dam_break(
+    scenario: Optional[Path] = None,
+    spacing: Optional[float] = None,
+    k: int = 4,
+    samples_per_unit_T: int = 20,
+    progress: bool = False,
+    threads: Optional[int] = None,
+    solver: Optional[str] = None,
+) -> DamBreakResult:
     """Run the dam break and compare its front with Martin & Moyce."""
     import time
 
@@ -126,12 +132,12 @@ class RiverFlowResult:
     scenario: str
     spacing: float
     x_range: tuple
-    nominal_area: float      # cross-section of water at the stated depth [m²]
-    stated_speed: float      # the inlet's speed [m/s]
-    area: float              # measured, mean over the last half [m²]
-    speed: float             # measured mean streamwise speed, same window [m/s]
-    quality: dict            # the water-quality audit (worst frames)
-    series: list             # (t [s], area [m²], speed [m/s]) per sample
+    nominal_area: float  # cross-section of water at the stated depth [m²]
+    stated_speed: float  # the inlet's speed [m/s]
+    area: float  # measured, mean over the last half [m²]
+    speed: float  # measured mean streamwise speed, same window [m/s]
+    quality: dict  # the water-quality audit (worst frames)
+    series: list  # (t [s], area [m²], speed [m/s]) per sample
     particles: int
     wall_s: float
     simulated_s: float
@@ -145,13 +151,23 @@ class RiverFlowResult:
         return self.speed / self.stated_speed - 1.0
 
     def as_dict(self) -> dict:
-        return {"scenario": self.scenario, "spacing_m": self.spacing, "x_range_m": list(self.x_range),
-                "nominal_area_m2": self.nominal_area, "stated_speed_m_s": self.stated_speed,
-                "area_m2": self.area, "speed_m_s": self.speed, "area_error": self.area_error,
-                "speed_error": self.speed_error, "water_quality": self.quality,
-                "series": [list(r) for r in self.series], "particles": self.particles,
-                "wall_s": self.wall_s, "simulated_s": self.simulated_s,
-                "realtime_factor": self.simulated_s / self.wall_s if self.wall_s > 0 else None}
+        return {
+            "scenario": self.scenario,
+            "spacing_m": self.spacing,
+            "x_range_m": list(self.x_range),
+            "nominal_area_m2": self.nominal_area,
+            "stated_speed_m_s": self.stated_speed,
+            "area_m2": self.area,
+            "speed_m_s": self.speed,
+            "area_error": self.area_error,
+            "speed_error": self.speed_error,
+            "water_quality": self.quality,
+            "series": [list(r) for r in self.series],
+            "particles": self.particles,
+            "wall_s": self.wall_s,
+            "simulated_s": self.simulated_s,
+            "realtime_factor": self.simulated_s / self.wall_s if self.wall_s > 0 else None,
+        }
 
 
 def _ground_profile(config: dict, x: float, ys: np.ndarray) -> np.ndarray:
@@ -164,12 +180,18 @@ def _ground_profile(config: dict, x: float, ys: np.ndarray) -> np.ndarray:
     fy = np.clip((ys - t["origin"][1]) / t["cell"], 0, t["ny"] - 1.000001)
     i, j = int(fx), fy.astype(int)
     ax, ay = fx - i, fy - j
-    return ((1 - ax) * (1 - ay) * h[j, i] + ax * (1 - ay) * h[j, i + 1] + (1 - ax) * ay * h[j + 1, i] + ax * ay * h[j + 1, i + 1])
+    return (1 - ax) * (1 - ay) * h[j, i] + ax * (1 - ay) * h[j, i + 1] + (1 - ax) * ay * h[j + 1, i] + ax * ay * h[j + 1, i + 1]
 
 
-def river_flow(scenario="river_crossing", spacing: Optional[float] = None, duration: float = 8.0,
-               x_range: Optional[tuple] = None, overrides: Sequence[str] = (), threads: Optional[int] = None,
-               samples_per_s: float = 4.0) -> RiverFlowResult:
+def river_flow(
+    scenario="river_crossing",
+    spacing: Optional[float] = None,
+    duration: float = 8.0,
+    x_range: Optional[tuple] = None,
+    overrides: Sequence[str] = (),
+    threads: Optional[int] = None,
+    samples_per_s: float = 4.0,
+) -> RiverFlowResult:
     """Run a river scenario (its first inlet states depth and speed) and measure,
     in the reach ``x_range`` [m] (default: the middle third of the domain), the
     water cross-section (particle volume over the reach length) and the mean
@@ -209,7 +231,7 @@ def river_flow(scenario="river_crossing", spacing: Optional[float] = None, durat
         audit.frame(s.world)
         p, v = s.water.positions, s.water.velocities
         m = (p[:, u_axis] > x0) & (p[:, u_axis] < x1)
-        area = float(m.sum()) * d ** 3 / (x1 - x0)
+        area = float(m.sum()) * d**3 / (x1 - x0)
         speed = float(np.sign(inlet.velocity[u_axis]) * v[m, u_axis].mean()) if m.any() else 0.0
         series.append((s.time, area, speed))
 
@@ -218,8 +240,20 @@ def river_flow(scenario="river_crossing", spacing: Optional[float] = None, durat
     wall = time.perf_counter() - t0
     arr = np.array(series)
     late = arr[:, 0] >= duration / 2
-    return RiverFlowResult(str(scenario), d, (x0, x1), nominal, stated, float(arr[late, 1].mean()), float(arr[late, 2].mean()),
-                           audit.summary(), series, sim.world.num_particles, wall, duration)
+    return RiverFlowResult(
+        str(scenario),
+        d,
+        (x0, x1),
+        nominal,
+        stated,
+        float(arr[late, 1].mean()),
+        float(arr[late, 2].mean()),
+        audit.summary(),
+        series,
+        sim.world.num_particles,
+        wall,
+        duration,
+    )
 
 
 # ------------------------------------------------------------------ convergence
@@ -236,9 +270,11 @@ def scenario_verdicts(sim: Simulation) -> dict:
     inst = sim.agents.instabilities()
     t = [i["time"] for i in inst if i is not None]
     hr = np.asarray(sim.agents.max_hazard)
-    return {"share_lost_footing": len(t) / max(len(inst), 1),
-            "mean_first_loss_s": float(np.mean(t)) if t else None,
-            "median_max_hazard": float(np.median(hr)) if len(hr) else None}
+    return {
+        "share_lost_footing": len(t) / max(len(inst), 1),
+        "mean_first_loss_s": float(np.mean(t)) if t else None,
+        "median_max_hazard": float(np.median(hr)) if len(hr) else None,
+    }
 
 
 def relative_change(a, b, floor: float) -> float:
@@ -250,8 +286,13 @@ def relative_change(a, b, floor: float) -> float:
     return abs(a - b) / max(abs(b), floor)
 
 
-def convergence(scenario="river_crossing", spacings: Optional[Sequence[float]] = None, duration: Optional[float] = None,
-                threads: Optional[int] = None, overrides: Sequence[str] = ()) -> dict:
+def convergence(
+    scenario="river_crossing",
+    spacings: Optional[Sequence[float]] = None,
+    duration: Optional[float] = None,
+    threads: Optional[int] = None,
+    overrides: Sequence[str] = (),
+) -> dict:
     """The same scenario at several spacings (default: its own d, d √2 and 2 d,
     run coarse to fine), with the verdicts per resolution and the largest
     relative change of a verdict between the two finest (``max_change_finest``)."""
@@ -270,9 +311,7 @@ def convergence(scenario="river_crossing", spacings: Optional[Sequence[float]] =
         sim = Simulation(sc, threads)
         t0 = time.perf_counter()
         sim.run(progress=False)
-        rows.append({"spacing_m": d, "particles": sim.world.num_particles, "wall_s": time.perf_counter() - t0,
-                     **scenario_verdicts(sim)})
+        rows.append({"spacing_m": d, "particles": sim.world.num_particles, "wall_s": time.perf_counter() - t0, **scenario_verdicts(sim)})
     fine, finer = rows[-2], rows[-1]
     changes = {k: relative_change(fine[k], finer[k], f) for k, f in VERDICT_FLOORS.items()}
-    return {"scenario": str(scenario), "resolutions": rows, "changes_finest": changes,
-            "max_change_finest": max(changes.values())}
+    return {"scenario": str(scenario), "resolutions": rows, "changes_finest": changes, "max_change_finest": max(changes.values())}

@@ -67,11 +67,19 @@ class RunData:
             terrain = {"x0": x0, "x1": x1, "y0": y0, "y1": y1, "nx": h.shape[1], "ny": h.shape[0], "heights": h.astype(float).ravel().round(4).tolist()}
         wp = self.run.metadata.get("water_params", {})
         return {
-            "name": self.run.metadata.get("scenario"), "status": self.run.status, "frames": self.frames,
-            "domain": sc["domain"], "terrain": terrain, "buildings": sc.get("buildings", []), "safe_zones": sc.get("safe_zones", []),
+            "name": self.run.metadata.get("scenario"),
+            "status": self.run.status,
+            "frames": self.frames,
+            "domain": sc["domain"],
+            "terrain": terrain,
+            "buildings": sc.get("buildings", []),
+            "safe_zones": sc.get("safe_zones", []),
             "navmesh": None if self.nav is None else {"vertices": self.nav["vertices"], "polygons": self.nav["polygons"]},
-            "paths": None if self.nav is None else self.nav["paths"], "n_agents": self.n_agents, "states": list(STATES),
-            "has_water": bool(self.water_index), "spacing": wp.get("spacing"),
+            "paths": None if self.nav is None else self.nav["paths"],
+            "n_agents": self.n_agents,
+            "states": list(STATES),
+            "has_water": bool(self.water_index),
+            "spacing": wp.get("spacing"),
             **self._bodies(),
         }
 

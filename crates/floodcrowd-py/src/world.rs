@@ -146,7 +146,7 @@ impl PyWorld {
     /// depth [m], speed [m/s] and hr [-], each `[(ny, nx) f32]` from the domain's
     /// south-west corner (the agents' column definition, the scenario's land use).
     fn flood_map<'py>(&self, py: Python<'py>, cell: f32) -> PyResult<Bound<'py, PyDict>> {
-        if !(cell > 0.0) {
+        if cell.is_nan() || cell <= 0.0 {
             return Err(pyo3::exceptions::PyValueError::new_err(format!("flood_map: cell = {cell} m, must be > 0")));
         }
         let (nx, ny, depth, speed, hr) = self.inner.flood_map(cell);

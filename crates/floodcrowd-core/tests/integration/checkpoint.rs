@@ -25,7 +25,10 @@ fn build(v: &Value) -> World {
     World::new(serde_json::from_value(v.clone()).expect("valid config")).expect("world builds")
 }
 
-fn fingerprint(w: &World) -> (u64, u64, Vec<u32>, Vec<[u32; 3]>, Vec<[u64; 3]>, usize, Vec<u8>) {
+/// (time bits, steps, water ids, water position bits, agent position bits, events, agent states)
+type Fingerprint = (u64, u64, Vec<u32>, Vec<[u32; 3]>, Vec<[u64; 3]>, usize, Vec<u8>);
+
+fn fingerprint(w: &World) -> Fingerprint {
     (
         w.time.to_bits(),
         w.step_count,
