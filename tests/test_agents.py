@@ -58,9 +58,10 @@ def test_bad_groups_name_their_field(change, field):
 
 def test_goal_outside_the_walkable_area_is_a_clear_error():
     g = {**ROOM["agents"][0], "goal": [20.0, 5.0]}
-    with pytest.raises(Exception) as e:
+    # refused at check since issue 14, naming the field and why
+    with pytest.raises(ScenarioError) as e:
         Simulation.from_scenario({**ROOM, "agents": [g]})
-    assert "agents[" in str(e.value) and "goal" in str(e.value) and "outside the walkable area" in str(e.value)
+    assert "agents[0].goal" in str(e.value) and "outside the domain" in str(e.value)
 
 
 def test_overrides_change_values_and_reject_bad_paths():

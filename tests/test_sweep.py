@@ -71,7 +71,7 @@ def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base,
     # parameters, seeds and figures: the grid is complete and each member carries its own values
     assert sorted(zip(df["agents[0].count"], df["agents[0].speed"], df["seed"])) == sorted((c, s, seed) for c in (4, 6) for s in (1.0, 1.4) for seed in (3, 4))
     assert (df["agents"] == df["agents[0].count"]).all()
-    assert df["evacuated_fraction"].between(0, 1).all() and (df["casualties"] == 0).all()
+    assert df["evacuated_fraction"].between(0, 1).all() and (df["lost_footing"] == 0).all()
     # slower walkers take longer to get out, on average over the replicates and counts
     t = df.groupby("agents[0].speed")["mean_time_to_safety_s"].mean()
     assert t[1.0] > t[1.4], t

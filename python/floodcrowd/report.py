@@ -233,7 +233,11 @@ img{{max-width:100%}} th{{text-align:left;padding-right:1em}}</style></head>
 
 
 # ------------------------------------------------------------------ studies
-METRIC_LABELS = {"evacuated_fraction": "evacuated fraction", "mean_time_to_safety_s": "mean time to safety [s]", "casualties": "casualties (lost footing)"}
+METRIC_LABELS = {
+    "evacuated_fraction": "evacuated fraction",
+    "mean_time_to_safety_s": "mean time to safety [s]",
+    "lost_footing": "lost footing (toppled or swept)",
+}
 
 
 def _mean_ci(v: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
@@ -257,7 +261,7 @@ def _mean_ci(v: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
 def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
     """``floodcrowd report STUDY_DIR``: outcome distributions over the members
     and, for each varied parameter, its sensitivity plots (evacuated fraction,
-    time to safety, casualties against the parameter: mean over the members at
+    time to safety, lost footing against the parameter: mean over the members at
     each value with a 95 % confidence band over the replicates and the other
     parameters; for random designs, means in quantile bins). PNGs and one
     self-contained ``report.html`` in ``out`` (default ``STUDY_DIR/report``)."""

@@ -60,7 +60,7 @@ from typing import Optional
 import numpy as np
 
 import floodcrowd
-from floodcrowd.simulation import Simulation
+from floodcrowd.simulation import Simulation, State, outcome
 
 
 def _git_hash() -> Optional[str]:
@@ -279,7 +279,7 @@ class RunRecorder:
     def _agent_frame(self, sim: Simulation, k: int) -> None:
         a = sim.agents
         p, v, st = a.positions, a.velocities, a.state_codes
-        alive = st != 5  # exited agents leave the trajectory
+        alive = st != State.EXITED  # exited agents leave the trajectory
         n = int(alive.sum())
         self.agent_rows.append(
             {
@@ -352,13 +352,8 @@ class RunRecorder:
         os.replace(tmp, self.dir / "events.parquet")
         for sub in ("agents.parts", "events.parts"):
             shutil.rmtree(self.dir / sub, ignore_errors=True)
-        st = self.sim.agents.states
-        return {
-            "agents": int(w.num_agents),
-            "by_state": {s: int((st == s).sum()) for s in STATES},
-            "events": int(w.num_events),
-            "max_hazard_met": float(np.max(self.sim.agents.max_hazard)),
-        }
+        o = outcome(self.sim)
+        return {**o, "by_state": {s: o[s] for s in STATES}, "events": int(w.num_events)}
 
     def finish(self, status: str, error: Optional[str] = None) -> dict:
         """Write the summary and the final status; returns the summary."""

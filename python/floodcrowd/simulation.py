@@ -4,6 +4,7 @@ and the agents' events as a table."""
 
 from __future__ import annotations
 
+import enum
 import json
 import time
 from dataclasses import dataclass
@@ -12,6 +13,7 @@ from typing import Callable, Optional, Union
 
 import numpy as np
 
+from floodcrowd import _floodcrowd as _native
 from floodcrowd._floodcrowd import World
 from floodcrowd.scenario import Scenario, load_scenario
 
@@ -54,8 +56,44 @@ class WaterView:
         return self._w.num_particles
 
 
-STATES = ("walking", "wading", "unstable", "swept", "safe", "exited")
-"""Agent state names, indexed by the codes of :attr:`AgentView.state_codes`."""
+STATES: tuple[str, ...] = tuple(_native.AGENT_STATES)
+"""Agent state names, indexed by the codes of :attr:`AgentView.state_codes` (the
+core's ``AgentState``, read from it: one enum for the core, the run directory,
+the report and the studies)."""
+
+State = enum.IntEnum("State", {s.upper(): i for i, s in enumerate(STATES)})
+"""The agent states as an ``IntEnum`` (``State.SAFE == 4``): compare
+``state_codes`` with these, never with bare numbers."""
+
+#: States of people on their feet (the active force applies).
+UPRIGHT = (State.WALKING, State.WADING)
+#: States of people out of the danger: safe in a zone or out through an exit.
+EVACUATED = (State.SAFE, State.EXITED)
+#: States of people still in the scene (not safe, not exited).
+ACTIVE = (State.WALKING, State.WADING, State.UNSTABLE, State.SWEPT)
+
+
+def outcome(sim: "Simulation") -> dict:
+    """The agents' outcome in the one vocabulary of summaries, sweeps, studies
+    and reports (docs/outputs.md): ``agents``; the count in each state;
+    ``evacuated`` (safe or exited) and ``evacuated_fraction``; ``lost_footing``
+    (agents that lost their stability at least once: toppled or swept, Xia
+    2014); ``mean_time_to_safety_s`` and ``max_time_to_safety_s`` [s] (NaN when
+    nobody arrived); ``max_hazard_met`` (largest HR any agent met)."""
+    n = sim.world.num_agents
+    st = sim.agents.state_codes if n else np.zeros(0, dtype=np.uint8)
+    arr = sim.agents.arrival_times if n else np.zeros(0)
+    out = {"agents": int(n), **{s: int(np.sum(st == State[s.upper()])) for s in STATES}}
+    evac = int(np.isin(st, EVACUATED).sum())
+    out.update(
+        evacuated=evac,
+        evacuated_fraction=evac / n if n else float("nan"),
+        lost_footing=int(sum(x is not None for x in sim.agents.instabilities())) if n else 0,
+        mean_time_to_safety_s=float(np.nanmean(arr)) if np.isfinite(arr).any() else float("nan"),
+        max_time_to_safety_s=float(np.nanmax(arr)) if np.isfinite(arr).any() else float("nan"),
+        max_hazard_met=float(np.max(sim.agents.max_hazard)) if n else float("nan"),
+    )
+    return out
 
 
 class AgentView:

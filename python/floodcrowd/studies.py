@@ -18,7 +18,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from floodcrowd.scenario import SCENARIO_DIR, load_scenario, scenario_path
-from floodcrowd.simulation import Simulation
+from floodcrowd.simulation import ACTIVE, EVACUATED, Simulation, State, outcome
 
 DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
 
@@ -77,9 +77,9 @@ def bottleneck(seed: int = 0, scenario: Optional[Path] = None, rate: float = 50.
     def frame(s: Simulation, k: int) -> None:
         p = s.agents.positions
         st = s.agents.state_codes
-        new = np.isnan(crossed) & ((p[:, 0] >= DOOR_LINE_X) | (st == 5))
+        new = np.isnan(crossed) & ((p[:, 0] >= DOOR_LINE_X) | (st == State.EXITED))
         crossed[new] = s.time
-        active = st < 4
+        active = np.isin(st, ACTIVE)
         worst[0] = max(worst[0], worst_overlap(p[active, :2], radius[active]))
 
     t0 = time.perf_counter()
@@ -271,37 +271,37 @@ def study(
 
         def frame(s, k):
             st = s.agents.state_codes
-            series.append((s.time, float(np.mean(st == 4))))
+            series.append((s.time, float(np.mean(st == State.SAFE))))
             p = s.agents.positions[:, :2]
-            act = st < 4
+            act = np.isin(st, ACTIVE)
             worst[0] = max(worst[0], worst_overlap(p[act], r[act]))
             for f in feet:
-                inside[0] += int(f.contains_points(p[st != 5]).sum())
+                inside[0] += int(f.contains_points(p[st != State.EXITED]).sum())
             for kind, seen in reacted.items():
                 seen |= s.agents.behaviour["reacting"] == kind
             if line is not None:
-                beyond[:] |= (p[:, 0] > line) & np.isin(st, (1, 2, 3))  # in the water beyond the line
+                beyond[:] |= (p[:, 0] > line) & np.isin(st, (State.WADING, State.UNSTABLE, State.SWEPT))  # in the water beyond the line
             if ctl.region_center is not None:
-                out_now = (np.hypot(p[:, 0] - ctl.region_center[0], p[:, 1] - ctl.region_center[1]) > ctl.region_radius) | (st >= 4)
+                out_now = (np.hypot(p[:, 0] - ctl.region_center[0], p[:, 1] - ctl.region_center[1]) > ctl.region_radius) | np.isin(st, EVACUATED)
                 left_at[np.isnan(left_at) & out_now] = s.time
 
         t0 = time.perf_counter()
         sim.run(progress=False, on_frame=frame, output_rate=rate)
-        arr = sim.agents.arrival_times
+        o = outcome(sim)
         occ = sim.safe_zone_occupants()
         caps = np.array([z.capacity for z in sc.safe_zones])
         out.append(
             {
                 "run": label,
                 "agents": n,
-                "safe": int(np.sum(sim.agents.state_codes == 4)),
-                "fraction_safe": float(np.mean(sim.agents.state_codes == 4)),
-                "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else None,
+                "safe": o["safe"],
+                "fraction_safe": o["safe"] / n if n else float("nan"),
+                "mean_time_to_safety_s": o["mean_time_to_safety_s"] if np.isfinite(o["mean_time_to_safety_s"]) else None,
                 "replans": int(sim.agents.behaviour["replans"].sum()),
                 "reacted_to_hazard": int((reacted[1] | reacted[2]).sum()),
                 "reacted_to_whirlpool": int(reacted[1].sum()),
                 "reacted_to_drop": int(reacted[2].sum()),
-                "unstable_or_swept": int(sum(1 for x in sim.agents.instabilities() if x is not None)),
+                "lost_footing": o["lost_footing"],
                 "worst_overlap_R": worst[0],
                 "positions_inside_buildings": inside[0],
                 "over_capacity": bool((occ > caps).any()) if len(caps) else False,
@@ -323,7 +323,7 @@ def format_study(name: str, runs: list[dict]) -> str:
         ("mean time to safety [s]", lambda r: "" if r["mean_time_to_safety_s"] is None else f"{r['mean_time_to_safety_s']:.1f}"),
         ("replans", lambda r: str(r["replans"])),
         ("reacted to a hazard (whirlpool, level drop)", lambda r: f"{r['reacted_to_hazard']} ({r['reacted_to_whirlpool']}, {r['reacted_to_drop']})"),
-        ("lost footing", lambda r: str(r["unstable_or_swept"])),
+        ("lost footing", lambda r: str(r["lost_footing"])),
         ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"),
         ("out of the hazard region", lambda r: "" if r["left_region"] is None else f"{r['left_region']}/{r['agents']} (r > {r['region_radius']} m)"),
         ("mean time to leave it [s]", lambda r: "" if r["mean_time_to_leave_region_s"] is None else f"{r['mean_time_to_leave_region_s']:.1f}"),

@@ -37,8 +37,9 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from floodcrowd.errors import FloodcrowdError, ScenarioError
 from floodcrowd.scenario import loads_scenario, read_toml_text, safe_name, scenario_path, validation_error
+from floodcrowd.simulation import outcome
 
-METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "casualties")
+METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "lost_footing")
 """The summary figures the study report plots against each varied parameter."""
 
 
@@ -217,19 +218,12 @@ def members(spec: SweepSpec) -> list[Member]:
 # ------------------------------------------------------------------ one member
 def member_row(sim, wall_s: float) -> dict:
     """The summary figures of a finished run [units in the names]."""
-    st = sim.agents.state_codes if sim.world.num_agents else np.zeros(0, dtype=int)
-    n = len(st)
-    arr = sim.agents.arrival_times if n else np.zeros(0)
-    lost = sum(1 for x in sim.agents.instabilities() if x is not None) if n else 0
+    o = outcome(sim)
     return {
-        "agents": n,
-        "safe": int(np.sum(st == 4)),
-        "exited": int(np.sum(st == 5)),
-        "evacuated_fraction": float(np.mean(st >= 4)) if n else float("nan"),
-        "mean_time_to_safety_s": float(np.nanmean(arr)) if np.isfinite(arr).any() else float("nan"),
-        "max_time_to_safety_s": float(np.nanmax(arr)) if np.isfinite(arr).any() else float("nan"),
-        "casualties": int(lost),
-        "max_hazard_met": float(np.max(sim.agents.max_hazard)) if n else float("nan"),
+        **{
+            k: o[k]
+            for k in ("agents", "safe", "exited", "evacuated_fraction", "mean_time_to_safety_s", "max_time_to_safety_s", "lost_footing", "max_hazard_met")
+        },
         "simulated_time_s": float(sim.time),
         "steps": int(sim.step_count),
         "particles_end": int(sim.world.num_particles),

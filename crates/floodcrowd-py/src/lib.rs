@@ -11,6 +11,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _floodcrowd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // the agent states by code: the one enum of the core, the run directory and Python
+    m.add("AGENT_STATES", floodcrowd_core::agents::AgentState::ALL.map(|s| s.name()).to_vec())?;
     errors::register(m)?;
     world::register(m)?;
     nav::register(m)?;

@@ -203,33 +203,87 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, index: &AgentIndex, walls
     let to_wp = agents.path[i].get(agents.next[i]).map_or(f64::INFINITY, |w| (*w - x).length());
     let look = m.scan_distance.min(to_wp.max(0.3));
     let ri = agents.radius[i];
-    let mut near = Vec::new();
-    index.near(x, look + 2.0 * ri, i, |j, _| near.push(j));
-    let free = |d: DVec2| {
-        let end = x + d * look;
-        let bodies = near.iter().all(|&j| {
-            let c = agents.pos[j].truncate();
-            let ab = end - x;
-            let t = ((c - x).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-            // only bodies ahead count (those we already overlap sideways are the crowd's business)
-            t <= 0.0 || (x + ab * t - c).length() >= ri + agents.radius[j]
-        });
-        bodies && clear_of_walls(walls, x, x + d * (look + ri))
+    // the bodies within reach, as (offset from x, squared clearance (R_i + R_j)²);
+    // a stack buffer (a dense crowd has ~15 here), spilling to the heap beyond it
+    let mut buf = [(DVec2::ZERO, 0.0f64); 48];
+    let mut n = 0;
+    let mut spill = Vec::new();
+    index.near(x, look + 2.0 * ri, i, |j, _| {
+        let item = (agents.pos[j].truncate() - x, (ri + agents.radius[j]).powi(2));
+        if n < buf.len() {
+            buf[n] = item;
+            n += 1;
+        } else {
+            spill.push(item);
+        }
+    });
+    let len = e.length();
+    let e = e / len; // the look-ahead is scan_distance whatever the length of e
+    let near: Vec<(DVec2, f64)> = if spill.is_empty() { Vec::new() } else { buf[..n].iter().copied().chain(spill).collect() };
+    let near: &[(DVec2, f64)] = if near.is_empty() { &buf[..n] } else { &near };
+    // d is a unit vector: the look-ahead segment is x + d s, s in [0, look]; only
+    // bodies ahead count (those we already overlap sideways are the crowd's business)
+    let blocks = |d: DVec2, (c, clear2): (DVec2, f64)| {
+        let s = c.dot(d);
+        s > 0.0 && (d * s.min(look) - c).length_squared() < clear2
     };
-    let steps = (m.scan_angle / 10.0).floor() as i32;
-    for k in 0..=steps {
+    // the body that blocked the last direction tried on each side is tried first:
+    // a body blocks a fan of neighbouring directions, so in a dense crowd the
+    // first test of a direction usually settles it (the answer does not change)
+    let mut last = [usize::MAX; 2];
+    let mut free = |d: DVec2, side: usize| {
+        if let Some(&b) = near.get(last[side]) {
+            if blocks(d, b) {
+                return false;
+            }
+        }
+        if let Some(j) = near.iter().position(|&b| blocks(d, b)) {
+            last[side] = j;
+            return false;
+        }
+        clear_of_walls(walls, x, x + d * (look + ri))
+    };
+    let steps = ((m.scan_angle / 10.0).floor() as usize).min(SCAN_STEPS.len() - 1);
+    for (k, &(c, s)) in SCAN_STEPS.iter().enumerate().take(steps + 1) {
+        // right (clockwise) first, then left, as in Fig. 6
         for sgn in [-1.0, 1.0] {
             if k == 0 && sgn > 0.0 {
                 continue;
             }
-            let d = DVec2::from_angle(sgn * (k as f64 * 10.0).to_radians()).rotate(e);
-            if free(d) {
-                return d;
+            let d = DVec2::new(c * e.x + sgn * s * -e.y, c * e.y + sgn * s * e.x);
+            if free(d, usize::from(sgn > 0.0)) {
+                return d * len;
             }
         }
     }
-    e
+    e * len
 }
+
+/// (cos, sin) of the local scan's angles k · 10°, k = 0..18.
+const SCAN_STEPS: [(f64, f64); 19] = {
+    // cos/sin are not const fns: the 10° steps written out
+    [
+        (1.0, 0.0),
+        (0.984_807_753_012_208_1, 0.173_648_177_666_930_35),
+        (0.939_692_620_785_908_4, 0.342_020_143_325_668_7),
+        (0.866_025_403_784_438_6, 0.5),
+        (0.766_044_443_118_978, 0.642_787_609_686_539_3),
+        (0.642_787_609_686_539_3, 0.766_044_443_118_978),
+        (0.5, 0.866_025_403_784_438_6),
+        (0.342_020_143_325_668_7, 0.939_692_620_785_908_4),
+        (0.173_648_177_666_930_35, 0.984_807_753_012_208_1),
+        (0.0, 1.0),
+        (-0.173_648_177_666_930_35, 0.984_807_753_012_208_1),
+        (-0.342_020_143_325_668_7, 0.939_692_620_785_908_4),
+        (-0.5, 0.866_025_403_784_438_6),
+        (-0.642_787_609_686_539_3, 0.766_044_443_118_978),
+        (-0.766_044_443_118_978, 0.642_787_609_686_539_3),
+        (-0.866_025_403_784_438_6, 0.5),
+        (-0.939_692_620_785_908_4, 0.342_020_143_325_668_7),
+        (-0.984_807_753_012_208_1, 0.173_648_177_666_930_35),
+        (-1.0, 0.0),
+    ]
+};
 
 /// Exploring without a known target: keep the heading, turn away from a wall
 /// ahead (to the left first: walls are followed, so gaps get found), and let the

@@ -100,6 +100,10 @@ pub enum AgentState {
 }
 
 impl AgentState {
+    /// Every state, in code order (the codes of the bindings and the run directory).
+    pub const ALL: [AgentState; 6] =
+        [AgentState::Walking, AgentState::Wading, AgentState::Unstable, AgentState::Swept, AgentState::Safe, AgentState::Exited];
+
     /// Lower-case name.
     pub fn name(self) -> &'static str {
         match self {
@@ -844,14 +848,15 @@ pub fn update_states(
         let wet = if st == AgentState::Walking { d >= model.wet_depth } else { d >= 0.5 * model.wet_depth };
         let inc = xia.incipient(agents.height[i], agents.mass[i], d);
         let verdict = if wet { classify(inc, u) } else { Instability::Stable };
-        let thresholds = format!("at depth {d:.2} m (Xia U_c,s = {:.2}, U_c,t = {:.2} m/s)", inc.sliding, inc.toppling);
+        // the cause text is made only when the state changes (not per agent per step)
+        let thresholds = || format!("at depth {d:.2} m (Xia U_c,s = {:.2}, U_c,t = {:.2} m/s)", inc.sliding, inc.toppling);
         match verdict {
             Instability::Sliding | Instability::Both if st != AgentState::Swept => {
                 if agents.first_instability[i].is_none() {
                     agents.first_instability[i] = Some(Instab { time, depth: d, speed: u, sliding: inc.sliding, toppling: inc.toppling });
                 }
                 agents.stable_for[i] = 0.0;
-                change(agents, AgentState::Swept, format!("sliding: flow {u:.2} m/s >= U_c,s {thresholds}"));
+                change(agents, AgentState::Swept, format!("sliding: flow {u:.2} m/s >= U_c,s {}", thresholds()));
                 continue;
             }
             Instability::Toppling if st.is_upright() => {
@@ -859,7 +864,7 @@ pub fn update_states(
                     agents.first_instability[i] = Some(Instab { time, depth: d, speed: u, sliding: inc.sliding, toppling: inc.toppling });
                 }
                 agents.stable_for[i] = 0.0;
-                change(agents, AgentState::Unstable, format!("toppling: flow {u:.2} m/s >= U_c,t {thresholds}"));
+                change(agents, AgentState::Unstable, format!("toppling: flow {u:.2} m/s >= U_c,t {}", thresholds()));
                 continue;
             }
             _ => {}
@@ -873,7 +878,7 @@ pub fn update_states(
                     change(
                         agents,
                         to,
-                        format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {thresholds}", model.recovery_time),
+                        format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {}", model.recovery_time, thresholds()),
                     );
                     recovered.push(i);
                 }

@@ -49,7 +49,22 @@ pub struct CellGrid {
     /// `perm[k]` is the index, before sorting, of the particle now at `k`.
     perm: Vec<u32>,
     scratch: Vec<(u64, u32)>,
+    /// Lowest and highest occupied z cell coordinate (empty grid: lo > hi): the
+    /// rows of layers outside it are empty and need no search (a 2D index of
+    /// people has one layer).
+    z_range: (i32, i32),
+    /// A dense table over the occupied cells' bounding box, cell (x, y, z) →
+    /// index in `cell_keys` (`u32::MAX` when empty), when the box holds at most
+    /// `DENSE_CELLS_PER_POINT` cells per point: then a cell is found in O(1)
+    /// instead of by binary search. Empty otherwise.
+    dense: Vec<u32>,
+    dense_lo: IVec3,
+    dense_dim: IVec3,
 }
+
+/// The dense cell table is built when the occupied bounding box has at most this
+/// many cells per point (plus a constant): 8 keeps it under 32 bytes a point.
+const DENSE_CELLS_PER_POINT: usize = 8;
 
 /// Integer cell coordinates of `p` for cells of edge `1 / inv_h`.
 #[inline]
@@ -110,6 +125,47 @@ impl CellGrid {
             self.particle_cell.push((self.cell_keys.len() - 1) as u32);
         }
         self.cell_start.push(self.scratch.len() as u32);
+        self.z_range = match (self.cell_keys.first(), self.cell_keys.last()) {
+            (Some(&a), Some(&b)) => (key_coord(a).z, key_coord(b).z),
+            _ => (1, 0),
+        };
+        self.build_dense();
+    }
+
+    fn build_dense(&mut self) {
+        self.dense.clear();
+        if self.cell_keys.is_empty() {
+            return;
+        }
+        let (mut lo, mut hi) = (IVec3::splat(i32::MAX), IVec3::splat(i32::MIN));
+        for &k in &self.cell_keys {
+            let c = key_coord(k);
+            lo = lo.min(c);
+            hi = hi.max(c);
+        }
+        let dim = hi - lo + IVec3::ONE;
+        let cells = dim.x as usize * dim.y as usize * dim.z as usize;
+        if cells > DENSE_CELLS_PER_POINT * self.scratch.len() + 4096 {
+            return;
+        }
+        self.dense.resize(cells, u32::MAX);
+        for (i, &k) in self.cell_keys.iter().enumerate() {
+            let c = key_coord(k) - lo;
+            self.dense[((c.z * dim.y + c.y) * dim.x + c.x) as usize] = i as u32;
+        }
+        self.dense_lo = lo;
+        self.dense_dim = dim;
+    }
+
+    /// The index in `cell_keys` of cell `c` via the dense table (None: empty or outside).
+    #[inline]
+    fn dense_cell(&self, c: IVec3) -> Option<usize> {
+        let d = c - self.dense_lo;
+        if d.x < 0 || d.y < 0 || d.z < 0 || d.x >= self.dense_dim.x || d.y >= self.dense_dim.y || d.z >= self.dense_dim.z {
+            return None;
+        }
+        let i = self.dense[((d.z * self.dense_dim.y + d.y) * self.dense_dim.x + d.x) as usize];
+        (i != u32::MAX).then_some(i as usize)
     }
 
     /// The permutation of the last build.
@@ -150,6 +206,23 @@ impl CellGrid {
         let mut rows = [(0u32, 0u32); 9];
         let mut r = 0;
         for dz in -1..=1 {
+            if c.z + dz < self.z_range.0 || c.z + dz > self.z_range.1 {
+                r += 3; // no occupied cell in that layer: its three rows stay empty
+                continue;
+            }
+            if !self.dense.is_empty() {
+                // the occupied cells among x-1, x, x+1 of a row are consecutive in key order
+                for dy in -1..=1 {
+                    let row = |dx: i32| self.dense_cell(IVec3::new(c.x + dx, c.y + dy, c.z + dz));
+                    let first = row(-1).or_else(|| row(0)).or_else(|| row(1));
+                    let last = row(1).or_else(|| row(0)).or_else(|| row(-1));
+                    if let (Some(a), Some(b)) = (first, last) {
+                        rows[r] = (self.cell_start[a], self.cell_start[b + 1]);
+                    }
+                    r += 1;
+                }
+                continue;
+            }
             for dy in -1..=1 {
                 let lo = cell_key(IVec3::new(c.x - 1, c.y + dy, c.z + dz));
                 let hi = lo + 2;
