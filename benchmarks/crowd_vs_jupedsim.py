@@ -14,7 +14,12 @@
 
 JuPedSim 1.4.2 is installed into ``benchmarks/.venv-jps`` on first use (PyPI).
 
-Usage: .venv/bin/python benchmarks/crowd_vs_jupedsim.py [--sizes 1000,10000] [--threads 2] [--skip-anchor]
+Ours runs twice: with the behaviour layers on (the default agent model) and off
+(no local scan, no hazard routing, no hazard strategies). ``--json PATH`` writes
+the figures with the keys ``ratio_sfm_N`` and ``ratio_cfsm_N`` (behaviour on,
+ours over JuPedSim's, per size N).
+
+Usage: .venv/bin/python benchmarks/crowd_vs_jupedsim.py [--sizes 1000,10000] [--threads 2] [--skip-anchor] [--json PATH]
 """
 
 from __future__ import annotations
@@ -104,7 +109,13 @@ def ensure_jupedsim() -> None:
     subprocess.run([str(JPS_PY), "-m", "pip", "install", "--quiet", "jupedsim==1.4.2", "shapely", "numpy"], check=True)
 
 
-def ours_throughput(pos: np.ndarray, threads: int) -> float:
+#: the behaviour layers off (SPEC §S5: the local scan of the operational layer,
+#: hazard routing and replanning of the tactical one, the hazard strategies);
+#: the crowd model itself (forces, density slowdown, path following) stays
+BEHAVIOUR_OFF = {"scan_angle": 0.0, "hazard_routing": False, "whirlpool_strategy": False, "drop_strategy": False}
+
+
+def ours_throughput(pos: np.ndarray, threads: int, behaviour: bool = True) -> float:
     from floodcrowd.simulation import Simulation
 
     n = len(pos)
@@ -113,6 +124,7 @@ def ours_throughput(pos: np.ndarray, threads: int) -> float:
         "domain": {"min": [-1.0, -1.0, 0.0], "max": [201.0, 201.0, 3.0], "closed": []},
         "navigation": {"outer": [[0, 0], [200, 0], [200, 200], [0, 200]]},
         "agents": [{"positions": pos.tolist(), "goal": [194.0, 100.0], "arrival": "exit", "speed": 1.34}],
+        "agent_model": {} if behaviour else BEHAVIOUR_OFF,
     }
     sim = Simulation.from_scenario(sc)
     sim.world.advance_to(0.1, 10)  # 10 warm-up steps
@@ -156,20 +168,26 @@ def main() -> int:
         anchor = json.loads(r.stdout.strip().splitlines()[-1])
 
     ours = {n: ours_throughput(np.array(positions[str(n)]), args.threads) for n in sizes}
+    ours_off = {n: ours_throughput(np.array(positions[str(n)]), args.threads, behaviour=False) for n in sizes}
     flows, walls = ours_bottleneck(args.seeds)
 
     print(
         f"\nCrowd throughput, 200 m x 200 m room, 1.5 persons/m², dt 0.01 s, 500 steps "
         f"({time.strftime('%Y-%m-%d')}, {os.uname().nodename}, {os.cpu_count()} cores)"
     )
-    print(f"| agents | floodcrowd ({args.threads} threads) agent-steps/s | JuPedSim SFM (1 thread) | ratio | JuPedSim CFSM (1 thread) | ratio |")
-    print("|---|---|---|---|---|---|")
+    print(
+        f"| agents | floodcrowd ({args.threads} threads) agent-steps/s, behaviour on | behaviour off | JuPedSim SFM (1 thread) "
+        "| ratio (on) | JuPedSim CFSM (1 thread) | ratio (on) |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    ratios = {}
     for n in sizes:
         if anchor:
             sfm, cfsm = anchor[f"SocialForceModel/{n}"], anchor[f"CollisionFreeSpeedModel/{n}"]
-            print(f"| {n:,} | {ours[n]:,.0f} | {sfm:,.0f} | {ours[n] / sfm:.2f} | {cfsm:,.0f} | {ours[n] / cfsm:.2f} |")
+            ratios[f"ratio_sfm_{n}"], ratios[f"ratio_cfsm_{n}"] = ours[n] / sfm, ours[n] / cfsm
+            print(f"| {n:,} | {ours[n]:,.0f} | {ours_off[n]:,.0f} | {sfm:,.0f} | {ours[n] / sfm:.2f} | {cfsm:,.0f} | {ours[n] / cfsm:.2f} |")
         else:
-            print(f"| {n:,} | {ours[n]:,.0f} | | | | |")
+            print(f"| {n:,} | {ours[n]:,.0f} | {ours_off[n]:,.0f} | | | | |")
     print(
         f"\nBottleneck, 100 agents, 1 m door, {args.seeds} seeds: floodcrowd J = {np.mean(flows):.2f} ± {np.std(flows):.2f} p/s, "
         f"{np.mean(walls):.2f} s wall per run (150 s simulated)"
@@ -181,7 +199,7 @@ def main() -> int:
             f"{np.mean(b['walls']):.2f} s wall per run (until empty)"
         )
     if args.json:
-        Path(args.json).write_text(json.dumps({"ours": ours, "anchor": anchor, "flows": flows}, indent=2))
+        Path(args.json).write_text(json.dumps({"ours": ours, "ours_behaviour_off": ours_off, "anchor": anchor, "flows": flows, **ratios}, indent=2))
     return 0
 
 
