@@ -112,7 +112,7 @@ pub fn share_knowledge(agents: &mut Agents, index: &AgentIndex, radius: f64) {
         .par_iter()
         .map(|&i| {
             let mut m = old[i];
-            index.near(index.position(i), radius, i, |j, _| m |= old[j]);
+            index.near_agent(i, index.position(i), radius, |j, _| m |= old[j]);
             m
         })
         .collect();
@@ -174,7 +174,7 @@ pub fn crowd_density(agents: &Agents, index: &AgentIndex, radius: f64) -> Vec<f6
         .par_iter()
         .map(|&i| {
             let mut s = c * radius.powi(6); // the agent itself
-            index.near(index.position(i), radius, i, |_, d2| s += c * (radius * radius - d2).powi(3));
+            index.near_agent(i, index.position(i), radius, |_, d2| s += c * (radius * radius - d2).powi(3));
             s
         })
         .collect();
@@ -208,7 +208,7 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, index: &AgentIndex, walls
     let mut buf = [(DVec2::ZERO, 0.0f64); 48];
     let mut n = 0;
     let mut spill = Vec::new();
-    index.near(x, look + 2.0 * ri, i, |j, _| {
+    index.near_agent(i, x, look + 2.0 * ri, |j, _| {
         let item = (agents.pos[j].truncate() - x, (ri + agents.radius[j]).powi(2));
         if n < buf.len() {
             buf[n] = item;

@@ -479,6 +479,13 @@ pub struct AgentIndex {
     /// Where each agent sits in `active` (`u32::MAX` when inactive).
     slot: Vec<u32>,
     grid: CellGrid,
+    /// Each active agent's neighbours within the cell size, found once per build
+    /// (`lists[start[k]..start[k + 1]]` for the agent in slot `k`: agent index and
+    /// squared distance [m²], in the order a grid query visits them), so that the
+    /// step's several queries round an agent (density, local scan, forces) scan a
+    /// short list instead of nine cells each.
+    start: Vec<u32>,
+    lists: Vec<(u32, f32)>,
 }
 
 impl AgentIndex {
@@ -498,7 +505,64 @@ impl AgentIndex {
         for (k, &i) in active.iter().enumerate() {
             slot[i] = k as u32;
         }
-        AgentIndex { active, flat, sorted, perm, slot, grid }
+        let mut index = AgentIndex { active, flat, sorted, perm, slot, grid, start: Vec::new(), lists: Vec::new() };
+        index.build_lists();
+        index
+    }
+
+    /// The neighbour lists of every active agent (in parallel, by chunks of slots).
+    fn build_lists(&mut self) {
+        const CHUNK: usize = 256;
+        let r = self.grid.cell_size();
+        let chunks: Vec<(Vec<u32>, Vec<(u32, f32)>)> = (0..self.active.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (mut counts, mut items) = (Vec::with_capacity(CHUNK), Vec::with_capacity(CHUNK * 16));
+                for k in c * CHUNK..((c + 1) * CHUNK).min(self.active.len()) {
+                    let before = items.len();
+                    let q = self.flat[k];
+                    let me = self.active[k];
+                    self.grid.for_each_within(&self.sorted, q, r, |s, d2| {
+                        let j = self.active[self.perm[s] as usize];
+                        if j != me {
+                            items.push((j as u32, d2));
+                        }
+                    });
+                    counts.push((items.len() - before) as u32);
+                }
+                (counts, items)
+            })
+            .collect();
+        self.start.clear();
+        self.start.reserve(self.active.len() + 1);
+        self.start.push(0);
+        self.lists.clear();
+        for (counts, items) in chunks {
+            for c in counts {
+                let last = *self.start.last().unwrap();
+                self.start.push(last + c);
+            }
+            self.lists.extend(items);
+        }
+    }
+
+    /// Visit every other active agent closer than `r` [m] (at most the cell size)
+    /// to agent `i` standing at `p` (its position when the index was built), with
+    /// its squared distance: the same agents, in the same order, as
+    /// `near(p, r, i, f)`, from `i`'s list when `i` is indexed.
+    pub fn near_agent(&self, i: usize, p: DVec2, r: f64, mut f: impl FnMut(usize, f64)) {
+        let k = self.slot[i];
+        if k == u32::MAX {
+            return self.near(p, r, i, f);
+        }
+        let r = (r as f32).min(self.grid.cell_size());
+        let r2 = r * r;
+        let (a, b) = (self.start[k as usize] as usize, self.start[k as usize + 1] as usize);
+        for &(j, d2) in &self.lists[a..b] {
+            if d2 < r2 {
+                f(j as usize, d2 as f64);
+            }
+        }
     }
 
     /// Visit every other active agent closer than `r` [m] (at most the cell size) to
@@ -569,7 +633,7 @@ pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &
         let ri = agents.radius[i];
         let e = dirs[i];
         let mut acc = DVec2::ZERO;
-        index.near(xi, reach, i, |j, _| {
+        index.near_agent(i, xi, reach, |j, _| {
             let xj = agents.pos[j].truncate();
             let dvec = xi - xj;
             let d = dvec.length();
