@@ -337,6 +337,13 @@ DEMO_OVERRIDES = ["water.spacing=0.125", "run.duration=8.0"]
 8 s after a 2 s spin-up: about 50 s on 2 cores)."""
 
 
+def cmd_params(args) -> int:
+    from floodcrowd.scenario import parameter_tables_markdown
+
+    print(parameter_tables_markdown(), end="")
+    return 0
+
+
 def cmd_demo(args) -> int:
     from floodcrowd.report import make_report
     from floodcrowd.runs import run_to_dir
@@ -466,6 +473,8 @@ def build_parser() -> argparse.ArgumentParser:
     st.set_defaults(func=cmd_study)
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(func=cmd_scenarios)
+    pp = sub.add_parser("params", help="the declared [agent_model] and [hazard] parameters as Markdown tables (docs/scenario-format.md)")
+    pp.set_defaults(func=cmd_params)
     d = sub.add_parser("demo", help="run the flagship scenario on built-in defaults and print a summary")
     d.add_argument("-o", "--output", default="runs/demo")
     d.add_argument("-q", "--quiet", action="store_true")

@@ -403,64 +403,64 @@ class AgentGroup(_Model):
         return [None] * len(pos)
 
 
-class AgentModelSpec(_Model):
-    """``[agent_model]``: the parameters shared by all agents (names, units and
-    defaults as in the core's ``AgentModel``; see docs/agents.md)."""
+def _declared_model(table: str, name: str, doc: str) -> type:
+    """The pydantic model of a parameter table declared once in the core
+    (``floodcrowd-core/src/params.rs``, exported by ``parameter_schema()``): the
+    defaults, bounds, choices and docs of its fields come from there, so they
+    cannot disagree with the core's own (issue 14)."""
+    from pydantic import create_model
 
-    buoyancy: Literal["physical", "paper"] = "physical"
-    drag_coefficient: float = Field(default=1.1, gt=0)
-    paper_coefficient: float = Field(default=3.5e-5, ge=0, description="ν_b [m²/s]")
-    tau: float = Field(default=0.5, gt=0, description="[s]")
-    ground_friction: float = Field(default=0.5, ge=0)
-    repulsion_strength: float = Field(default=2000.0, ge=0, description="A [N]")
-    repulsion_range: float = Field(default=0.08, gt=0, description="B [m]")
-    body_stiffness: float = Field(default=1.2e5, ge=0, description="k [kg/s²]")
-    body_friction: float = Field(default=2.4e5, ge=0, description="κ [kg/(m s)]")
-    anisotropy: float = Field(default=1.0, ge=0, le=1)
-    max_overlap: float = Field(default=0.05, ge=0, le=1, description="fraction of R")
-    interaction_cutoff: float = Field(default=0.6, ge=0, description="[m]")
-    casual_force: float = Field(default=5.0, ge=0, description="η [N]")
-    decay: float = Field(default=0.2, gt=0, lt=1, description="λ per second")
-    wet_depth: float = Field(default=0.05, ge=0, description="wading from this depth; shallower water rates HR 0 [m]")
-    sensing_time: float = Field(default=0.5, ge=0, description="reaction time τ over which sensed depth and flow are filtered [s]")
-    recovery_time: float = Field(default=3.0, ge=0, description="[s]")
-    waypoint_tolerance: float = Field(default=0.4, gt=0, description="[m]")
-    goal_tolerance: float = Field(default=0.5, gt=0, description="[m]")
-    replan_distance: float = Field(default=0.5, gt=0, description="[m]")
-    path_method: Literal["min_rotation", "funnel", "midpoint"] = "min_rotation"
-    dt: float = Field(default=0.01, gt=0, description="step of a world without water [s]")
-    land_use: Literal["urban", "woodland", "pasture"] = "urban"
-    sight_range: float = Field(default=20.0, gt=0, description="[m]")
-    field_of_view: float = Field(default=180.0, gt=0, le=360, description="[degrees]")
-    rays: int = Field(default=31, ge=1)
-    eye_height: float = Field(default=0.94, gt=0, le=1, description="fraction of body height")
-    communication_radius: float = Field(default=0.0, ge=0, description="[m]; 0 = agents share nothing")
-    target_interval: float = Field(default=1.0, gt=0, description="[s]")
-    density_slow: float = Field(default=2.5, gt=0, description="the active force starts to drop [persons/m²]")
-    density_stop: float = Field(default=4.0, gt=0, description="ρ_stop [persons/m²]; below the packing limit 1/(2√3 R²) of the bodies (4.6/m² at R = 0.25 m)")
-    density_radius: float = Field(default=1.0, gt=0, description="[m]")
-    scan_angle: float = Field(default=60.0, ge=0, le=180, description="local scan half-angle [degrees]; 0 = off")
-    scan_distance: float = Field(default=1.2, gt=0, description="[m]")
-    whirlpool_strategy: bool = True
-    drop_strategy: bool = True
-    reaction_distance: float = Field(default=6.0, ge=0, description="[m]")
-    hazard_memory: float = Field(default=10.0, ge=0, description="how long a whirlpool or level drop no longer perceived is still avoided [s]")
-    route_alpha: float = Field(default=0.2, ge=0, description="α of eq. 14, per person/m²")
-    route_beta: float = Field(default=0.5, ge=0, description="β of eq. 14, per m/s of water speed")
-    hazard_routing: bool = Field(default=True, description="route around deep fast water and replan when the route floods; off: fixed routes")
+    from floodcrowd._floodcrowd import parameter_schema
+
+    fields = {}
+    for p in parameter_schema():
+        if p["table"] != table:
+            continue
+        default = tomllib.loads(f"v = {p['default']}")["v"]
+        typ = {"float": float, "int": int, "bool": bool}.get(p["kind"]) or Literal[tuple(p["choices"])]
+        unit = "" if p["unit"] == "-" else f" [{p['unit']}]"
+        extra = {"allow_inf_nan": False} if p["kind"] == "float" else {}
+        fields[p["name"]] = (typ, Field(default=default, ge=p["ge"], gt=p["gt"], le=p["le"], lt=p["lt"], description=p["doc"] + unit, **extra))
+    model = create_model(name, __base__=_Model, **fields)
+    model.__doc__ = doc
+    return model
 
 
-class HazardSpec(_Model):
-    """``[hazard]``: map cell and detector thresholds (SPEC §S7 names)."""
+AgentModelSpec = _declared_model(
+    "agent_model",
+    "AgentModelSpec",
+    """``[agent_model]``: the parameters shared by all agents, declared in the core
+    (``AgentModel``: body, social force, perception, density, routing, hazard
+    response; see docs/agents.md).""",
+)
 
-    cell: float = Field(default=1.0, gt=0, description="[m]")
-    divergence_low: float = Field(default=-4.0, description="DivergenceL [1/s]")
-    divergence_high: float = Field(default=-0.1, description="DivergenceH [1/s] (of the depth-averaged flow)")
-    detection_radius: float = Field(default=2.0, gt=0, description="DetectionR [m]")
-    swirl_speed: float = Field(default=0.15, ge=0, description="rotation criterion: least mean tangential speed round a disappearance point [m/s]")
-    fall_limit: float = Field(default=0.5, ge=0, description="FallLimit [m/s]")
-    drop_limit: float = Field(default=0.3, ge=0, description="DropLimit: fall of the surface along the flow [m]")
-    interval: float = Field(default=1.0, gt=0, description="refresh period [s]")
+HazardSpec = _declared_model(
+    "hazard", "HazardSpec", """``[hazard]``: map cell and detector thresholds (SPEC §S7 names), declared in the core (``HazardParams``)."""
+)
+
+
+def parameter_tables_markdown() -> str:
+    """docs/scenario-format.md's tables of the declared parameters, made from
+    the core's declarations (a test keeps the docs equal to this)."""
+    from floodcrowd._floodcrowd import parameter_schema
+
+    def bounds(p):
+        b = [f"{op} {p[k]:g}" for k, op in (("ge", "≥"), ("gt", ">"), ("le", "≤"), ("lt", "<")) if p[k] is not None]
+        if p["kind"] == "choice":
+            b = [" / ".join(f"`{c}`" for c in p["choices"])]
+        return ", ".join(b)
+
+    out = []
+    rows = parameter_schema()
+    for table in dict.fromkeys(p["table"] for p in rows):
+        out.append(f"`[{table}]`\n")
+        out.append("| group | key | default | unit | valid | meaning |")
+        out.append("|---|---|---|---|---|---|")
+        for p in rows:
+            if p["table"] == table:
+                out.append(f"| {p['group'] or '-'} | `{p['name']}` | `{p['default']}` | {p['unit']} | {bounds(p)} | {p['doc']} |")
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
 
 
 class ControlSpec(_Model):
@@ -509,7 +509,7 @@ class Scenario(_Model):
     agent_model: AgentModelSpec = AgentModelSpec()
     navigation: Optional[NavigationSpec] = None
     safe_zones: list[SafeZoneSpec] = []
-    hazard: "HazardSpec" = Field(default_factory=lambda: HazardSpec())
+    hazard: HazardSpec = Field(default_factory=lambda: HazardSpec())
     control: Optional["ControlSpec"] = None
 
     # not part of the file: where it came from (for relative paths and messages)

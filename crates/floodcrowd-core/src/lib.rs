@@ -18,6 +18,7 @@ pub mod geom;
 pub mod grid;
 pub mod hazard;
 pub mod nav;
+pub mod params;
 pub mod sim;
 pub mod sph;
 

@@ -87,7 +87,13 @@ impl ParamValue for f32 {
         Some(*self as f64)
     }
     fn toml(&self) -> String {
-        (*self as f64).toml()
+        // f32's own shortest form (0.15, not 0.15000000596046448)
+        let s = format!("{self:?}");
+        if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+            s
+        } else {
+            format!("{s}.0")
+        }
     }
 }
 
@@ -127,7 +133,14 @@ impl ParamValue for String {
 }
 
 /// Check one value against its declared bounds and choices; `Err(what is valid)`.
-pub fn check_value<T: ParamValue>(v: &T, ge: Option<f64>, gt: Option<f64>, le: Option<f64>, lt: Option<f64>, choices: &[&str]) -> Result<(), String> {
+pub fn check_value<T: ParamValue>(
+    v: &T,
+    ge: Option<f64>,
+    gt: Option<f64>,
+    le: Option<f64>,
+    lt: Option<f64>,
+    choices: &[&str],
+) -> Result<(), String> {
     if let Some(x) = v.number() {
         let mut want = Vec::new();
         if let Some(b) = ge {
@@ -142,7 +155,8 @@ pub fn check_value<T: ParamValue>(v: &T, ge: Option<f64>, gt: Option<f64>, le: O
         if let Some(b) = lt {
             want.push(format!("< {b}"));
         }
-        let ok = x.is_finite() && ge.is_none_or(|b| x >= b) && gt.is_none_or(|b| x > b) && le.is_none_or(|b| x <= b) && lt.is_none_or(|b| x < b);
+        let ok =
+            x.is_finite() && ge.is_none_or(|b| x >= b) && gt.is_none_or(|b| x > b) && le.is_none_or(|b| x <= b) && lt.is_none_or(|b| x < b);
         if !ok {
             return Err(if want.is_empty() { "a finite number".into() } else { format!("a finite number {}", want.join(" and ")) });
         }
@@ -172,6 +186,83 @@ pub fn check_value<T: ParamValue>(v: &T, ge: Option<f64>, gt: Option<f64>, le: O
 /// ```
 #[macro_export]
 macro_rules! declare_params {
+    // a flat table (no subsystem groups): one struct, (de)serialised as it is
+    (
+        $(#[$smeta:meta])*
+        pub struct $name:ident in $table:literal {
+            $(
+                #[doc = $doc:literal]
+                $field:ident : $fty:ty = $default:expr, unit $unit:literal
+                    $(, ge $ge:expr)? $(, gt $gt:expr)? $(, le $le:expr)? $(, lt $lt:expr)?
+                    $(, choices [$($choice:literal),* $(,)?])? ;
+            )*
+        }
+    ) => {
+        $(#[$smeta])*
+        #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct $name {
+            $(
+                #[doc = $doc]
+                pub $field: $fty,
+            )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                $name { $($field: $default,)* }
+            }
+        }
+
+        impl $name {
+            /// Every parameter of the table, as declared.
+            pub fn schema() -> Vec<$crate::params::ParamInfo> {
+                let d = $name::default();
+                vec![$(
+                    $crate::params::ParamInfo {
+                        table: $table,
+                        group: "",
+                        name: stringify!($field),
+                        kind: <$fty as $crate::params::ParamValue>::KIND,
+                        choices: $crate::__param_choices!($fty $(, [$($choice),*])?),
+                        default: $crate::params::ParamValue::toml(&d.$field),
+                        unit: $unit,
+                        doc: $doc.trim(),
+                        ge: None $(.or(Some(($ge) as f64)))?,
+                        gt: None $(.or(Some(($gt) as f64)))?,
+                        le: None $(.or(Some(($le) as f64)))?,
+                        lt: None $(.or(Some(($lt) as f64)))?,
+                    },
+                )*]
+            }
+
+            /// Check every value against its declaration; the error names the
+            /// field as `table.name`.
+            pub fn check(&self) -> $crate::error::Result<()> {
+                $(
+                    {
+                        let choices: Vec<&'static str> = $crate::__param_choices!($fty $(, [$($choice),*])?);
+                        let v = &self.$field;
+                        if let Err(want) = $crate::params::check_value(
+                            v,
+                            None $(.or(Some(($ge) as f64)))?,
+                            None $(.or(Some(($gt) as f64)))?,
+                            None $(.or(Some(($le) as f64)))?,
+                            None $(.or(Some(($lt) as f64)))?,
+                            &choices,
+                        ) {
+                            return Err($crate::error::FloodcrowdError::invalid(
+                                concat!($table, ".", stringify!($field)),
+                                $crate::params::ParamValue::toml(v),
+                                want,
+                            ));
+                        }
+                    }
+                )*
+                Ok(())
+            }
+        }
+    };
     (
         $(#[$smeta:meta])*
         pub struct $name:ident in $table:literal via $wire:ident {
@@ -265,11 +356,7 @@ macro_rules! declare_params {
                         group: $gname,
                         name: stringify!($field),
                         kind: <$fty as $crate::params::ParamValue>::KIND,
-                        choices: {
-                            let mut c: Vec<&'static str> = <$fty as $crate::params::ParamValue>::choices();
-                            $( c = vec![$($choice),*]; )?
-                            c
-                        },
+                        choices: $crate::__param_choices!($fty $(, [$($choice),*])?),
                         default: $crate::params::ParamValue::toml(&d.$group.$field),
                         unit: $unit,
                         doc: $doc.trim(),
@@ -286,11 +373,7 @@ macro_rules! declare_params {
             pub fn check(&self) -> $crate::error::Result<()> {
                 $($(
                     {
-                        let choices: Vec<&'static str> = {
-                            let mut c: Vec<&'static str> = <$fty as $crate::params::ParamValue>::choices();
-                            $( c = vec![$($choice),*]; )?
-                            c
-                        };
+                        let choices: Vec<&'static str> = $crate::__param_choices!($fty $(, [$($choice),*])?);
                         let v = &self.$group.$field;
                         if let Err(want) = $crate::params::check_value(
                             v,
@@ -311,5 +394,17 @@ macro_rules! declare_params {
                 Ok(())
             }
         }
+    };
+}
+
+/// The choices of a parameter: those its declaration lists, else its type's.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __param_choices {
+    ($fty:ty) => {
+        <$fty as $crate::params::ParamValue>::choices()
+    };
+    ($fty:ty, [$($c:literal),*]) => {
+        vec![$($c),*]
     };
 }

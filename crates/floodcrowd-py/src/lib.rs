@@ -16,6 +16,7 @@ fn _floodcrowd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     world::register(m)?;
     nav::register(m)?;
+    m.add_function(wrap_pyfunction!(parameter_schema, m)?)?;
     m.add_function(wrap_pyfunction!(xia_incipient, m)?)?;
     m.add_function(wrap_pyfunction!(hazard_rating, m)?)?;
     m.add_function(wrap_pyfunction!(depth_map, m)?)?;
@@ -83,4 +84,32 @@ fn depth_map<'py>(
     let vel = vec![glam::Vec3::ZERO; pos.len()];
     let (depth, _, _) = cell_columns(&pos, &vel, &keep, spacing, glam::Vec2::new(origin.0, origin.1), cell, nx, ny);
     PyArray1::from_vec(py, depth).reshape([ny, nx])
+}
+
+/// Every declared parameter of the scenario format (core `params`): a list of
+/// dicts with table, group, name, kind (float, int, bool, choice), choices,
+/// default (a TOML literal), unit, doc and the bounds ge, gt, le, lt (None where
+/// unbounded). The Python scenario models and docs/scenario-format.md's
+/// parameter tables are made from it.
+#[pyfunction]
+fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
+    use floodcrowd_core::{agents::AgentModel, hazard::HazardParams};
+    let mut out = Vec::new();
+    for p in AgentModel::schema().into_iter().chain(HazardParams::schema()) {
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("table", p.table)?;
+        d.set_item("group", p.group)?;
+        d.set_item("name", p.name)?;
+        d.set_item("kind", p.kind)?;
+        d.set_item("choices", p.choices)?;
+        d.set_item("default", p.default)?;
+        d.set_item("unit", p.unit)?;
+        d.set_item("doc", p.doc)?;
+        d.set_item("ge", p.ge)?;
+        d.set_item("gt", p.gt)?;
+        d.set_item("le", p.le)?;
+        d.set_item("lt", p.lt)?;
+        out.push(d);
+    }
+    Ok(out)
 }

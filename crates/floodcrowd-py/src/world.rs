@@ -455,6 +455,11 @@ impl PyWorld {
         serde_json::to_string(&self.inner.params).unwrap_or_default()
     }
 
+    /// The agent model as the core resolved it (the flat `[agent_model]` table), as JSON text.
+    fn agent_model_json(&self) -> String {
+        serde_json::to_string(&self.inner.agent_model).unwrap_or_default()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "World(particles={}, boundary={}, t={:.4} s, steps={})",

@@ -67,19 +67,19 @@ pub fn look_around(
     m: &AgentModel,
 ) -> u64 {
     let x = agents.pos[i];
-    let e = m.eye_height * agents.height[i];
+    let e = m.perception.eye_height * agents.height[i];
     let eye = x.z + e;
     let h = agents.heading[i];
-    let fov = m.field_of_view.to_radians();
+    let fov = m.perception.field_of_view.to_radians();
     let mut seen = 0u64;
-    for r in 0..m.rays {
-        let a = if m.rays == 1 { 0.0 } else { -0.5 * fov + fov * r as f64 / (m.rays - 1) as f64 };
+    for r in 0..m.perception.rays {
+        let a = if m.perception.rays == 1 { 0.0 } else { -0.5 * fov + fov * r as f64 / (m.perception.rays - 1) as f64 };
         let dir = DVec2::from_angle(a).rotate(h);
         let step = 0.5;
         let mut prev = x.truncate();
         let mut s = step;
         let mut horizon = f64::NEG_INFINITY;
-        while s <= m.sight_range + 1e-9 {
+        while s <= m.perception.sight_range + 1e-9 {
             let p = x.truncate() + dir * s;
             if !clear_of_walls(walls, prev, p) {
                 break;
@@ -187,7 +187,7 @@ pub fn crowd_density(agents: &Agents, index: &AgentIndex, radius: f64) -> Vec<f6
 /// The share of the active force left at crowd density `rho` [persons/m²]:
 /// 1 up to `density_slow`, falling linearly to 0 at `density_stop` (SPEC §S5.5).
 pub fn density_factor(rho: f64, m: &AgentModel) -> f64 {
-    ((m.density_stop - rho) / (m.density_stop - m.density_slow)).clamp(0.0, 1.0)
+    ((m.density.density_stop - rho) / (m.density.density_stop - m.density.density_slow)).clamp(0.0, 1.0)
 }
 
 /// Local scan (Fig. 6): from the desired direction `e`, try directions
@@ -195,13 +195,13 @@ pub fn density_factor(rho: f64, m: &AgentModel) -> f64 {
 /// (smallest angle) whose look-ahead segment of `scan_distance` meets no other
 /// body and no wall, or `e` itself when all are blocked.
 pub fn local_scan(agents: &Agents, i: usize, e: DVec2, index: &AgentIndex, walls: &Walls, m: &AgentModel) -> DVec2 {
-    if m.scan_angle <= 0.0 || e == DVec2::ZERO {
+    if m.density.scan_angle <= 0.0 || e == DVec2::ZERO {
         return e;
     }
     let x = agents.pos[i].truncate();
     // the planned path already keeps off the walls up to the next waypoint: look no further than it
     let to_wp = agents.path[i].get(agents.next[i]).map_or(f64::INFINITY, |w| (*w - x).length());
-    let look = m.scan_distance.min(to_wp.max(0.3));
+    let look = m.density.scan_distance.min(to_wp.max(0.3));
     let ri = agents.radius[i];
     // the bodies within reach, as (offset from x, squared clearance (R_i + R_j)²);
     // a stack buffer (a dense crowd has ~15 here), spilling to the heap beyond it
@@ -243,7 +243,7 @@ pub fn local_scan(agents: &Agents, i: usize, e: DVec2, index: &AgentIndex, walls
         }
         clear_of_walls(walls, x, x + d * (look + ri))
     };
-    let steps = ((m.scan_angle / 10.0).floor() as usize).min(SCAN_STEPS.len() - 1);
+    let steps = ((m.density.scan_angle / 10.0).floor() as usize).min(SCAN_STEPS.len() - 1);
     for (k, &(c, s)) in SCAN_STEPS.iter().enumerate().take(steps + 1) {
         // right (clockwise) first, then left, as in Fig. 6
         for sgn in [-1.0, 1.0] {
@@ -401,7 +401,8 @@ mod tests {
         assert_eq!(look_around(&a, 0, &zones, &Walls::default(), &hill, &m) & 1, 0);
         // a refuge on a hilltop 3 m up (twice the eye height), across open rising
         // ground, is seen; behind the brow of a higher hill it is not
-        let m = AgentModel { sight_range: 25.0, ..AgentModel::default() };
+        let mut m = AgentModel::default();
+        m.perception.sight_range = 25.0;
         let refuge = vec![square(16.0, -1.0, 2.0, 10)];
         let slope = |x: f64, _: f64| (0.3 * (x - 5.0)).clamp(0.0, 3.0);
         assert_eq!(look_around(&a, 0, &refuge, &Walls::default(), &slope, &m), 1, "the hilltop refuge is in sight");

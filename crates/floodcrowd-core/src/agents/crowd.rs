@@ -344,7 +344,9 @@ impl Agents {
         let mut k = self.next[i];
         // a waypoint is passed when the agent is near it, or beyond the line
         // through it across the next leg (pushed past it by the crowd)
-        while k + 1 < path.len() && ((path[k] - x).length() < model.waypoint_tolerance || (x - path[k]).dot(path[k + 1] - path[k]) > 0.0) {
+        while k + 1 < path.len()
+            && ((path[k] - x).length() < model.routing.waypoint_tolerance || (x - path[k]).dot(path[k + 1] - path[k]) > 0.0)
+        {
             k += 1;
         }
         self.next[i] = k;
@@ -514,7 +516,9 @@ impl AgentIndex {
     fn build_lists(&mut self) {
         const CHUNK: usize = 256;
         let r = self.grid.cell_size();
-        let chunks: Vec<(Vec<u32>, Vec<(u32, f32)>)> = (0..self.active.len().div_ceil(CHUNK))
+        // per chunk of slots: the list length of each agent, and the lists back to back
+        type Chunk = (Vec<u32>, Vec<(u32, f32)>);
+        let chunks: Vec<Chunk> = (0..self.active.len().div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let (mut counts, mut items) = (Vec::with_capacity(CHUNK), Vec::with_capacity(CHUNK * 16));
@@ -620,10 +624,15 @@ pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &
     out.clear();
     out.resize(n, DVec3::ZERO);
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
-    let reach = 2.0 * r_max + model.interaction_cutoff;
-    let (a_s, b_s, k_b, kappa, lam) =
-        (model.repulsion_strength, model.repulsion_range, model.body_stiffness, model.body_friction, model.anisotropy);
-    let cutoff = model.interaction_cutoff;
+    let reach = 2.0 * r_max + model.social.interaction_cutoff;
+    let (a_s, b_s, k_b, kappa, lam) = (
+        model.social.repulsion_strength,
+        model.social.repulsion_range,
+        model.social.body_stiffness,
+        model.social.body_friction,
+        model.social.anisotropy,
+    );
+    let cutoff = model.social.interaction_cutoff;
     out.par_iter_mut().enumerate().for_each(|(i, f)| {
         if !agents.state[i].is_active() {
             return;
@@ -772,7 +781,7 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
     let m = inp.model;
     let dt = inp.dt;
     let n = agents.len();
-    let decay = m.decay.powf(dt);
+    let decay = m.social.decay.powf(dt);
     let results: Vec<(DVec3, DVec3)> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -790,7 +799,7 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
                 // stopped by the crowd density (SPEC §S5.5): no active force, carried by
                 // the crowd traction only; the feet still hold against the water's load
                 let mut fa = -DVec3::new(agents.water_force[i].x, agents.water_force[i].y, 0.0);
-                let cap = m.ground_friction * normal;
+                let cap = m.body.ground_friction * normal;
                 if fa.length() > cap {
                     fa *= cap / fa.length();
                 }
@@ -812,20 +821,20 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
                     DVec3::ZERO
                 };
                 let fw = DVec3::new(agents.water_force[i].x, agents.water_force[i].y, 0.0);
-                let mut fa = (vdes - vh) * (mass / m.tau) - fw;
-                let cap = m.ground_friction * normal;
+                let mut fa = (vdes - vh) * (mass / m.social.tau) - fw;
+                let cap = m.body.ground_friction * normal;
                 if fa.length() > cap {
                     fa *= cap / fa.length();
                 }
                 f += fa;
-                if m.casual_force > 0.0 {
-                    let r = m.casual_force * hash_uniform(inp.seed, agents.id[i], inp.step, 0).sqrt();
+                if m.social.casual_force > 0.0 {
+                    let r = m.social.casual_force * hash_uniform(inp.seed, agents.id[i], inp.step, 0).sqrt();
                     let th = std::f64::consts::TAU * hash_uniform(inp.seed, agents.id[i], inp.step, 1);
                     f += DVec3::new(r * th.cos(), r * th.sin(), 0.0);
                 }
             } else if st == AgentState::Unstable {
                 // Coulomb friction of a fallen body, never reversing the motion within a step
-                let fric = m.ground_friction * normal;
+                let fric = m.body.ground_friction * normal;
                 let sp = (vh + f * (dt / mass)).length();
                 if sp > 1e-12 {
                     let dir = (vh + f * (dt / mass)) / sp;
@@ -852,7 +861,7 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
 /// model.sensing_time` into `depth` and `flow`, first-order,
 /// `x += (1 − e^(−dt/τ)) (x_sensed − x)`, starting from the first sample.
 pub fn sense_filter(agents: &mut Agents, model: &AgentModel, dt: f64) {
-    let a = if model.sensing_time > 0.0 { 1.0 - (-dt / model.sensing_time).exp() } else { 1.0 };
+    let a = if model.body.sensing_time > 0.0 { 1.0 - (-dt / model.body.sensing_time).exp() } else { 1.0 };
     for i in 0..agents.len() {
         if !agents.state[i].is_active() {
             continue; // what a person felt when they left, or became safe, stays as it was
@@ -892,7 +901,7 @@ pub fn update_states(
         }
         let d = agents.depth[i];
         let u = agents.flow[i].truncate().length();
-        let hr = if d >= model.wet_depth { hazard_rating(d, u, land) } else { 0.0 };
+        let hr = if d >= model.body.wet_depth { hazard_rating(d, u, land) } else { 0.0 };
         agents.hazard[i] = hr;
         agents.max_hazard[i] = agents.max_hazard[i].max(hr);
         let mut change = |agents: &mut Agents, to: AgentState, cause: String| {
@@ -909,7 +918,7 @@ pub fn update_states(
             continue;
         }
         // hysteresis: in water from wet_depth on, out of it only below half of it
-        let wet = if st == AgentState::Walking { d >= model.wet_depth } else { d >= 0.5 * model.wet_depth };
+        let wet = if st == AgentState::Walking { d >= model.body.wet_depth } else { d >= 0.5 * model.body.wet_depth };
         let inc = xia.incipient(agents.height[i], agents.mass[i], d);
         let verdict = if wet { classify(inc, u) } else { Instability::Stable };
         // the cause text is made only when the state changes (not per agent per step)
@@ -936,13 +945,13 @@ pub fn update_states(
         if !st.is_upright() {
             if verdict == Instability::Stable {
                 agents.stable_for[i] += dt;
-                if agents.stable_for[i] >= model.recovery_time {
+                if agents.stable_for[i] >= model.body.recovery_time {
                     agents.stable_for[i] = 0.0;
                     let to = if wet { AgentState::Wading } else { AgentState::Walking };
                     change(
                         agents,
                         to,
-                        format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {}", model.recovery_time, thresholds()),
+                        format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {}", model.body.recovery_time, thresholds()),
                     );
                     recovered.push(i);
                 }
@@ -966,7 +975,7 @@ pub fn update_states(
             continue;
         }
         if let Some(g) = agents.goal[i] {
-            if (agents.pos[i].truncate() - g).length() <= model.goal_tolerance {
+            if (agents.pos[i].truncate() - g).length() <= model.routing.goal_tolerance {
                 let (to, what) = match agents.arrival[i] {
                     super::crowd::Arrival::Safe => (AgentState::Safe, "reached its safe goal"),
                     super::crowd::Arrival::Exit => (AgentState::Exited, "left through its exit"),
@@ -1014,7 +1023,8 @@ mod tests {
         a.vel[0] = DVec3::new(0.3, -0.2, 0.0);
         a.vel[1] = DVec3::new(-0.4, 0.5, 0.0);
         // isotropic, so the social term is symmetric too
-        let model = AgentModel { anisotropy: 1.0, ..AgentModel::default() };
+        let mut model = AgentModel::default();
+        model.social.anisotropy = 1.0;
         let mut out = Vec::new();
         let index = AgentIndex::build(&a, 1.1);
         crowd_forces(&a, &index, &Walls::default(), &model, &[DVec2::ZERO; 2], 0.01, &mut out);
@@ -1026,7 +1036,8 @@ mod tests {
     fn a_lone_walker_reaches_its_free_speed_and_decay_stops_an_idle_one() {
         let mut a = Agents::default();
         a.push(&spec(0.0, 0.0), 0.0);
-        let model = AgentModel { casual_force: 0.0, ..AgentModel::default() };
+        let mut model = AgentModel::default();
+        model.social.casual_force = 0.0;
         let ground = |_: f64, _: f64| 0.0;
         for step in 0..500 {
             let inp = StepInputs { model: &model, ground: &ground, gravity: 9.81, seed: 1, step, time: 0.0, dt: 0.01 };
@@ -1040,7 +1051,7 @@ mod tests {
             let inp = StepInputs { model: &model, ground: &ground, gravity: 9.81, seed: 1, step, time: 0.0, dt: 0.01 };
             step_agents(&mut a, &[DVec2::ZERO], &[0.0], &inp);
         }
-        assert!((a.vel[0].x / v0 - model.decay).abs() < 1e-9, "decayed to {}", a.vel[0].x / v0);
+        assert!((a.vel[0].x / v0 - model.social.decay).abs() < 1e-9, "decayed to {}", a.vel[0].x / v0);
     }
 
     #[test]

@@ -47,41 +47,42 @@ use serde::{Deserialize, Serialize};
 /// Most disappearance points found from the flow per refresh (given drains come on top).
 pub const MAX_POINTS: usize = 8;
 
-/// Detector thresholds and the map cell (SPEC §S7 names).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct HazardParams {
-    /// Map cell edge [m].
-    pub cell: f32,
-    /// DivergenceL: lower end of the whirlpool warning interval [1/s].
-    pub divergence_low: f32,
-    /// DivergenceH: upper end of the whirlpool warning interval [1/s].
-    pub divergence_high: f32,
-    /// DetectionR: a disappearance point must lie this close [m].
-    pub detection_radius: f32,
-    /// Rotation criterion: least mean tangential speed of the water round a
-    /// disappearance point, over the disc of DetectionR [m/s].
-    pub swirl_speed: f32,
-    /// FallLimit: downward speed that signals a fall [m/s].
-    pub fall_limit: f32,
-    /// DropLimit: fall of the surface along the flow that signals a drop [m].
-    pub drop_limit: f32,
-    /// How often the fields are refreshed in a run [s].
-    pub interval: f32,
+crate::declare_params! {
+    /// Detector thresholds and the map cell (`[hazard]`, SPEC §S7 names).
+    pub struct HazardParams in "hazard" {
+        /// Map cell edge of the hazard fields
+        cell: f32 = 1.0, unit "m", gt 0.0;
+        /// DivergenceL: lower end of the whirlpool warning interval (below divergence_high)
+        divergence_low: f32 = -4.0, unit "1/s";
+        /// DivergenceH: upper end of the whirlpool warning interval (of the depth-averaged flow)
+        divergence_high: f32 = -0.1, unit "1/s";
+        /// DetectionR: a disappearance point must lie this close
+        detection_radius: f32 = 2.0, unit "m", gt 0.0;
+        // over the disc of DetectionR
+        /// Rotation criterion: least mean tangential speed of the water round a disappearance point
+        swirl_speed: f32 = 0.15, unit "m/s", ge 0.0;
+        /// FallLimit: downward speed that signals a fall
+        fall_limit: f32 = 0.5, unit "m/s", ge 0.0;
+        /// DropLimit: fall of the surface along the flow that signals a drop
+        drop_limit: f32 = 0.3, unit "m", ge 0.0;
+        /// How often the hazard fields are refreshed in a run
+        interval: f32 = 1.0, unit "s", gt 0.0;
+    }
 }
 
-impl Default for HazardParams {
-    fn default() -> Self {
-        HazardParams {
-            cell: 1.0,
-            divergence_low: -4.0,
-            divergence_high: -0.1,
-            detection_radius: 2.0,
-            swirl_speed: 0.15,
-            fall_limit: 0.5,
-            drop_limit: 0.3,
-            interval: 1.0,
+impl HazardParams {
+    /// Check every value (declared bounds, then the window's order); errors name
+    /// the field under `hazard.`.
+    pub fn validate(&self) -> crate::error::Result<()> {
+        self.check()?;
+        if self.divergence_low >= self.divergence_high {
+            return Err(crate::error::FloodcrowdError::invalid(
+                "hazard.divergence_low",
+                self.divergence_low,
+                format!("a value below hazard.divergence_high = {} [1/s]", self.divergence_high),
+            ));
         }
+        Ok(())
     }
 }
 

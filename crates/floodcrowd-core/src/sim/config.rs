@@ -131,6 +131,7 @@ impl WorldConfig {
             }
         }
         self.agent_model.validate()?;
+        self.hazard.validate()?;
         for (i, z) in self.safe_zones.iter().enumerate() {
             if z.polygon.len() < 3 || z.polygon.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
                 return Err(FloodcrowdError::invalid(

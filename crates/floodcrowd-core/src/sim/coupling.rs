@@ -375,7 +375,7 @@ pub fn settle_dfsph_contacts(
             let w = if own > 1e-6 { ((1.0 - union_phi[j]) / own).min(1.0) } else { 1.0 };
             jimp += (t.n * (mass * k * tables.grad(t.q.abs()) * w)).as_dvec3();
         }
-        match model.buoyancy {
+        match model.body.buoyancy {
             BuoyancyModel::Physical => {
                 let mut out = Vec::with_capacity(ts.len());
                 spread(&mut out, ts, &[], -jimp, mass);
@@ -492,10 +492,11 @@ pub fn exchange(
             let (depth, flow) = (&sensed[i].0, sensed[i].1);
             let ring = &sensed[i].2;
             let v_body = agents.vel[i];
-            match model.buoyancy {
+            match model.body.buoyancy {
                 BuoyancyModel::Physical => {
                     let lift = body::buoyancy(agents.height[i], agents.mass[i], *depth, w.rho0 as f64) * (w.g as f64 / body::G);
-                    let drag = body::drag(agents.radius[i], agents.height[i], *depth, flow, v_body, w.rho0 as f64, model.drag_coefficient);
+                    let drag =
+                        body::drag(agents.radius[i], agents.height[i], *depth, flow, v_body, w.rho0 as f64, model.body.drag_coefficient);
                     let target = drag + DVec3::Z * lift;
                     // the water gets −target in all: −f_c is already on the body, spread the rest
                     let corr = target + f_c;
@@ -508,7 +509,7 @@ pub fn exchange(
                     for t in ts {
                         let j = t.j as usize;
                         let q = t.q.max(0.0);
-                        let k = agents.mass[i] as f32 * model.paper_coefficient as f32 * (w.mass / w.rho[j]) * lap_c * (w.h - q);
+                        let k = agents.mass[i] as f32 * model.body.paper_coefficient as f32 * (w.mass / w.rho[j]) * lap_c * (w.h - q);
                         let f = (w.vel[j] - c.v) * k;
                         f_b += f.as_dvec3();
                         out.push((t.j, -f / w.mass));
@@ -699,7 +700,7 @@ pub fn project_out(
     let cols = columns(agents, h);
     let eps = 1e-4 * h;
     let mut moved = 0;
-    let physical = model.buoyancy == BuoyancyModel::Physical;
+    let physical = model.body.buoyancy == BuoyancyModel::Physical;
     for (i, c) in cols.iter().enumerate() {
         let Some(c) = c else { continue };
         let e = c.r + h;

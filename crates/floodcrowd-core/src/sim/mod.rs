@@ -231,8 +231,11 @@ impl World {
         let outlets =
             config.outlets.iter().enumerate().map(|(i, o)| o.validate(i).map(|(a, s)| (o.clone(), a, s))).collect::<Result<Vec<_>>>()?;
         let model = config.agent_model.clone();
-        let method: Method =
-            model.path_method.parse().map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.path_method, e))?;
+        let method: Method = model
+            .routing
+            .path_method
+            .parse()
+            .map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.routing.path_method, e))?;
         let land = model.land_use()?;
         let (agents, navmesh, walls) = build_agents(&config, &solids, &model, method)?;
         let mut water = water;
@@ -342,7 +345,7 @@ impl World {
         let dt = if water_world {
             self.water_step(max_dt)?
         } else {
-            let mut dt = self.agent_model.dt as f32;
+            let mut dt = self.agent_model.social.dt as f32;
             if let Some(m) = max_dt {
                 if m > 0.0 {
                     dt = dt.min(m);
@@ -370,7 +373,7 @@ impl World {
         // tactical layer (SPEC §S11.5): replan agents pushed off their legs
         if let Some(mesh) = &self.navmesh {
             // at most once per target interval each, so that sidestepping in a crowd does not replan every step
-            let (tol, every) = (self.agent_model.replan_distance, self.agent_model.target_interval);
+            let (tol, every) = (self.agent_model.routing.replan_distance, self.agent_model.perception.target_interval);
             let now = self.time;
             let off: Vec<usize> =
                 (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
@@ -386,8 +389,10 @@ impl World {
         // one neighbour index of the active agents serves every query of this step before integration
         let m = &self.agent_model;
         let r_max = self.agents.radius.iter().cloned().fold(0.0, f64::max);
-        let reach =
-            (2.0 * r_max + m.interaction_cutoff).max(m.communication_radius).max(m.density_radius).max(m.scan_distance + 2.0 * r_max);
+        let reach = (2.0 * r_max + m.social.interaction_cutoff)
+            .max(m.perception.communication_radius)
+            .max(m.density.density_radius)
+            .max(m.density.scan_distance + 2.0 * r_max);
         let index = AgentIndex::build(&self.agents, reach);
         self.strategic(dt, &index);
         let dirs = self.operational(dt, &index);
@@ -417,7 +422,7 @@ impl World {
             dt,
         };
         step_agents(&mut self.agents, &dirs, &lift, &inp);
-        self.last_overlap = separate_bodies(&mut self.agents, model.max_overlap, 4);
+        self.last_overlap = separate_bodies(&mut self.agents, model.social.max_overlap, 4);
         let b = solids.domain.bounds;
         // out of the domain, or carried (not walking) into an outlet buffer: out of the simulated reach
         let outlets = &self.outlets;
@@ -446,7 +451,7 @@ impl World {
     fn strategic(&mut self, dt: f64, index: &AgentIndex) {
         use crate::agents::behaviour::{choose_target, look_around, share_knowledge, zone_point};
         let Some(mesh) = &self.navmesh else { return };
-        let period = self.agent_model.target_interval;
+        let period = self.agent_model.perception.target_interval;
         let due = (self.time / period).floor() != ((self.time + dt) / period).floor() || self.step_count == 0;
         if !due {
             return;
@@ -458,7 +463,7 @@ impl World {
         // one routing filter for this interval (eq. 14 costs, impassable polygons)
         let filter = self.route_filter(mesh);
         // tactical: a path that now crosses an impassable polygon is replanned
-        if m.hazard_routing && self.hazard.is_some() {
+        if m.routing.hazard_routing && self.hazard.is_some() {
             for i in 0..n {
                 if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 {
                     continue;
@@ -481,7 +486,7 @@ impl World {
         for (k, &i) in look.iter().enumerate() {
             self.agents.known[i] |= seen[k];
         }
-        share_knowledge(&mut self.agents, index, m.communication_radius);
+        share_knowledge(&mut self.agents, index, m.perception.communication_radius);
         let points: Vec<DVec2> = self.safe_zones.iter().map(zone_point).collect();
         // who heads where, kept up to date as targets change below
         let mut heading_to = vec![0u32; self.safe_zones.len()];
@@ -524,10 +529,10 @@ impl World {
     /// it per agent ([`RouteFilter::for_agent`]).
     fn route_filter(&self, mesh: &NavMesh) -> RouteFilter {
         let m = &self.agent_model;
-        if !m.hazard_routing {
-            return RouteFilter { base: QueryFilter::uniform(mesh.len()), water: Vec::new(), wet_depth: m.wet_depth };
+        if !m.routing.hazard_routing {
+            return RouteFilter { base: QueryFilter::uniform(mesh.len()), water: Vec::new(), wet_depth: m.body.wet_depth };
         }
-        let base = if m.route_alpha > 0.0 || m.route_beta > 0.0 {
+        let base = if m.routing.route_alpha > 0.0 || m.routing.route_beta > 0.0 {
             let people: Vec<DVec2> =
                 (0..self.agents.len()).filter(|&i| self.agents.state[i].is_active()).map(|i| self.agents.pos[i].truncate()).collect();
             QueryFilter::from_crowd_and_water(
@@ -535,8 +540,8 @@ impl World {
                 &people,
                 &self.water.pos,
                 &self.water.vel,
-                m.route_alpha,
-                m.route_beta,
+                m.routing.route_alpha,
+                m.routing.route_beta,
                 self.params.spacing as f64,
             )
         } else {
@@ -577,7 +582,7 @@ impl World {
                 })
                 .collect(),
         };
-        RouteFilter { base, water, wet_depth: m.wet_depth }
+        RouteFilter { base, water, wet_depth: m.body.wet_depth }
     }
 
     /// Operational layer (SPEC §S5.5, §S7): desired directions after the density
@@ -586,12 +591,12 @@ impl World {
         use crate::agents::behaviour::{crowd_density, density_factor, drop_escape, local_scan, whirlpool_avoid};
         let n = self.agents.len();
         let m = self.agent_model.clone();
-        let dens = crowd_density(&self.agents, index, m.density_radius);
+        let dens = crowd_density(&self.agents, index, m.density.density_radius);
         let mut replan = Vec::new();
         for i in 0..n {
             let was = self.agents.jammed[i];
             self.agents.density[i] = dens[i];
-            self.agents.jammed[i] = self.agents.state[i].is_upright() && dens[i] >= m.density_stop;
+            self.agents.jammed[i] = self.agents.state[i].is_upright() && dens[i] >= m.density.density_stop;
             if was && !self.agents.jammed[i] {
                 replan.push(i); // the density fell below the threshold again: re-plan and resume
             }
@@ -606,7 +611,7 @@ impl World {
         let mut dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, &m)).collect();
         // agents that seek safety but know no zone explore: along their heading,
         // turning away from walls, drifting a little once per target interval
-        let period = m.target_interval;
+        let period = m.perception.target_interval;
         let new_interval = (self.time / period).floor() != ((self.time + _dt) / period).floor();
         for i in 0..n {
             if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright()
@@ -620,7 +625,7 @@ impl World {
         }
         // hazard strategies (perceived within the reaction distance)
         if let Some(hz) = &self.hazard {
-            let r2 = (m.reaction_distance * m.reaction_distance) as f32;
+            let r2 = (m.hazard_response.reaction_distance * m.hazard_response.reaction_distance) as f32;
             for i in 0..n {
                 self.agents.reacting[i] = 0;
                 if !self.agents.state[i].is_upright() {
@@ -634,7 +639,7 @@ impl World {
                         .filter(|&c| flags[c] && (hz.center(c) - xf).length_squared() <= r2)
                         .min_by(|&a, &b| (hz.center(a) - xf).length_squared().total_cmp(&(hz.center(b) - xf).length_squared()))
                 };
-                if m.drop_strategy {
+                if m.hazard_response.drop_strategy {
                     // a level drop perceived now, or remembered for `hazard_memory` while
                     // within the reaction distance of it: the fall of the bed stays when
                     // the water over it thins and the flags go (level_drop: the flags
@@ -643,7 +648,7 @@ impl World {
                         self.agents.drop_seen[i] = Some((hz.center(k).as_dvec2(), self.time));
                     }
                     let remembered = self.agents.drop_seen[i]
-                        .filter(|&(c, seen)| self.time - seen <= m.hazard_memory && (c - x).length_squared() <= r2 as f64);
+                        .filter(|&(c, seen)| self.time - seen <= m.hazard_response.hazard_memory && (c - x).length_squared() <= r2 as f64);
                     if let Some((c, _)) = remembered {
                         let u = self.agents.flow[i].truncate().try_normalize().unwrap_or(DVec2::X);
                         let side = u.perp();
@@ -656,14 +661,14 @@ impl World {
                         continue;
                     }
                 }
-                if m.whirlpool_strategy {
+                if m.hazard_response.whirlpool_strategy {
                     // a whirlpool perceived now (the area of the nearest flagged cell), or remembered
                     if let Some(k) = nearest(&hz.whirlpool) {
                         let centre = hz.points[hz.whirlpool_point[k] as usize];
                         self.agents.whirlpool_seen[i] = Some((centre.as_dvec2(), hz.detection_radius as f64, self.time));
                     }
                     if let Some((centre, radius, seen)) = self.agents.whirlpool_seen[i] {
-                        if self.time - seen <= m.hazard_memory {
+                        if self.time - seen <= m.hazard_response.hazard_memory {
                             // escape inside the area, walk round it outside
                             let e = whirlpool_avoid(x, centre, radius, self.agents.flow[i], dirs[i]);
                             if e != dirs[i] {
@@ -676,7 +681,7 @@ impl World {
             }
         }
         // local scan and the density slowdown
-        if m.scan_angle > 0.0 {
+        if m.density.scan_angle > 0.0 {
             let scanned: Vec<DVec2> =
                 (0..n)
                     .into_par_iter()
@@ -1099,7 +1104,7 @@ impl World {
         let (depth, vel, _) =
             crate::hazard::column::cell_columns(&w.pos, &w.vel, &keep, self.params.spacing, b.min.truncate(), cell, nx, ny);
         let speed: Vec<f32> = vel.iter().map(|v| v.truncate().length()).collect();
-        let wet = self.agent_model.wet_depth;
+        let wet = self.agent_model.body.wet_depth;
         let hr = depth
             .iter()
             .zip(&speed)
@@ -1177,10 +1182,10 @@ fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, metho
     // the jam stop must be reachable by these bodies (SPEC §S5.5, issue 13)
     let r_mean = config.agents.iter().map(|a| a.radius).sum::<f64>() / config.agents.len() as f64;
     let packing = 1.0 / (2.0 * 3f64.sqrt() * r_mean * r_mean);
-    if model.density_stop >= packing {
+    if model.density.density_stop >= packing {
         return Err(FloodcrowdError::invalid(
             "agent_model.density_stop",
-            model.density_stop,
+            model.density.density_stop,
             format!("a density below {packing:.2} persons/m², the densest packing of bodies of the mean radius {r_mean:.3} m (a jam stop above it can never act)"),
         ));
     }
@@ -1225,7 +1230,7 @@ fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, metho
     }
     let walls = Walls::new(
         mesh.walls.clone(),
-        (2.0 * config.agents.iter().map(|a| a.radius).fold(0.0, f64::max) + model.interaction_cutoff).max(1.0),
+        (2.0 * config.agents.iter().map(|a| a.radius).fold(0.0, f64::max) + model.social.interaction_cutoff).max(1.0),
     );
     Ok((agents, Some(mesh), walls))
 }

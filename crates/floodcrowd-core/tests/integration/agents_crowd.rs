@@ -139,6 +139,6 @@ fn a_jam_forms_in_a_packed_crowd_and_releases_as_it_thins() {
         w.agents.len(),
         w.time
     );
-    assert!(peak >= w.agent_model.density_stop && first >= 10, "peak {peak:.2}, {first} jammed");
+    assert!(peak >= w.agent_model.density.density_stop && first >= 10, "peak {peak:.2}, {first} jammed");
     assert!(w.agents.jammed.iter().all(|&j| !j) && released >= first);
 }

@@ -1,0 +1,58 @@
+"""One declaration per parameter (issue 14): the core declares [agent_model]
+and [hazard]; the Python models, the core's own validation and
+docs/scenario-format.md all come from it, and this test fails when they drift."""
+
+import json
+import re
+
+import floodcrowd
+import pytest
+from conftest import ROOT
+from floodcrowd._floodcrowd import World, parameter_schema
+from floodcrowd.scenario import AgentModelSpec, HazardSpec, parameter_tables_markdown
+
+BASE = {"run": {"duration": 0.1}, "domain": {"min": [0, 0, 0], "max": [4, 4, 2]}, "agents": [{"positions": [[1.0, 1.0]], "goal": [3.0, 3.0]}]}
+
+
+def test_docs_tables_are_the_declaration():
+    text = (ROOT / "docs" / "scenario-format.md").read_text()
+    m = re.search(r"<!-- BEGIN GENERATED: floodcrowd params -->\n(.*)<!-- END GENERATED: floodcrowd params -->", text, re.S)
+    assert m, "docs/scenario-format.md lost its generated section"
+    assert m.group(1) == parameter_tables_markdown(), "docs/scenario-format.md disagrees with the core's declarations: run `floodcrowd params`"
+
+
+def test_python_models_carry_the_declared_defaults_and_bounds():
+    rows = parameter_schema()
+    am, hz = AgentModelSpec.model_fields, HazardSpec.model_fields
+    assert {p["name"] for p in rows if p["table"] == "agent_model"} == set(am)
+    assert {p["name"] for p in rows if p["table"] == "hazard"} == set(hz)
+    # the defaults the core uses when a key is left out are the Python defaults
+    sc = floodcrowd.load_scenario(BASE)
+    core = json.loads(World(json.dumps(sc.world_config())).agent_model_json())
+    for k, v in sc.agent_model.model_dump().items():
+        assert core[k] == pytest.approx(v) if isinstance(v, float) else core[k] == v, k
+
+
+@pytest.mark.parametrize("key,value,fault", [("decay", 1.5, "< 1"), ("rays", 0, ">= 1"), ("path_method", "zigzag", "one of"), ("eye_height", 1.2, "<= 1")])
+def test_the_core_checks_its_own_declaration(key, value, fault):
+    """Bypassing the Python layer, the core refuses the same values, naming the field."""
+    sc = floodcrowd.load_scenario(BASE)
+    cfg = sc.world_config()
+    cfg["agent_model"][key] = value
+    with pytest.raises(floodcrowd.FloodcrowdError) as e:
+        World(json.dumps(cfg))
+    assert f"agent_model.{key}" in str(e.value) and fault in str(e.value), str(e.value)
+    # and the Python layer names the same field
+    with pytest.raises(floodcrowd.ScenarioError, match=re.escape(f"agent_model.{key}")):
+        floodcrowd.load_scenario({**BASE, "agent_model": {key: value}})
+
+
+def test_the_core_refuses_unknown_keys():
+    cfg = floodcrowd.load_scenario(BASE).world_config()
+    cfg["agent_model"]["drag_coeficient"] = 1.0
+    with pytest.raises(floodcrowd.FloodcrowdError, match="drag_coeficient"):
+        World(json.dumps(cfg))
+    cfg = floodcrowd.load_scenario(BASE).world_config()
+    cfg["hazard"]["divergence_low"] = 1.0
+    with pytest.raises(floodcrowd.FloodcrowdError, match="hazard.divergence_low"):
+        World(json.dumps(cfg))
