@@ -275,7 +275,8 @@ class WaterSpec(_Model):
     gravity: Vec3 = (0.0, 0.0, -9.81)
     time_step: Union[Literal["adaptive"], float] = "adaptive"
     cfl: float = Field(default=0.4, gt=0, le=1)
-    max_dt: float = Field(default=0.01, gt=0)
+    max_dt: float = Field(default=0.01, gt=0, description="adaptive step: upper bound [s]")
+    min_dt: float = Field(default=1e-7, gt=0, description="adaptive step: floor; a step below it is a blow-up [s]")
     boundary_spacing_factor: float = Field(default=0.7, ge=0.25, le=1.0)
     max_speed: Optional[float] = Field(default=None, gt=0)
     mass: Literal["lattice", "rho0_d3"] = "lattice"
@@ -289,7 +290,7 @@ class WaterSpec(_Model):
     inlets: list[InletSpec] = []
     outlets: list[OutletSpec] = []
 
-    _fin = field_validator("spacing", "stiffness", "sound_speed", "viscosity", "gravity", "cfl", "max_dt", "rest_density")(lambda cls, v: _finite(v))
+    _fin = field_validator("spacing", "stiffness", "sound_speed", "viscosity", "gravity", "cfl", "max_dt", "min_dt", "rest_density")(lambda cls, v: _finite(v))
 
     @field_validator("time_step")
     @classmethod
@@ -582,7 +583,11 @@ class Scenario(_Model):
     def world_config(self, threads: Optional[int] = None) -> dict:
         """The resolved configuration for the core (``floodcrowd._floodcrowd.World``)."""
         w = self.water_or_default
-        ts = {"mode": "adaptive", "cfl": w.cfl, "max_dt": w.max_dt} if w.time_step == "adaptive" else {"mode": "fixed", "dt": float(w.time_step)}
+        ts = (
+            {"mode": "adaptive", "cfl": w.cfl, "max_dt": w.max_dt, "min_dt": w.min_dt}
+            if w.time_step == "adaptive"
+            else {"mode": "fixed", "dt": float(w.time_step)}
+        )
         water = {
             "solver": w.solver,
             "eos": w.eos,

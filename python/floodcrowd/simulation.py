@@ -202,8 +202,12 @@ class AgentView:
         (time [s], agent, x, y, z [m], from, to, cause, depth [m], flow_speed [m/s])."""
         import pandas as pd
 
+        t = self._w.events(start)  # a table of columns from the core
+        names = list(STATES)
+        for k in ("from", "to"):
+            t[k] = pd.Categorical.from_codes(t[k].astype(int), categories=names)
         cols = ["time", "agent", "x", "y", "z", "from", "to", "cause", "depth", "flow_speed"]
-        return pd.DataFrame(self._w.events(start), columns=cols)
+        return pd.DataFrame({k: t[k] for k in cols}, columns=cols)
 
 
 @dataclass

@@ -198,29 +198,26 @@ impl PyWorld {
             .collect()
     }
 
-    /// Events from index `start` on: a list of dicts (time [s], agent, x, y, z [m],
-    /// from, to, cause, depth [m], flow_speed [m/s]).
+    /// Events from index `start` on, as a table of columns (a dict of equal-length
+    /// columns): time [s] `(E,) f64`, agent `(E,) u32`, x, y, z [m] `(E,) f64`,
+    /// from and to `(E,) u8` (state codes, `AGENT_STATES`), cause (list of str),
+    /// depth [m] and flow_speed [m/s] `(E,) f64`.
     #[pyo3(signature = (start=0))]
-    fn events<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        self.inner
-            .events
-            .iter()
-            .skip(start)
-            .map(|e| {
-                let d = PyDict::new(py);
-                d.set_item("time", e.time)?;
-                d.set_item("agent", e.agent)?;
-                d.set_item("x", e.position[0])?;
-                d.set_item("y", e.position[1])?;
-                d.set_item("z", e.position[2])?;
-                d.set_item("from", e.from.name())?;
-                d.set_item("to", e.to.name())?;
-                d.set_item("cause", &e.cause)?;
-                d.set_item("depth", e.depth)?;
-                d.set_item("flow_speed", e.flow_speed)?;
-                Ok(d)
-            })
-            .collect()
+    fn events<'py>(&self, py: Python<'py>, start: usize) -> PyResult<Bound<'py, PyDict>> {
+        let ev = &self.inner.events[start.min(self.inner.events.len())..];
+        let col = |f: &dyn Fn(&floodcrowd_core::agents::Event) -> f64| PyArray1::from_vec(py, ev.iter().map(f).collect::<Vec<f64>>());
+        let d = PyDict::new(py);
+        d.set_item("time", col(&|e| e.time))?;
+        d.set_item("agent", PyArray1::from_vec(py, ev.iter().map(|e| e.agent).collect::<Vec<u32>>()))?;
+        d.set_item("x", col(&|e| e.position[0]))?;
+        d.set_item("y", col(&|e| e.position[1]))?;
+        d.set_item("z", col(&|e| e.position[2]))?;
+        d.set_item("from", PyArray1::from_vec(py, ev.iter().map(|e| e.from as u8).collect::<Vec<u8>>()))?;
+        d.set_item("to", PyArray1::from_vec(py, ev.iter().map(|e| e.to as u8).collect::<Vec<u8>>()))?;
+        d.set_item("cause", ev.iter().map(|e| e.cause.as_str()).collect::<Vec<&str>>())?;
+        d.set_item("depth", col(&|e| e.depth))?;
+        d.set_item("flow_speed", col(&|e| e.flow_speed))?;
+        Ok(d)
     }
 
     /// The latest hazard fields (SPEC §S7) as a dict of `[(ny, nx)]` arrays —
