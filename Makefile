@@ -50,6 +50,8 @@ test-rust:
 
 test-python: build
 	tools/ensure-chromium.sh
+	# the committed stubs of the native module match it (regenerate: tools/gen_stubs.py)
+	$(PY) -m mypy.stubtest floodcrowd._floodcrowd
 	$(PY) -m pytest -q tests
 
 # formatting and lints: rustfmt, clippy (warnings are errors), ruff
