@@ -58,8 +58,8 @@ test-python: build
 lint: $(VENV)/.deps
 	cargo fmt --all --check
 	cargo clippy --workspace --release --all-targets --quiet -- -D warnings
-	$(VENV)/bin/ruff check python tests benchmarks
-	$(VENV)/bin/ruff format --check --quiet python tests benchmarks
+	$(VENV)/bin/ruff check python tests benchmarks tools
+	$(VENV)/bin/ruff format --check --quiet python tests benchmarks tools
 
 test: lint test-rust test-python
 

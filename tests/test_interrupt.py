@@ -22,12 +22,24 @@ SCENE = (
 )
 
 
+def _foreground():
+    """The signal dispositions of a run started from an interactive shell: a
+    suite run in the background (`make test &`, `nohup`) starts its children
+    with SIGINT and SIGHUP ignored, which a run rightly keeps."""
+    for s in (signal.SIGINT, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
+
+
 def _start(tmp_path):
     scen = tmp_path / "long.toml"
     scen.write_text(SCENE)
     out = tmp_path / "run"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_foreground,
     )
     return proc, out
 
@@ -158,3 +170,30 @@ def test_resume_refuses_what_it_cannot_continue(full_run):
     full = full_run
     res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "run", "--resume", str(full)], capture_output=True, text=True)
     assert res.returncode == 2 and "complete" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_a_run_started_with_sighup_ignored_outlives_its_terminal(tmp_path):
+    """`nohup floodcrowd run ...`: SIGHUP stays ignored (the run goes on);
+    SIGTERM still stops it, marked interrupted."""
+    scen = tmp_path / "long.toml"
+    scen.write_text(SCENE)
+    out = tmp_path / "run"
+
+    def nohup():
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "floodcrowd.cli", "run", str(scen), "-o", str(out), "-q"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=nohup,
+    )
+    _wait(proc, lambda: _frames_written(out) >= 5, "frames")
+    proc.send_signal(signal.SIGHUP)
+    time.sleep(2.0)
+    assert proc.poll() is None, "SIGHUP stopped a run started with it ignored"
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    assert json.loads((out / "metadata.json").read_text())["status"] == "interrupted"

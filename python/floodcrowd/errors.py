@@ -47,7 +47,10 @@ def exit_status(e: KeyboardInterrupt) -> int:
 
 def handle_stop_signals() -> None:
     """Turn SIGTERM and SIGHUP into :class:`Terminated` in the main thread (the
-    core releases the GIL between chunks of steps, so they land within a chunk)."""
+    core releases the GIL between chunks of steps, so they land within a chunk).
+    A signal the process was started with ignored stays ignored (``nohup``
+    ignores SIGHUP so that a run outlives its terminal; a shell's background job
+    ignores SIGINT), as Python itself does for SIGINT."""
     import signal
     import threading
 
@@ -58,4 +61,5 @@ def handle_stop_signals() -> None:
         raise Terminated(signum)
 
     for s in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(s, raise_terminated)
+        if signal.getsignal(s) is not signal.SIG_IGN:
+            signal.signal(s, raise_terminated)

@@ -206,6 +206,7 @@ class AgentView:
         names = list(STATES)
         for k in ("from", "to"):
             t[k] = pd.Categorical.from_codes(t[k].astype(int), categories=names)
+        t["cause"] = pd.Series(t["cause"], dtype=object)  # text even when there are no events
         cols = ["time", "agent", "x", "y", "z", "from", "to", "cause", "depth", "flow_speed"]
         return pd.DataFrame({k: t[k] for k in cols}, columns=cols)
 

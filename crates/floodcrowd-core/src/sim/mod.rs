@@ -708,24 +708,39 @@ impl World {
         dirs
     }
 
-    /// One step of water (and of the agents in it); returns dt [s].
+    /// One step of water (and of the agents in it), SPEC §S11: the stages in
+    /// order, each a named, timed call (the names are the keys of
+    /// `metadata.json → stage_timings_s`); returns dt [s].
     fn water_step(&mut self, max_dt: Option<f32>) -> Result<f32> {
-        let params = &self.params;
-        let h = params.h();
-        let d = params.spacing;
-        let mass = params.particle_mass();
         let mut t = StageTimers::start();
-        let has_agents = !self.agents.is_empty();
+        self.stage_grid(&mut t); // 1. cell grid and sort
+        let cols = self.stage_neighbours(&mut t); // 2. neighbours, bodies' contacts
+        let dt_v = self.stage_density(&cols, &mut t); // 3. density, pressure (DFSPH: divergence solve)
+        let mut loads = self.stage_forces(&cols, &mut t); // 4–5. forces on the water, the water's loads on bodies
+        self.stage_hazard(&mut t); // 6. hazard fields, on their schedule
+        let (dt, vmax) = self.stage_time_step(max_dt)?; // 7. the step, from the current v and a
+        self.stage_integrate(dt, dt_v, loads.as_mut(), &mut t); // 8. integrate (DFSPH: density solve), open boundaries
+        let deepest = self.stage_solids(&mut t); // 9. nothing inside a solid
+        self.stage_agents(dt, loads, &mut t); // 10. the agents' step, no water inside a body
+        self.stage_checks(vmax, deepest)?; // 11. blow-up checks
+        self.stage_sources(dt, &mut t); // 12. sinks, outlets, open faces, inlets, emitters
+        self.last_max_speed = vmax;
+        Ok(dt)
+    }
 
-        // 1. the cell grid (SPEC §S2): sort particles by cell, reorder every array
+    /// Stage 1: the cell grid (SPEC §S2): sort particles by cell, reorder every array.
+    fn stage_grid(&mut self, t: &mut crate::sim::timers::Lap) {
         let perm = self.grid.build(&self.water.pos);
         self.water.reorder(perm, &mut self.scratch);
         t.lap(&mut self.timers, "grid");
+    }
 
-        // 2. neighbours, density (with the bodies' share), pressure (eq. 4–6);
-        //    DFSPH: densities, factors and the divergence-free solve instead
+    /// Stage 2: neighbour lists (pairs closer than h), the bodies as columns and
+    /// the water touching them (buffer water near a body released as free water).
+    fn stage_neighbours(&mut self, t: &mut crate::sim::timers::Lap) -> Vec<Option<coupling::Column>> {
+        let h = self.params.h();
+        let has_agents = !self.agents.is_empty();
         let w = &mut self.water;
-        let dfsph = params.solver == SolverKind::Dfsph;
         self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
         t.lap(&mut self.timers, "neighbours");
         let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
@@ -738,11 +753,21 @@ impl World {
             }
             coupling::touches(&cols, &self.grid, &w.pos, &w.kind, h, &mut self.touches);
         }
-        // the step of the divergence solve: the one that moved the particles here
+        cols
+    }
+
+    /// Stage 3: density (with the bodies' share) and pressure (eq. 4–6); DFSPH:
+    /// densities, factors and the divergence-free solve. Returns the step of the
+    /// divergence solve (the one that moved the particles here) [s].
+    fn stage_density(&mut self, cols: &[Option<coupling::Column>], t: &mut crate::sim::timers::Lap) -> f32 {
+        let params = &self.params;
+        let (h, mass) = (params.h(), params.particle_mass());
+        let has_agents = !self.agents.is_empty();
+        let w = &mut self.water;
         let dt_v = if self.last_dt > 0.0 { self.last_dt } else { Dfsph::cfl_dt(params, self.last_max_speed) };
-        if dfsph {
+        if params.solver == SolverKind::Dfsph {
             let walls = if has_agents {
-                coupling::moving_walls(&cols, &self.touches, &self.dfsph_tables, w.len(), &mut self.moving_walls);
+                coupling::moving_walls(cols, &self.touches, &self.dfsph_tables, w.len(), &mut self.moving_walls);
                 Some(&self.moving_walls)
             } else {
                 None
@@ -750,7 +775,7 @@ impl World {
             self.dfsph.prepare(&self.neighbors, &w.pos, &self.boundary, params, walls, &mut w.rho);
             t.lap(&mut self.timers, "density_pressure");
             self.dfsph.divergence_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa_v, &w.kind, dt_v);
-            // the contact terms of stage 3 come from the solvers here, not from p
+            // the contact terms of stage 4 come from the solvers here, not from p
             w.p.iter_mut().for_each(|p| *p = 0.0);
             t.lap(&mut self.timers, "divergence_solve");
         } else {
@@ -761,12 +786,19 @@ impl World {
             wcsph::pressure(params, &w.rho, &mut w.p);
             t.lap(&mut self.timers, "density_pressure");
         }
+        dt_v
+    }
 
-        // 3. forces on the water (eq. 7–10, gravity, boundaries; DFSPH: without
-        //    pressure), then the bodies' (stage 6 loads)
+    /// Stages 4–5: forces on the water (eq. 7–10, gravity, boundaries; DFSPH:
+    /// without pressure), then the exchange with the bodies: what each senses and
+    /// the loads (SPEC §S4), their reaction on the water.
+    fn stage_forces(&mut self, cols: &[Option<coupling::Column>], t: &mut crate::sim::timers::Lap) -> Option<coupling::Loads> {
+        let params = &self.params;
+        let (h, d, mass) = (params.h(), params.spacing, params.particle_mass());
+        let w = &mut self.water;
         wcsph::forces(&self.neighbors, params, &w.pos, &w.vel, &w.rho, &w.p, &self.boundary, &mut w.acc);
         t.lap(&mut self.timers, "forces");
-        let mut loads = if has_agents {
+        if !self.agents.is_empty() {
             let solids = &self.solids;
             let b = solids.domain.bounds;
             let ground = |x: f32, y: f32| {
@@ -801,14 +833,18 @@ impl World {
                 clear: &clear,
             };
             let l =
-                coupling::exchange(&mut self.agents, &cols, &self.touches, &self.grid, &side, &self.tables, &self.agent_model, &mut w.acc);
+                coupling::exchange(&mut self.agents, cols, &self.touches, &self.grid, &side, &self.tables, &self.agent_model, &mut w.acc);
             t.lap(&mut self.timers, "coupling");
             Some(l)
         } else {
             None
-        };
+        }
+    }
 
-        // 4. per-cell flow statistics and hazard fields, on their own schedule
+    /// Stage 6: per-cell flow statistics and hazard fields (SPEC §S7), on their own schedule.
+    fn stage_hazard(&mut self, t: &mut crate::sim::timers::Lap) {
+        let d = self.params.spacing;
+        let w = &self.water;
         if self.time >= self.next_hazard - 1e-9 && !w.pos.is_empty() {
             let b = self.solids.domain.bounds;
             let sinks: Vec<glam::Vec2> = self.sinks.iter().map(|s| (0.5 * (s.min + s.max)).truncate()).collect();
@@ -848,8 +884,14 @@ impl World {
             self.next_hazard = self.time + self.hazard_params.interval as f64;
             t.lap(&mut self.timers, "hazard");
         }
+    }
 
-        // 9 (chosen before integrating, from the current v and a): the time step
+    /// Stage 7: the time step (chosen before integrating, from the current v and
+    /// a), landing on `max_dt` [s] when given; (dt [s], largest speed [m/s]).
+    fn stage_time_step(&self, max_dt: Option<f32>) -> Result<(f32, f32)> {
+        let params = &self.params;
+        let dfsph = params.solver == SolverKind::Dfsph;
+        let w = &self.water;
         let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
         if let TimeStepMode::Adaptive { min_dt, .. } = params.time_step {
             if dt < min_dt {
@@ -871,13 +913,19 @@ impl World {
         if let Some(i) = w.acc.par_iter().position_first(|a| !a.is_finite()) {
             return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite acceleration".into()));
         }
+        Ok((dt, vmax))
+    }
 
-        // 8. integrate (DFSPH: predict, solve for constant density, then move),
-        //    keep water out of solids and bodies
-        if dfsph {
+    /// Stage 8: integrate (DFSPH: predict, solve for constant density, settle the
+    /// bodies' contacts, then move); the inlet buffers and outlets prescribed.
+    fn stage_integrate(&mut self, dt: f32, dt_v: f32, loads: Option<&mut coupling::Loads>, t: &mut crate::sim::timers::Lap) {
+        let params = &self.params;
+        let mass = params.particle_mass();
+        let w = &mut self.water;
+        if params.solver == SolverKind::Dfsph {
             w.vel.par_iter_mut().zip(w.acc.par_iter()).for_each(|(v, a)| *v += *a * dt);
             self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, &w.kind, dt);
-            if let Some(l) = loads.as_mut() {
+            if let Some(l) = loads {
                 coupling::settle_dfsph_contacts(
                     &self.touches,
                     &self.dfsph_tables,
@@ -900,18 +948,38 @@ impl World {
         }
         t.lap(&mut self.timers, "integrate");
         self.prescribe_open_boundaries(dt);
+    }
+
+    /// Stage 9: no particle ends a step inside a solid; the deepest correction
+    /// (particle, depth [m]) for the checks.
+    fn stage_solids(&mut self, t: &mut crate::sim::timers::Lap) -> Option<(usize, f32)> {
+        let d = self.params.spacing;
         let w = &mut self.water;
         let deepest = wcsph::resolve_solids(&self.solids, &mut w.pos, &mut w.vel, 1e-3 * d);
         t.lap(&mut self.timers, "solids");
-        if has_agents {
-            self.agent_step(dt as f64, loads);
-            let w = &mut self.water;
-            self.last_projected =
-                coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, mass, h);
-            t.lap(&mut self.timers, "agents");
+        deepest
+    }
+
+    /// Stage 10: the agents' step over dt with the water's loads (SPEC §S5–§S6),
+    /// then no water inside a body.
+    fn stage_agents(&mut self, dt: f32, loads: Option<coupling::Loads>, t: &mut crate::sim::timers::Lap) {
+        if self.agents.is_empty() {
+            return;
         }
-        let params = &self.params;
+        let (h, mass) = (self.params.h(), self.params.particle_mass());
+        self.agent_step(dt as f64, loads);
         let w = &mut self.water;
+        self.last_projected =
+            coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, mass, h);
+        t.lap(&mut self.timers, "agents");
+    }
+
+    /// Stage 11: blow-up checks (non-finite state, runaway speed, a fixed step
+    /// that crosses h, a particle deep inside a solid).
+    fn stage_checks(&self, vmax: f32, deepest: Option<(usize, f32)>) -> Result<()> {
+        let params = &self.params;
+        let h = params.h();
+        let w = &self.water;
         if let Some(i) = w.pos.par_iter().zip(w.vel.par_iter()).position_first(|(x, v)| !x.is_finite() || !v.is_finite()) {
             return Err(self.blow_up(BlowUpKind::NonFinite, i, "non-finite position or velocity".into()));
         }
@@ -935,8 +1003,14 @@ impl World {
                 return Err(self.blow_up(BlowUpKind::InsideSolid, i, format!("it was {depth:.4} m inside a solid (h = {h:.4} m)")));
             }
         }
+        Ok(())
+    }
 
-        // sinks, outlets and open faces, then inlets and emitters
+    /// Stage 12: sinks, outlets and open faces remove and count; inlets and
+    /// emitters add (never on existing water, never inside a person).
+    fn stage_sources(&mut self, dt: f32, t: &mut crate::sim::timers::Lap) {
+        let params = &self.params;
+        let (h, d) = (params.h(), params.spacing);
         let w = &mut self.water;
         // classify in parallel: 0 keeps, 1 + s leaves through sink s, OUTLET + o through
         // outlet o, u32::MAX through an open face
@@ -1023,8 +1097,6 @@ impl World {
             self.budget.emitted += e.emitted - before;
         }
         t.lap(&mut self.timers, "sources");
-        self.last_max_speed = vmax;
-        Ok(dt)
     }
 }
 
