@@ -14,9 +14,17 @@
 pub mod behaviour;
 pub mod body;
 pub mod crowd;
+pub mod forces;
+pub mod index;
 pub mod model;
+pub mod motion;
+pub mod random;
 pub mod stability;
+pub mod state;
+pub mod verdicts;
 pub mod walking_speed;
+pub mod walls;
+pub mod zones;
 
 pub use crowd::{AgentSpec, AgentState, Agents, Arrival, Event, SafeZone, Walls};
 pub use model::{AgentModel, BuoyancyModel};

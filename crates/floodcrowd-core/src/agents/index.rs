@@ -1,0 +1,131 @@
+//! The per-step neighbour index of the active agents (one list per agent,
+//! shared by every query of the step).
+
+use super::state::{AgentState, Agents};
+use crate::grid::CellGrid;
+use glam::{DVec2, Vec3};
+use rayon::prelude::*;
+
+/// The active agents on the cell grid (SPEC §S2's one grid, over the x–y
+/// positions), for every neighbour query of one step.
+pub struct AgentIndex {
+    /// Active agent indices, in the order `flat` holds them.
+    pub active: Vec<usize>,
+    flat: Vec<Vec3>,
+    sorted: Vec<Vec3>,
+    perm: Vec<u32>,
+    /// Where each agent sits in `active` (`u32::MAX` when inactive).
+    slot: Vec<u32>,
+    grid: CellGrid,
+    /// Each active agent's neighbours within the cell size, found once per build
+    /// (`lists[start[k]..start[k + 1]]` for the agent in slot `k`: agent index and
+    /// squared distance [m²], in the order a grid query visits them), so that the
+    /// step's several queries round an agent (density, local scan, forces) scan a
+    /// short list instead of nine cells each.
+    start: Vec<u32>,
+    lists: Vec<(u32, f32)>,
+}
+
+impl AgentIndex {
+    /// Index the active agents with cells of `radius` [m] (the largest query radius).
+    pub fn build(agents: &Agents, radius: f64) -> AgentIndex {
+        Self::build_of(agents, radius, |s| s.is_active())
+    }
+
+    /// Index the agents whose state passes `keep`.
+    pub fn build_of(agents: &Agents, radius: f64, keep: impl Fn(AgentState) -> bool) -> AgentIndex {
+        let active: Vec<usize> = (0..agents.len()).filter(|&i| keep(agents.state[i])).collect();
+        let flat: Vec<Vec3> = active.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
+        let mut grid = CellGrid::new(radius.max(1e-3) as f32);
+        let perm = grid.build(&flat).to_vec();
+        let sorted = perm.iter().map(|&k| flat[k as usize]).collect();
+        let mut slot = vec![u32::MAX; agents.len()];
+        for (k, &i) in active.iter().enumerate() {
+            slot[i] = k as u32;
+        }
+        let mut index = AgentIndex { active, flat, sorted, perm, slot, grid, start: Vec::new(), lists: Vec::new() };
+        index.build_lists();
+        index
+    }
+
+    /// The neighbour lists of every active agent (in parallel, by chunks of slots).
+    fn build_lists(&mut self) {
+        const CHUNK: usize = 256;
+        let r = self.grid.cell_size();
+        // per chunk of slots: the list length of each agent, and the lists back to back
+        type Chunk = (Vec<u32>, Vec<(u32, f32)>);
+        let chunks: Vec<Chunk> = (0..self.active.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let (mut counts, mut items) = (Vec::with_capacity(CHUNK), Vec::with_capacity(CHUNK * 16));
+                for k in c * CHUNK..((c + 1) * CHUNK).min(self.active.len()) {
+                    let before = items.len();
+                    let q = self.flat[k];
+                    let me = self.active[k];
+                    self.grid.for_each_within(&self.sorted, q, r, |s, d2| {
+                        let j = self.active[self.perm[s] as usize];
+                        if j != me {
+                            items.push((j as u32, d2));
+                        }
+                    });
+                    counts.push((items.len() - before) as u32);
+                }
+                (counts, items)
+            })
+            .collect();
+        self.start.clear();
+        self.start.reserve(self.active.len() + 1);
+        self.start.push(0);
+        self.lists.clear();
+        for (counts, items) in chunks {
+            for c in counts {
+                let last = *self.start.last().unwrap();
+                self.start.push(last + c);
+            }
+            self.lists.extend(items);
+        }
+    }
+
+    /// Visit every other active agent closer than `r` [m] (at most the cell size)
+    /// to agent `i` standing at `p` (its position when the index was built), with
+    /// its squared distance: the same agents, in the same order, as
+    /// `near(p, r, i, f)`, from `i`'s list when `i` is indexed.
+    pub fn near_agent(&self, i: usize, p: DVec2, r: f64, mut f: impl FnMut(usize, f64)) {
+        let k = self.slot[i];
+        if k == u32::MAX {
+            return self.near(p, r, i, f);
+        }
+        let r = (r as f32).min(self.grid.cell_size());
+        let r2 = r * r;
+        let (a, b) = (self.start[k as usize] as usize, self.start[k as usize + 1] as usize);
+        for &(j, d2) in &self.lists[a..b] {
+            if d2 < r2 {
+                f(j as usize, d2 as f64);
+            }
+        }
+    }
+
+    /// Visit every other active agent closer than `r` [m] (at most the cell size) to
+    /// point `p` (x, y), with its squared distance; `skip` is left out.
+    pub fn near(&self, p: DVec2, r: f64, skip: usize, mut f: impl FnMut(usize, f64)) {
+        let q = Vec3::new(p.x as f32, p.y as f32, 0.0);
+        let r = (r as f32).min(self.grid.cell_size());
+        self.grid.for_each_within(&self.sorted, q, r, |s, d2| {
+            let j = self.active[self.perm[s] as usize];
+            if j != skip {
+                f(j, d2 as f64);
+            }
+        });
+    }
+
+    /// Is agent `i` indexed (active)?
+    pub fn has(&self, i: usize) -> bool {
+        self.slot[i] != u32::MAX
+    }
+
+    /// Agent `i`'s indexed position (x, y).
+    pub fn position(&self, i: usize) -> DVec2 {
+        let v = self.flat[self.slot[i] as usize];
+        DVec2::new(v.x as f64, v.y as f64)
+    }
+}

@@ -1,0 +1,348 @@
+//! The people as structure-of-arrays (SPEC §S4, §S6): their specs, states,
+//! events and the path each follows.
+
+use super::model::AgentModel;
+use crate::nav::smoothing::{smooth, Method};
+use crate::nav::{closest_on_segment, find_corridor, NavMesh, QueryFilter};
+use glam::{DVec2, DVec3};
+use serde::{Deserialize, Serialize};
+
+/// What happens when an agent reaches its goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Arrival {
+    /// The goal is a safe place: the agent stays there, state `safe`.
+    #[default]
+    Safe,
+    /// The goal is an exit: the agent leaves the simulation, state `exited`.
+    Exit,
+}
+
+/// One agent as the scenario gives it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AgentSpec {
+    /// Start (x, y) [m]; z is the ground there.
+    pub position: [f64; 2],
+    /// Goal (x, y) [m], or none (the agent stands).
+    #[serde(default)]
+    pub goal: Option<[f64; 2]>,
+    /// Body radius R [m].
+    #[serde(default = "default_radius")]
+    pub radius: f64,
+    /// Height H [m].
+    #[serde(default = "default_height")]
+    pub height: f64,
+    /// Mass [kg].
+    #[serde(default = "default_mass")]
+    pub mass: f64,
+    /// Free walking speed v0 [m/s].
+    #[serde(default = "default_speed")]
+    pub speed: f64,
+    /// Age [years] (for the walking speed in water).
+    #[serde(default = "default_age")]
+    pub age: f64,
+    /// Group index (for outputs).
+    #[serde(default)]
+    pub group: u32,
+    /// What the goal is.
+    #[serde(default)]
+    pub arrival: Arrival,
+    /// Look for a safe zone by sight (SPEC §S5.4) instead of (or after) a fixed goal.
+    #[serde(default)]
+    pub seek_safety: bool,
+    /// Safe zones this agent knows from the start (indices).
+    #[serde(default)]
+    pub known_zones: Vec<usize>,
+}
+
+fn default_radius() -> f64 {
+    0.25
+}
+fn default_height() -> f64 {
+    1.70
+}
+fn default_mass() -> f64 {
+    70.0
+}
+fn default_speed() -> f64 {
+    1.34
+}
+fn default_age() -> f64 {
+    35.0
+}
+
+/// SPEC §S6 agent states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[repr(u8)]
+pub enum AgentState {
+    /// On dry ground (water shallower than `wet_depth`).
+    Walking = 0,
+    /// In water, stable, slowed.
+    Wading = 1,
+    /// Knocked over (Xia toppling exceeded): no active force, carried by the water against ground friction.
+    Unstable = 2,
+    /// Swept (Xia sliding exceeded): carried by the flow, no footing.
+    Swept = 3,
+    /// Reached a safe goal.
+    Safe = 4,
+    /// Left the simulation (an exit goal, or the domain).
+    Exited = 5,
+}
+
+impl AgentState {
+    /// Every state, in code order (the codes of the bindings and the run directory).
+    pub const ALL: [AgentState; 6] =
+        [AgentState::Walking, AgentState::Wading, AgentState::Unstable, AgentState::Swept, AgentState::Safe, AgentState::Exited];
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            AgentState::Walking => "walking",
+            AgentState::Wading => "wading",
+            AgentState::Unstable => "unstable",
+            AgentState::Swept => "swept",
+            AgentState::Safe => "safe",
+            AgentState::Exited => "exited",
+        }
+    }
+    /// Still moving about in the world (not safe, not exited).
+    pub fn is_active(self) -> bool {
+        !matches!(self, AgentState::Safe | AgentState::Exited)
+    }
+    /// On its feet and walking (active force applies).
+    pub fn is_upright(self) -> bool {
+        matches!(self, AgentState::Walking | AgentState::Wading)
+    }
+}
+
+/// A change of state (SPEC §S6: time, agent, place, cause).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Simulated time [s].
+    pub time: f64,
+    /// Agent id.
+    pub agent: u32,
+    /// Where [m].
+    pub position: [f64; 3],
+    /// State before.
+    pub from: AgentState,
+    /// State after.
+    pub to: AgentState,
+    /// Why, in words with the numbers.
+    pub cause: String,
+    /// Water depth at the agent [m].
+    pub depth: f64,
+    /// Flow speed at the agent [m/s].
+    pub flow_speed: f64,
+}
+
+/// The first loss of stability of an agent, against the Xia thresholds of its body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Instab {
+    /// When [s].
+    pub time: f64,
+    /// Depth [m].
+    pub depth: f64,
+    /// Flow speed [m/s].
+    pub speed: f64,
+    /// Xia sliding threshold of this body at this depth [m/s].
+    pub sliding: f64,
+    /// Xia toppling threshold [m/s].
+    pub toppling: f64,
+}
+
+/// All agents, structure of arrays. Index `i` is the same agent for the whole run.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub struct Agents {
+    /// Agent ids (= index).
+    pub id: Vec<u32>,
+    /// Foot point (x, y, z) [m].
+    pub pos: Vec<DVec3>,
+    /// Velocity [m/s] (horizontal; the ground carries the vertical).
+    pub vel: Vec<DVec3>,
+    /// Body radius R [m].
+    pub radius: Vec<f64>,
+    /// Height H [m].
+    pub height: Vec<f64>,
+    /// Mass [kg].
+    pub mass: Vec<f64>,
+    /// Free walking speed [m/s].
+    pub speed: Vec<f64>,
+    /// Age [years].
+    pub age: Vec<f64>,
+    /// Group index.
+    pub group: Vec<u32>,
+    /// Goal (x, y) [m].
+    pub goal: Vec<Option<DVec2>>,
+    /// What the goal is.
+    pub arrival: Vec<Arrival>,
+    /// State.
+    pub state: Vec<AgentState>,
+    /// Current path (x, y) [m] and the index of the next waypoint.
+    pub path: Vec<Vec<DVec2>>,
+    /// Next waypoint index into `path`.
+    pub next: Vec<usize>,
+    /// Water depth at the agent [m]: the sensed depth filtered over the
+    /// reaction time (`AgentModel::sensing_time`); verdicts and ratings use it.
+    pub depth: Vec<f64>,
+    /// Depth-averaged water velocity at the agent [m/s], filtered like `depth`.
+    pub flow: Vec<DVec3>,
+    /// Depth sensed by `sim` in the last step [m] (instantaneous; the load uses it).
+    pub sensed_depth: Vec<f64>,
+    /// Flow sensed by `sim` in the last step [m/s] (instantaneous; the drag uses it).
+    pub sensed_flow: Vec<DVec3>,
+    /// Has the filter had its first sample (it starts from it)?
+    pub sensed_once: Vec<bool>,
+    /// Hazard rating HR at the agent [-].
+    pub hazard: Vec<f64>,
+    /// Largest HR met so far [-].
+    pub max_hazard: Vec<f64>,
+    /// Hydrodynamic force of the water on the body at the last step [N].
+    pub water_force: Vec<DVec3>,
+    /// Crowd and wall force at the last step [N].
+    pub crowd_force: Vec<DVec3>,
+    /// Time spent stable while fallen or swept [s] (for recovery).
+    pub stable_for: Vec<f64>,
+    /// First instability, if any.
+    pub first_instability: Vec<Option<Instab>>,
+    /// When the agent became safe or exited [s].
+    pub arrival_time: Vec<Option<f64>>,
+    /// Looks for safe zones by sight (SPEC §S5.4).
+    pub seek_safety: Vec<bool>,
+    /// Safe zones seen or heard of (bit k: zone k).
+    pub known: Vec<u64>,
+    /// The safe zone the agent is heading for.
+    pub target: Vec<Option<usize>>,
+    /// Current heading (unit, x–y), for the field of view.
+    pub heading: Vec<DVec2>,
+    /// Local crowd density [persons/m²] at the last step.
+    pub density: Vec<f64>,
+    /// Stopped by the crowd density (the active force is off).
+    pub jammed: Vec<bool>,
+    /// Replans so far.
+    pub replans: Vec<u32>,
+    /// When the agent last replanned because it was off its path [s].
+    pub last_offpath_plan: Vec<f64>,
+    /// The hazard it reacts to at the last step (0 none, 1 whirlpool, 2 level drop).
+    pub reacting: Vec<u8>,
+    /// The last whirlpool it perceived: (spiral centre (x, y) [m], radius of the
+    /// area [m], time it was last perceived [s]).
+    pub whirlpool_seen: Vec<Option<(DVec2, f64, f64)>>,
+    /// The last level drop it perceived: (nearest flagged cell's centre (x, y)
+    /// [m], time it was last perceived [s]).
+    pub drop_seen: Vec<Option<(DVec2, f64)>>,
+}
+
+impl Agents {
+    /// Number of agents.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    /// True without agents.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Add an agent standing at `spec.position` on ground height `z` [m].
+    pub fn push(&mut self, spec: &AgentSpec, z: f64) {
+        self.id.push(self.id.len() as u32);
+        self.pos.push(DVec3::new(spec.position[0], spec.position[1], z));
+        self.vel.push(DVec3::ZERO);
+        self.radius.push(spec.radius);
+        self.height.push(spec.height);
+        self.mass.push(spec.mass);
+        self.speed.push(spec.speed);
+        self.age.push(spec.age);
+        self.group.push(spec.group);
+        self.goal.push(spec.goal.map(|g| DVec2::new(g[0], g[1])));
+        self.arrival.push(spec.arrival);
+        self.state.push(AgentState::Walking);
+        self.path.push(Vec::new());
+        self.next.push(0);
+        self.depth.push(0.0);
+        self.flow.push(DVec3::ZERO);
+        self.sensed_depth.push(0.0);
+        self.sensed_flow.push(DVec3::ZERO);
+        self.sensed_once.push(false);
+        self.hazard.push(0.0);
+        self.max_hazard.push(0.0);
+        self.water_force.push(DVec3::ZERO);
+        self.crowd_force.push(DVec3::ZERO);
+        self.stable_for.push(0.0);
+        self.first_instability.push(None);
+        self.arrival_time.push(None);
+        self.seek_safety.push(spec.seek_safety);
+        self.known.push(spec.known_zones.iter().filter(|&&k| k < 64).fold(0u64, |m, &k| m | (1 << k)));
+        self.target.push(None);
+        let h = spec
+            .goal
+            .map(|g| DVec2::new(g[0] - spec.position[0], g[1] - spec.position[1]).try_normalize().unwrap_or(DVec2::X))
+            .unwrap_or(DVec2::X);
+        self.heading.push(h);
+        self.density.push(0.0);
+        self.jammed.push(false);
+        self.replans.push(0);
+        self.last_offpath_plan.push(f64::NEG_INFINITY);
+        self.reacting.push(0);
+        self.whirlpool_seen.push(None);
+        self.drop_seen.push(None);
+    }
+
+    /// (Re)plan agent `i`'s path to its goal on `mesh`; an agent without a goal,
+    /// or whose start is off the mesh, keeps an empty path (and walks straight at its goal).
+    pub fn plan(&mut self, i: usize, mesh: &NavMesh, filter: &QueryFilter, method: Method) {
+        if !self.path[i].is_empty() {
+            self.replans[i] += 1;
+        }
+        self.path[i].clear();
+        self.next[i] = 0;
+        let Some(g) = self.goal[i] else { return };
+        let s = self.pos[i].truncate();
+        let found = match find_corridor(mesh, s, g, filter) {
+            // standing in an impassable polygon: it may still leave it
+            Err(crate::nav::astar::PathError::StartImpassable) => mesh.locate(s).and_then(|p| {
+                let mut f = filter.clone();
+                f.passable[p] = true;
+                find_corridor(mesh, s, g, &f).ok()
+            }),
+            r => r.ok(),
+        };
+        if let Some(c) = found {
+            let pts = smooth(method, &c, self.radius[i]);
+            self.path[i] = pts;
+            self.next[i] = 1.min(self.path[i].len().saturating_sub(1));
+        }
+    }
+
+    /// Has agent `i` been pushed more than `tol` [m] off the leg it is walking
+    /// (so that the straight line to its waypoint may cross a wall)?
+    pub fn off_path(&self, i: usize, tol: f64) -> bool {
+        let (path, k) = (&self.path[i], self.next[i]);
+        if path.len() < 2 || k == 0 || !self.state[i].is_upright() {
+            return false;
+        }
+        let x = self.pos[i].truncate();
+        let (a, b) = (path[k - 1], path[k]);
+        (closest_on_segment(a, b, x) - x).length() > tol
+    }
+
+    /// Unit direction agent `i` wants to walk in (zero when it has nowhere to go).
+    pub fn desired_direction(&mut self, i: usize, model: &AgentModel) -> DVec2 {
+        let x = self.pos[i].truncate();
+        let Some(goal) = self.goal[i] else { return DVec2::ZERO };
+        let path = &self.path[i];
+        let mut k = self.next[i];
+        // a waypoint is passed when the agent is near it, or beyond the line
+        // through it across the next leg (pushed past it by the crowd)
+        while k + 1 < path.len()
+            && ((path[k] - x).length() < model.routing.waypoint_tolerance || (x - path[k]).dot(path[k + 1] - path[k]) > 0.0)
+        {
+            k += 1;
+        }
+        self.next[i] = k;
+        let target = if path.is_empty() { goal } else { path[k] };
+        (target - x).try_normalize().unwrap_or(DVec2::ZERO)
+    }
+}

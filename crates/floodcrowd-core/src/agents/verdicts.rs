@@ -1,0 +1,125 @@
+//! States and events: the Xia 2014 verdicts, FD2320 ratings, arrivals (SPEC §S6).
+
+use super::model::AgentModel;
+use super::stability::fd2320::{hazard_rating, LandUse};
+use super::stability::xia2014::{classify, Instability, XiaCoefficients};
+use super::state::{AgentState, Agents, Event, Instab};
+use super::zones::SafeZone;
+use glam::DVec3;
+
+/// Update hazard, stability and state of every active agent after a step
+/// (SPEC §S6), appending an event for every change. Returns the indices of
+/// agents that got up again (their paths are replanned by the caller).
+#[allow(clippy::too_many_arguments)]
+pub fn update_states(
+    agents: &mut Agents,
+    model: &AgentModel,
+    land: LandUse,
+    time: f64,
+    dt: f64,
+    leaves: &dyn Fn(DVec3, AgentState) -> Option<&'static str>,
+    zones: &mut [SafeZone],
+    events: &mut Vec<Event>,
+) -> Vec<usize> {
+    let xia = XiaCoefficients::default();
+    let mut recovered = Vec::new();
+    for i in 0..agents.len() {
+        let st = agents.state[i];
+        if !st.is_active() {
+            continue;
+        }
+        let d = agents.depth[i];
+        let u = agents.flow[i].truncate().length();
+        let hr = if d >= model.body.wet_depth { hazard_rating(d, u, land) } else { 0.0 };
+        agents.hazard[i] = hr;
+        agents.max_hazard[i] = agents.max_hazard[i].max(hr);
+        let mut change = |agents: &mut Agents, to: AgentState, cause: String| {
+            let from = agents.state[i];
+            if from != to {
+                let p = agents.pos[i];
+                events.push(Event { time, agent: agents.id[i], position: [p.x, p.y, p.z], from, to, cause, depth: d, flow_speed: u });
+                agents.state[i] = to;
+            }
+        };
+        if let Some(why) = leaves(agents.pos[i], st) {
+            change(agents, AgentState::Exited, why.into());
+            agents.arrival_time[i] = Some(time);
+            continue;
+        }
+        // hysteresis: in water from wet_depth on, out of it only below half of it
+        let wet = if st == AgentState::Walking { d >= model.body.wet_depth } else { d >= 0.5 * model.body.wet_depth };
+        let inc = xia.incipient(agents.height[i], agents.mass[i], d);
+        let verdict = if wet { classify(inc, u) } else { Instability::Stable };
+        // the cause text is made only when the state changes (not per agent per step)
+        let thresholds = || format!("at depth {d:.2} m (Xia U_c,s = {:.2}, U_c,t = {:.2} m/s)", inc.sliding, inc.toppling);
+        match verdict {
+            Instability::Sliding | Instability::Both if st != AgentState::Swept => {
+                if agents.first_instability[i].is_none() {
+                    agents.first_instability[i] = Some(Instab { time, depth: d, speed: u, sliding: inc.sliding, toppling: inc.toppling });
+                }
+                agents.stable_for[i] = 0.0;
+                change(agents, AgentState::Swept, format!("sliding: flow {u:.2} m/s >= U_c,s {}", thresholds()));
+                continue;
+            }
+            Instability::Toppling if st.is_upright() => {
+                if agents.first_instability[i].is_none() {
+                    agents.first_instability[i] = Some(Instab { time, depth: d, speed: u, sliding: inc.sliding, toppling: inc.toppling });
+                }
+                agents.stable_for[i] = 0.0;
+                change(agents, AgentState::Unstable, format!("toppling: flow {u:.2} m/s >= U_c,t {}", thresholds()));
+                continue;
+            }
+            _ => {}
+        }
+        if !st.is_upright() {
+            if verdict == Instability::Stable {
+                agents.stable_for[i] += dt;
+                if agents.stable_for[i] >= model.body.recovery_time {
+                    agents.stable_for[i] = 0.0;
+                    let to = if wet { AgentState::Wading } else { AgentState::Walking };
+                    change(
+                        agents,
+                        to,
+                        format!("got up: flow {u:.2} m/s below both thresholds for {:.1} s {}", model.body.recovery_time, thresholds()),
+                    );
+                    recovered.push(i);
+                }
+            } else {
+                agents.stable_for[i] = 0.0;
+            }
+            continue;
+        }
+        // upright: a safe zone with room, the goal, then wet/dry
+        let here = agents.pos[i].truncate();
+        if let Some(z) = zones.iter_mut().position(|z| z.occupants < z.capacity && z.contains(here)) {
+            zones[z].occupants += 1;
+            let what = if zones[z].name.is_empty() {
+                format!("reached safe zone {z}")
+            } else {
+                format!("reached safe zone {z} ({})", zones[z].name)
+            };
+            change(agents, AgentState::Safe, what);
+            agents.arrival_time[i] = Some(time);
+            agents.vel[i] = DVec3::ZERO;
+            continue;
+        }
+        if let Some(g) = agents.goal[i] {
+            if (agents.pos[i].truncate() - g).length() <= model.routing.goal_tolerance {
+                let (to, what) = match agents.arrival[i] {
+                    super::crowd::Arrival::Safe => (AgentState::Safe, "reached its safe goal"),
+                    super::crowd::Arrival::Exit => (AgentState::Exited, "left through its exit"),
+                };
+                change(agents, to, what.into());
+                agents.arrival_time[i] = Some(time);
+                agents.vel[i] = DVec3::ZERO;
+                continue;
+            }
+        }
+        if wet && st == AgentState::Walking {
+            change(agents, AgentState::Wading, format!("entered water {d:.2} m deep flowing at {u:.2} m/s"));
+        } else if !wet && st == AgentState::Wading {
+            change(agents, AgentState::Walking, "left the water".into());
+        }
+    }
+    recovered
+}
