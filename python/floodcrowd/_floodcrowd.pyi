@@ -4,7 +4,7 @@ from typing import Any, final
 
 import numpy as np
 
-__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'World', '__version__', 'depth_map', 'hazard_rating', 'parameter_schema', 'xia_incipient']
+__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'World', '__version__', 'depth_map', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'xia_incipient']
 
 __version__: str
 AGENT_STATES: list[str]
@@ -120,8 +120,14 @@ class World:
 
 def depth_map(positions, spacing, h, origin, cell, nx, ny) -> np.ndarray: ...
 
+def ground_heights(origin, cell, heights, points) -> np.ndarray: ...
+
 def hazard_rating(depth, speed, land_use) -> Any: ...
 
 def parameter_schema() -> list[Any]: ...
+
+def points_in_ring(ring, points) -> np.ndarray: ...
+
+def ring_problem(ring) -> np.ndarray | None: ...
 
 def xia_incipient(height, mass, depth) -> Any: ...

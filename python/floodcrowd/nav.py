@@ -48,15 +48,11 @@ class Terrain:
     heights: np.ndarray
 
     def height(self, xy: np.ndarray) -> np.ndarray:
-        """Bilinear ground height at points ``[(N, 2)]`` [m]."""
-        h = np.asarray(self.heights, dtype=np.float64)
-        ny, nx = h.shape
-        gx = np.clip((xy[:, 0] - self.origin[0]) / self.cell, 0, nx - 1)
-        gy = np.clip((xy[:, 1] - self.origin[1]) / self.cell, 0, ny - 1)
-        ix = np.minimum(gx.astype(int), nx - 2)
-        iy = np.minimum(gy.astype(int), ny - 2)
-        fx, fy = gx - ix, gy - iy
-        return (h[iy, ix] * (1 - fx) + h[iy, ix + 1] * fx) * (1 - fy) + (h[iy + 1, ix] * (1 - fx) + h[iy + 1, ix + 1] * fx) * fy
+        """Bilinear ground height at points ``[(N, 2)]`` [m] (the core's ``Heightfield::height``)."""
+        from floodcrowd._floodcrowd import ground_heights
+
+        h = np.ascontiguousarray(self.heights, dtype=np.float32)
+        return ground_heights(tuple(map(float, self.origin)), float(self.cell), h, np.ascontiguousarray(xy[:, :2], dtype=np.float64)).astype(np.float64)
 
 
 @dataclass(slots=True)

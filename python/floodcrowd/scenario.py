@@ -676,11 +676,10 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarr
     """``count`` points uniform in ``poly``, ``min_d`` apart and ``wall_d`` from its
     edges (random sequential addition, like JuPedSim's ``distribute_by_number``).
     Candidates come in seeded batches; a hash grid of cell ``min_d`` checks spacing."""
-    from matplotlib.path import Path as MplPath
+    from floodcrowd._floodcrowd import points_in_ring  # the core's point-in-polygon
 
     ring = np.asarray(poly, dtype=float)
-    path = MplPath(ring)
-    hole_paths = [MplPath(np.asarray(h, dtype=float)) for h in holes]  # buildings: no one spawns in them
+    hole_rings = [np.asarray(h, dtype=float) for h in holes]  # buildings: no one spawns in them
     lo, hi = ring.min(0), ring.max(0)
     a, b = ring, np.roll(ring, -1, axis=0)
     ab = b - a
@@ -698,9 +697,10 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarr
             f"{min_d} m apart and {wall_d} m from its edges (enlarge it or lower min_distance)",
         )
 
-    def wall_dist(p):  # (M, 2) -> (M,)
-        t = np.clip(np.einsum("mkd,kd->mk", p[:, None, :] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-300), 0, 1)
-        c = a[None] + ab[None] * t[..., None]
+    def edge_dist(r, p):  # distance of the points p (M, 2) to the edges of the ring r (K, 2)
+        ra, rab = r, np.roll(r, -1, axis=0) - r
+        t = np.clip(np.einsum("mkd,kd->mk", p[:, None, :] - ra[None], rab) / np.maximum((rab * rab).sum(1), 1e-300), 0, 1)
+        c = ra[None] + rab[None] * t[..., None]
         return np.linalg.norm(c - p[:, None, :], axis=2).min(1)
 
     pts: list[tuple[float, float]] = []
@@ -716,12 +716,12 @@ def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarr
             )
         cand = rng.uniform(lo, hi, size=(1024, 2))
         drawn += len(cand)
-        cand = cand[path.contains_points(cand)]
-        for hp in hole_paths:
+        cand = cand[points_in_ring(ring, cand)]
+        for hr in hole_rings:  # outside every hole and wall_d from its edges
             if len(cand):
-                cand = cand[~hp.contains_points(cand, radius=-2 * wall_d) & ~hp.contains_points(cand, radius=2 * wall_d)]
+                cand = cand[~points_in_ring(hr, cand) & (edge_dist(hr, cand) >= wall_d)]
         if wall_d > 0 and len(cand):
-            cand = cand[wall_dist(cand) >= wall_d]
+            cand = cand[edge_dist(ring, cand) >= wall_d]
         for p in cand:
             cx, cy = int(np.floor(p[0] / min_d)), int(np.floor(p[1] / min_d))
             ok = True
@@ -977,14 +977,14 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
                 _line_of(text, ("safe_zones", "polygon")),
             )
     if sc.agents and sc.buildings:
-        from matplotlib.path import Path as MplPath
+        from floodcrowd._floodcrowd import points_in_ring
 
-        feet = [(b, MplPath(np.asarray(b.polygon, dtype=float))) for b in sc.buildings]
+        feet = [np.asarray(b.polygon, dtype=float) for b in sc.buildings]
         for gi, g in enumerate(sc.agents):
             pts = g.positions if g.positions is not None else g.spawn
             for k, q in enumerate(pts):
-                for bi, (_, path) in enumerate(feet):
-                    if path.contains_point(q):
+                for bi, foot in enumerate(feet):
+                    if points_in_ring(foot, np.asarray([q], dtype=float))[0]:
                         what = f"agents[{gi}].positions[{k}]" if g.positions is not None else f"agents[{gi}].spawn[{k}]"
                         raise _err(
                             src,

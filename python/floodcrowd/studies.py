@@ -245,7 +245,7 @@ def study(
     ``--set``) apply to both runs."""
     import time
 
-    from matplotlib.path import Path as MplPath
+    from floodcrowd._floodcrowd import points_in_ring  # the core's point-in-polygon
 
     path = scenario_path(scenario)
     base = [] if seed is None else [f"run.seed={seed}"]
@@ -260,7 +260,7 @@ def study(
         sc = load_scenario(path, overrides=base + list(extra))
         sim = Simulation(sc, threads)
         n = sim.world.num_agents
-        feet = [MplPath(np.asarray(b.polygon, dtype=float)) for b in sc.buildings]
+        feet = [np.asarray(b.polygon, dtype=float) for b in sc.buildings]
         r = sim.agents.bodies["radius"]
         series, worst, inside = [], [0.0], [0]
         reacted = {1: np.zeros(n, dtype=bool), 2: np.zeros(n, dtype=bool)}  # whirlpool, level drop
@@ -276,7 +276,7 @@ def study(
             act = np.isin(st, ACTIVE)
             worst[0] = max(worst[0], worst_overlap(p[act], r[act]))
             for f in feet:
-                inside[0] += int(f.contains_points(p[st != State.EXITED]).sum())
+                inside[0] += int(points_in_ring(f, np.ascontiguousarray(p[st != State.EXITED], dtype=float)).sum())
             for kind, seen in reacted.items():
                 seen |= s.agents.behaviour["reacting"] == kind
             if line is not None:

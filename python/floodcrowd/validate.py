@@ -175,12 +175,11 @@ def _ground_profile(config: dict, x: float, ys: np.ndarray) -> np.ndarray:
     t = config["terrain"]
     if t is None:
         return np.full_like(ys, config["domain"]["bounds"]["min"][2])
-    h = np.asarray(t["heights"], dtype=float).reshape(t["ny"], t["nx"])
-    fx = np.clip((x - t["origin"][0]) / t["cell"], 0, t["nx"] - 1.000001)
-    fy = np.clip((ys - t["origin"][1]) / t["cell"], 0, t["ny"] - 1.000001)
-    i, j = int(fx), fy.astype(int)
-    ax, ay = fx - i, fy - j
-    return (1 - ax) * (1 - ay) * h[j, i] + ax * (1 - ay) * h[j, i + 1] + (1 - ax) * ay * h[j + 1, i] + ax * ay * h[j + 1, i + 1]
+    from floodcrowd._floodcrowd import ground_heights  # the core's bilinear Heightfield::height
+
+    h = np.asarray(t["heights"], dtype=np.float32).reshape(t["ny"], t["nx"])
+    pts = np.column_stack([np.full(len(ys), float(x)), np.asarray(ys, dtype=float)])
+    return ground_heights((float(t["origin"][0]), float(t["origin"][1])), float(t["cell"]), h, pts).astype(float)
 
 
 def river_flow(

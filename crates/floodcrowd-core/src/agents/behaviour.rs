@@ -18,11 +18,9 @@ use crate::nav::{find_corridor, NavMesh, QueryFilter};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
-/// Do segments `a–b` and `c–d` cross (proper or touching)?
+/// Do segments `a–b` and `c–d` cross or touch ([`crate::geom::polygon::segments_intersect_f64`])?
 fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
-    let o = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
-    let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
-    (d1 * d2 <= 0.0) && (d3 * d4 <= 0.0) && !(d1 == 0.0 && d2 == 0.0)
+    crate::geom::polygon::segments_intersect_f64(a, b, c, d)
 }
 
 /// Is the segment `a–b` free of walls?

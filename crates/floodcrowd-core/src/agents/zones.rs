@@ -23,15 +23,6 @@ impl SafeZone {
     /// Is `p` inside the footprint (even–odd rule)?
     pub fn contains(&self, p: DVec2) -> bool {
         let v = &self.polygon;
-        let mut inside = false;
-        let mut j = v.len() - 1;
-        for i in 0..v.len() {
-            let (a, b) = (v[i], v[j]);
-            if (a[1] > p.y) != (b[1] > p.y) && p.x < (b[0] - a[0]) * (p.y - a[1]) / (b[1] - a[1]) + a[0] {
-                inside = !inside;
-            }
-            j = i;
-        }
-        inside
+        crate::geom::polygon::point_in_ring(v.len(), |i| DVec2::new(v[i][0], v[i][1]), p)
     }
 }

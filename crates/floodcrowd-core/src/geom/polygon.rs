@@ -1,6 +1,6 @@
 //! Simple 2D polygons (x, y) [m], used for building footprints, walls and regions.
 
-use glam::Vec2;
+use glam::{DVec2, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// A simple polygon given by its vertices [m]; stored counter-clockwise.
@@ -16,15 +16,38 @@ pub fn signed_area2(ring: &[Vec2]) -> f32 {
     (0..n).map(|i| ring[i].perp_dot(ring[(i + 1) % n])).sum()
 }
 
-/// Do the closed segments `a-b` and `c-d` intersect (touching included)?
+/// Do the closed segments `a-b` and `c-d` intersect (touching included)? The
+/// one segment test of the project (walls, rings, the Python checks).
 pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
-    let o = |p: Vec2, q: Vec2, r: Vec2| (q - p).perp_dot(r - p);
-    let on = |p: Vec2, q: Vec2, r: Vec2| r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y);
+    segments_intersect_f64(a.as_dvec2(), b.as_dvec2(), c.as_dvec2(), d.as_dvec2())
+}
+
+/// [`segments_intersect`] in f64.
+pub fn segments_intersect_f64(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let o = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
+    let on = |p: DVec2, q: DVec2, r: DVec2| r.x >= p.x.min(q.x) && r.x <= p.x.max(q.x) && r.y >= p.y.min(q.y) && r.y <= p.y.max(q.y);
     let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
     if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
         return true;
     }
     (d1 == 0.0 && on(c, d, a)) || (d2 == 0.0 && on(c, d, b)) || (d3 == 0.0 && on(a, b, c)) || (d4 == 0.0 && on(a, b, d))
+}
+
+/// Even–odd point-in-polygon test of the ring given by `n` vertices
+/// `vertex(i)` (either orientation, first not repeated): the one
+/// point-in-polygon of the project (buildings, safe zones, the navmesh, the
+/// Python checks).
+pub fn point_in_ring(n: usize, vertex: impl Fn(usize) -> DVec2, p: DVec2) -> bool {
+    let mut inside = false;
+    let mut j = n.wrapping_sub(1);
+    for i in 0..n {
+        let (a, b) = (vertex(i), vertex(j));
+        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
 }
 
 /// Why a ring is not a valid simple polygon, or `None` when it is.
@@ -75,20 +98,10 @@ impl Polygon2 {
         0.5 * signed_area2(&self.vertices)
     }
 
-    /// Even-odd point-in-polygon test.
+    /// Even-odd point-in-polygon test ([`point_in_ring`]).
     pub fn contains(&self, p: Vec2) -> bool {
         let v = &self.vertices;
-        let n = v.len();
-        let mut inside = false;
-        let mut j = n - 1;
-        for i in 0..n {
-            let (a, b) = (v[i], v[j]);
-            if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
-                inside = !inside;
-            }
-            j = i;
-        }
-        inside
+        point_in_ring(v.len(), |i| v[i].as_dvec2(), p.as_dvec2())
     }
 
     /// Edges as (start, end) pairs, counter-clockwise.

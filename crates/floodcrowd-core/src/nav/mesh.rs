@@ -81,17 +81,7 @@ fn ring_f64(r: &[Vec2]) -> Vec<DVec2> {
 }
 
 fn point_in_ring(ring: &[DVec2], p: DVec2) -> bool {
-    let n = ring.len();
-    let mut inside = false;
-    let mut j = n - 1;
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[j]);
-        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
-            inside = !inside;
-        }
-        j = i;
-    }
-    inside
+    crate::geom::polygon::point_in_ring(ring.len(), |i| ring[i], p)
 }
 
 fn rings_cross(a: &[DVec2], b: &[DVec2]) -> bool {
