@@ -5,7 +5,7 @@ use super::NavMesh;
 use glam::{DVec2, Vec3};
 
 /// Cost and passable flag per navmesh polygon.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct QueryFilter {
     /// `Cost(pln_i)` of eq. 14 [-] (≥ 0): the path effort is `∫ (1 + cost) dl`.
     pub cost: Vec<f64>,

@@ -21,7 +21,7 @@ use crate::sph::WaterParticles;
 use serde::{Deserialize, Serialize};
 
 /// Format version: a checkpoint of another version is refused.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct Snapshot {
@@ -46,6 +46,8 @@ struct Snapshot {
     last_projected: usize,
     last_overlap: f64,
     dfsph: DfsphState,
+    route: Option<super::RouteFilter>,
+    next_route: f64,
 }
 
 /// FNV-1a of the configuration text: a checkpoint belongs to the world built
@@ -79,6 +81,8 @@ impl World {
             last_projected: self.last_projected,
             last_overlap: self.last_overlap,
             dfsph: self.dfsph.state(),
+            route: self.route.clone(),
+            next_route: self.next_route,
         };
         postcard::to_stdvec(&s).expect("a world's state serialises")
     }
@@ -136,6 +140,8 @@ impl World {
         self.last_projected = s.last_projected;
         self.last_overlap = s.last_overlap;
         self.dfsph.set_state(s.dfsph);
+        self.route = s.route;
+        self.next_route = s.next_route;
         Ok(())
     }
 }

@@ -127,6 +127,9 @@ pub struct World {
     threads: usize,
     /// Hash of the configuration this world was built from (checkpoints check it).
     config_hash: u64,
+    /// The routing filter of this hazard interval, and when the next is due [s].
+    route: Option<RouteFilter>,
+    next_route: f64,
 }
 
 impl std::fmt::Debug for World {
@@ -293,6 +296,8 @@ impl World {
             pool,
             threads,
             config_hash,
+            route: None,
+            next_route: 0.0,
         })
     }
 
@@ -366,6 +371,13 @@ impl World {
     /// wall forces, the water's loads (already sensed, in `loads`), integration,
     /// states and events, replanning of agents that got up.
     fn agent_step(&mut self, dt: f64, loads: Option<coupling::Loads>) {
+        // one route filter per hazard interval, shared by every plan in it
+        if self.time >= self.next_route - 1e-9 || self.route.is_none() {
+            if let Some(mesh) = &self.navmesh {
+                self.route = Some(self.route_filter(mesh));
+            }
+            self.next_route = self.time + self.hazard_params.interval as f64;
+        }
         if self.agents.is_empty() {
             return;
         }
@@ -378,7 +390,7 @@ impl World {
             let off: Vec<usize> =
                 (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
             if !off.is_empty() {
-                let f = self.route_filter(mesh);
+                let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
                 for i in off {
                     let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
                     self.agents.plan(i, mesh, &fi, self.method);
@@ -437,7 +449,7 @@ impl World {
         let recovered =
             update_states(&mut self.agents, model, self.land, self.time + dt, dt, &leaves, &mut self.safe_zones, &mut self.events);
         if let (Some(mesh), false) = (&self.navmesh, recovered.is_empty()) {
-            let f = self.route_filter(mesh);
+            let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
             for i in recovered {
                 let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
                 self.agents.plan(i, mesh, &fi, self.method);
@@ -461,7 +473,7 @@ impl World {
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         let n = self.agents.len();
         // one routing filter for this interval (eq. 14 costs, impassable polygons)
-        let filter = self.route_filter(mesh);
+        let filter = self.route.clone().expect("the route filter is made at the start of the agent step");
         // tactical: a path that now crosses an impassable polygon is replanned
         if m.routing.hazard_routing && self.hazard.is_some() {
             for i in 0..n {
@@ -602,7 +614,7 @@ impl World {
             }
         }
         if let Some(mesh) = &self.navmesh {
-            let f = self.route_filter(mesh);
+            let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
             for i in replan {
                 let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
                 self.agents.plan(i, mesh, &fi, self.method);
@@ -1206,10 +1218,13 @@ impl World {
     }
 }
 
-/// The routing filter of one planning round: the shared eq. 14 costs, and per
+/// The routing filter of one hazard interval: the shared eq. 14 costs, and per
 /// polygon the water (depth [m], depth-averaged speed [m/s]) of the hazard
-/// cells over its whole area.
-struct RouteFilter {
+/// cells over its whole area. Built once per `hazard.interval` (at the agent
+/// step after each refresh of the hazard fields) and used by every plan of
+/// the interval.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub(crate) struct RouteFilter {
     base: QueryFilter,
     water: Vec<Vec<(f64, f64)>>,
     wet_depth: f64,
