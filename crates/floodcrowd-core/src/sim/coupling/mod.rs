@@ -31,7 +31,9 @@
 //! agents, the detectors and the flood map share); the agents filter them over
 //! their reaction time before judging them (`agents::crowd::sense_filter`).
 
-use crate::agents::body;
+mod paper;
+mod physical;
+
 use crate::agents::{AgentModel, AgentState, Agents, BuoyancyModel};
 use crate::grid::CellGrid;
 use glam::{DVec3, Vec2, Vec3};
@@ -376,17 +378,8 @@ pub fn settle_dfsph_contacts(
             jimp += (t.n * (mass * k * tables.grad(t.q.abs()) * w)).as_dvec3();
         }
         match model.body.buoyancy {
-            BuoyancyModel::Physical => {
-                let mut out = Vec::with_capacity(ts.len());
-                spread(&mut out, ts, &[], -jimp, mass);
-                for (j, dv) in out {
-                    vel[j as usize] += dv;
-                }
-            }
-            BuoyancyModel::Paper => {
-                loads.force[i] -= jimp / dt as f64;
-                loads.lift[i] = loads.force[i].z.max(0.0);
-            }
+            BuoyancyModel::Physical => physical::settle_contact(ts, jimp, mass, vel),
+            BuoyancyModel::Paper => paper::settle_contact(i, jimp, dt, loads),
         }
     }
 }
@@ -492,32 +485,11 @@ pub fn exchange(
             let (depth, flow) = (&sensed[i].0, sensed[i].1);
             let ring = &sensed[i].2;
             let v_body = agents.vel[i];
-            match model.body.buoyancy {
-                BuoyancyModel::Physical => {
-                    let lift = body::buoyancy(agents.height[i], agents.mass[i], *depth, w.rho0 as f64) * (w.g as f64 / body::G);
-                    let drag =
-                        body::drag(agents.radius[i], agents.height[i], *depth, flow, v_body, w.rho0 as f64, model.body.drag_coefficient);
-                    let target = drag + DVec3::Z * lift;
-                    // the water gets −target in all: −f_c is already on the body, spread the rest
-                    let corr = target + f_c;
-                    spread(&mut out, ts, ring, -corr, w.mass);
-                    (out, target, lift)
-                }
-                BuoyancyModel::Paper => {
-                    let mut f_b = DVec3::ZERO;
-                    let lap_c = 45.0 / (std::f32::consts::PI * w.h.powi(6));
-                    for t in ts {
-                        let j = t.j as usize;
-                        let q = t.q.max(0.0);
-                        let k = agents.mass[i] as f32 * model.body.paper_coefficient as f32 * (w.mass / w.rho[j]) * lap_c * (w.h - q);
-                        let f = (w.vel[j] - c.v) * k;
-                        f_b += f.as_dvec3();
-                        out.push((t.j, -f / w.mass));
-                    }
-                    let total = f_b - f_c;
-                    (out, total, total.z.max(0.0))
-                }
-            }
+            let (force, lift) = match model.body.buoyancy {
+                BuoyancyModel::Physical => physical::body_load(agents, i, *depth, flow, v_body, f_c, ts, ring, w, model, &mut out),
+                BuoyancyModel::Paper => paper::body_load(agents, i, c.v, f_c, ts, w, model, &mut out),
+            };
+            (out, force, lift)
         })
         .collect();
     let mut loads = Loads { force: vec![DVec3::ZERO; n], lift: vec![0.0; n] };
