@@ -9,7 +9,7 @@ import floodcrowd
 import pytest
 from conftest import ROOT
 from floodcrowd._floodcrowd import World, parameter_schema
-from floodcrowd.scenario import AgentModelSpec, HazardSpec, parameter_tables_markdown
+from floodcrowd.scenario import AgentModelSpec, HazardSpec, WaterSpec, _WaterSources, parameter_tables_markdown
 
 BASE = {"run": {"duration": 0.1}, "domain": {"min": [0, 0, 0], "max": [4, 4, 2]}, "agents": [{"positions": [[1.0, 1.0]], "goal": [3.0, 3.0]}]}
 
@@ -26,6 +26,8 @@ def test_python_models_carry_the_declared_defaults_and_bounds():
     am, hz = AgentModelSpec.model_fields, HazardSpec.model_fields
     assert {p["name"] for p in rows if p["table"] == "agent_model"} == set(am)
     assert {p["name"] for p in rows if p["table"] == "hazard"} == set(hz)
+    assert {p["name"] for p in rows if p["table"] == "water"} == set(WaterSpec.model_fields) - set(_WaterSources.model_fields)
+    assert WaterSpec.model_fields["spacing"].is_required()  # declared required in the core
     # the defaults the core uses when a key is left out are the Python defaults
     sc = floodcrowd.load_scenario(BASE)
     core = json.loads(World(json.dumps(sc.world_config())).agent_model_json())
@@ -56,3 +58,15 @@ def test_the_core_refuses_unknown_keys():
     cfg["hazard"]["divergence_low"] = 1.0
     with pytest.raises(floodcrowd.FloodcrowdError, match="hazard.divergence_low"):
         World(json.dumps(cfg))
+
+
+@pytest.mark.parametrize("key,value,fault", [("cfl", 2.0, "<= 1"), ("time_step", -0.01, "> 0"), ("support_factor", 9.0, "<= 4")])
+def test_the_core_checks_the_water_declaration(key, value, fault):
+    cfg = floodcrowd.load_scenario(BASE).world_config()
+    cfg["water"][key] = value
+    with pytest.raises(floodcrowd.FloodcrowdError) as e:
+        World(json.dumps(cfg))
+    assert f"water.{key}" in str(e.value) and fault in str(e.value), str(e.value)
+    # and the Python layer names the same field, with what is valid
+    with pytest.raises(floodcrowd.ScenarioError, match=re.escape(f"water.{key}")):
+        floodcrowd.load_scenario({**BASE, "water": {"spacing": 0.1, key: value}})

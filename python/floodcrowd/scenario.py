@@ -258,46 +258,16 @@ class SinkSpec(_Model):
     max: Vec3
 
 
-class WaterSpec(_Model):
-    """``[water]``: the SPH solver (SPEC §S3); names and units as in the core."""
+class _WaterSources(_Model):
+    """The lists of ``[water]`` (blocks, emitters, sinks, inlets, outlets); its
+    parameters are declared in the core (``WaterParams``) and added by
+    :func:`_declared_model`."""
 
-    solver: Literal["paper", "wcsph", "dfsph"] = "wcsph"
-    eos: Literal["ideal_gas", "tait"] = "ideal_gas"
-    spacing: float = Field(gt=0, description="particle spacing d [m]")
-    support_factor: float = Field(default=2.0, ge=1.2, le=4.0)
-    rest_density: float = Field(default=1000.0, gt=0)
-    stiffness: float = Field(default=1000.0, gt=0, description="k of p = k(ρ−ρ0) [m²/s²]")
-    sound_speed: float = Field(default=30.0, gt=0, description="Tait c [m/s]")
-    viscosity: Optional[float] = Field(default=None, ge=0, description="μ [Pa·s]")
-    viscosity_alpha: float = Field(default=0.025, ge=0)
-    boundary_viscosity: float = Field(default=0.0, ge=0)
-    clamp_negative_pressure: bool = True
-    gravity: Vec3 = (0.0, 0.0, -9.81)
-    time_step: Union[Literal["adaptive"], float] = "adaptive"
-    cfl: float = Field(default=0.4, gt=0, le=1)
-    max_dt: float = Field(default=0.01, gt=0, description="adaptive step: upper bound [s]")
-    min_dt: float = Field(default=1e-7, gt=0, description="adaptive step: floor; a step below it is a blow-up [s]")
-    boundary_spacing_factor: float = Field(default=0.7, ge=0.25, le=1.0)
-    max_speed: Optional[float] = Field(default=None, gt=0)
-    mass: Literal["lattice", "rho0_d3"] = "lattice"
-    density_tolerance: float = Field(default=1e-3, gt=0, lt=0.1, description="DFSPH: mean density error [-]")
-    divergence_tolerance: float = Field(default=1e-2, gt=0, lt=1.0, description="DFSPH: mean density change per step [-]")
-    max_iterations: int = Field(default=100, ge=1, le=10000, description="DFSPH: iterations per solve at most")
-    min_iterations: int = Field(default=2, ge=0, le=10000, description="DFSPH: iterations per solve at least")
     blocks: list[BlockSpec] = []
     emitters: list[EmitterSpec] = []
     sinks: list[SinkSpec] = []
     inlets: list[InletSpec] = []
     outlets: list[OutletSpec] = []
-
-    _fin = field_validator("spacing", "stiffness", "sound_speed", "viscosity", "gravity", "cfl", "max_dt", "min_dt", "rest_density")(lambda cls, v: _finite(v))
-
-    @field_validator("time_step")
-    @classmethod
-    def _ts(cls, v):
-        if isinstance(v, float) and not (math.isfinite(v) and v > 0):
-            raise ValueError('must be "adaptive" or a positive fixed step [s]')
-        return v
 
 
 class Dist(_Model):
@@ -404,28 +374,61 @@ class AgentGroup(_Model):
         return [None] * len(pos)
 
 
-def _declared_model(table: str, name: str, doc: str) -> type:
+def _declared_model(table: str, name: str, doc: str, base: Optional[type] = None) -> type:
     """The pydantic model of a parameter table declared once in the core
     (``floodcrowd-core/src/params.rs``, exported by ``parameter_schema()``): the
     defaults, bounds, choices and docs of its fields come from there, so they
     cannot disagree with the core's own (issue 14)."""
+    from typing import Annotated
+
     from pydantic import create_model
 
     from floodcrowd._floodcrowd import parameter_schema
 
     fields = {}
+    validators = {}
     for p in parameter_schema():
         if p["table"] != table:
             continue
-        default = tomllib.loads(f"v = {p['default']}")["v"]
-        typ = {"float": float, "int": int, "bool": bool}.get(p["kind"]) or Literal[tuple(p["choices"])]
+        bounds = {k: p[k] for k in ("ge", "gt", "le", "lt")}
         unit = "" if p["unit"] == "-" else f" [{p['unit']}]"
-        extra = {"allow_inf_nan": False} if p["kind"] == "float" else {}
-        fields[p["name"]] = (typ, Field(default=default, ge=p["ge"], gt=p["gt"], le=p["le"], lt=p["lt"], description=p["doc"] + unit, **extra))
-    model = create_model(name, __base__=_Model, **fields)
+        desc = p["doc"] + unit
+        kind = p["kind"]
+        if p["required"]:
+            default = ...
+        elif p["optional"]:
+            default = None
+        else:
+            default = tomllib.loads(f"v = {p['default']}")["v"]
+        if kind == "time_step":  # a name or a number: the bounds are the number's
+            typ = Union[Literal[tuple(p["choices"])], Annotated[float, Field(allow_inf_nan=False, **bounds)]]
+            fields[p["name"]] = (typ, Field(default=default, description=desc))
+            continue
+        if kind == "vec3":
+            typ, extra = Vec3, {}
+            default = tuple(default)
+            validators[p["name"]] = p["name"]
+            bounds = {}
+        elif kind == "float":
+            typ, extra = float, {"allow_inf_nan": False}
+        else:
+            typ, extra = ({"int": int, "bool": bool}.get(kind) or Literal[tuple(p["choices"])]), {}
+        if p["optional"]:
+            typ = Optional[typ]
+        fields[p["name"]] = (typ, Field(default=default, description=desc, **bounds, **extra))
+    fields_v = {f"_fin_{k}": field_validator(k)(lambda cls, v: _finite(v)) for k in validators}
+    model = create_model(name, __base__=base or _Model, __validators__=fields_v, **fields)
     model.__doc__ = doc
     return model
 
+
+WaterSpec = _declared_model(
+    "water",
+    "WaterSpec",
+    """``[water]``: the SPH solver (SPEC §S3), its parameters declared in the core
+    (``WaterParams``), and the sources (blocks, emitters, sinks, inlets, outlets).""",
+    base=_WaterSources,
+)
 
 AgentModelSpec = _declared_model(
     "agent_model",
@@ -449,7 +452,14 @@ def parameter_tables_markdown() -> str:
         b = [f"{op} {p[k]:g}" for k, op in (("ge", "≥"), ("gt", ">"), ("le", "≤"), ("lt", "<")) if p[k] is not None]
         if p["kind"] == "choice":
             b = [" / ".join(f"`{c}`" for c in p["choices"])]
+        if p["kind"] == "time_step":
+            b = [" / ".join(f"`{c}`" for c in p["choices"]) + " or a number " + ", ".join(b)]
+        if p["kind"] == "vec3":
+            b = ["3 finite numbers"]
         return ", ".join(b)
+
+    def default(p):
+        return "required" if p["required"] else ("derived" if p["optional"] else f"`{p['default']}`")
 
     out = []
     rows = parameter_schema()
@@ -459,7 +469,7 @@ def parameter_tables_markdown() -> str:
         out.append("|---|---|---|---|---|---|")
         for p in rows:
             if p["table"] == table:
-                out.append(f"| {p['group'] or '-'} | `{p['name']}` | `{p['default']}` | {p['unit']} | {bounds(p)} | {p['doc']} |")
+                out.append(f"| {p['group'] or '-'} | `{p['name']}` | {default(p)} | {p['unit']} | {bounds(p)} | {p['doc']} |")
         out.append("")
     return "\n".join(out).rstrip() + "\n"
 
@@ -583,33 +593,8 @@ class Scenario(_Model):
     def world_config(self, threads: Optional[int] = None) -> dict:
         """The resolved configuration for the core (``floodcrowd._floodcrowd.World``)."""
         w = self.water_or_default
-        ts = (
-            {"mode": "adaptive", "cfl": w.cfl, "max_dt": w.max_dt, "min_dt": w.min_dt}
-            if w.time_step == "adaptive"
-            else {"mode": "fixed", "dt": float(w.time_step)}
-        )
-        water = {
-            "solver": w.solver,
-            "eos": w.eos,
-            "spacing": w.spacing,
-            "support_factor": w.support_factor,
-            "rest_density": w.rest_density,
-            "stiffness": w.stiffness,
-            "sound_speed": w.sound_speed,
-            "viscosity": w.viscosity,
-            "viscosity_alpha": w.viscosity_alpha,
-            "boundary_viscosity": w.boundary_viscosity,
-            "clamp_negative_pressure": w.clamp_negative_pressure,
-            "gravity": list(w.gravity),
-            "time_step": ts,
-            "boundary_spacing_factor": w.boundary_spacing_factor,
-            "max_speed": w.max_speed,
-            "mass": w.mass,
-            "density_tolerance": w.density_tolerance,
-            "divergence_tolerance": w.divergence_tolerance,
-            "max_iterations": w.max_iterations,
-            "min_iterations": w.min_iterations,
-        }
+        # the declared keys as they are (the core's WaterParams reads the same flat table)
+        water = {k: (list(v) if isinstance(v, tuple) else v) for k, v in w.model_dump(exclude=set(_WaterSources.model_fields)).items()}
         return {
             "domain": {"bounds": {"min": list(self.domain.min), "max": list(self.domain.max)}, "closed": list(self.domain.closed)},
             "terrain": self.heightfield(),

@@ -46,12 +46,22 @@ pub struct ParamInfo {
     pub le: Option<f64>,
     /// See `ge`.
     pub lt: Option<f64>,
+    /// The scenario must give it (no default applies).
+    pub required: bool,
+    /// It may be left out: then the core derives it (`default` is empty).
+    pub optional: bool,
 }
 
 /// A value type a parameter can have.
 pub trait ParamValue {
-    /// `float`, `int`, `bool` or `choice`.
+    /// `float`, `int`, `bool`, `choice`, `vec3` or `time_step`.
     const KIND: &'static str;
+    /// May be absent (an `Option`).
+    const OPTIONAL: bool = false;
+    /// All its numbers finite (for kinds without bounds, such as `vec3`).
+    fn finite(&self) -> bool {
+        true
+    }
     /// The value as a number, for the bounds (None for bool and choices).
     fn number(&self) -> Option<f64>;
     /// The value as a TOML literal.
@@ -95,6 +105,62 @@ impl ParamValue for f32 {
             format!("{s}.0")
         }
     }
+}
+
+impl ParamValue for Option<f32> {
+    const KIND: &'static str = "float";
+    const OPTIONAL: bool = true;
+    fn number(&self) -> Option<f64> {
+        self.map(|v| v as f64)
+    }
+    fn toml(&self) -> String {
+        self.map(|v| v.toml()).unwrap_or_default()
+    }
+}
+
+impl ParamValue for glam::Vec3 {
+    const KIND: &'static str = "vec3";
+    fn finite(&self) -> bool {
+        self.is_finite()
+    }
+    fn number(&self) -> Option<f64> {
+        None
+    }
+    fn toml(&self) -> String {
+        format!("[{}, {}, {}]", self.x.toml(), self.y.toml(), self.z.toml())
+    }
+}
+
+impl ParamValue for u32 {
+    const KIND: &'static str = "int";
+    fn number(&self) -> Option<f64> {
+        Some(*self as f64)
+    }
+    fn toml(&self) -> String {
+        self.to_string()
+    }
+}
+
+/// A choice type: an enum (de)serialised by the names it lists.
+#[macro_export]
+macro_rules! param_choice {
+    ($ty:ty { $($variant:path => $name:literal),* $(,)? }) => {
+        impl $crate::params::ParamValue for $ty {
+            const KIND: &'static str = "choice";
+            fn number(&self) -> Option<f64> {
+                None
+            }
+            fn toml(&self) -> String {
+                format!("\"{}\"", $crate::params::ParamValue::choice(self).unwrap_or_default())
+            }
+            fn choices() -> Vec<&'static str> {
+                vec![$($name),*]
+            }
+            fn choice(&self) -> Option<String> {
+                Some(match self { $($variant => $name,)* }.to_string())
+            }
+        }
+    };
 }
 
 impl ParamValue for usize {
@@ -141,6 +207,9 @@ pub fn check_value<T: ParamValue>(
     lt: Option<f64>,
     choices: &[&str],
 ) -> Result<(), String> {
+    if !v.finite() {
+        return Err("finite numbers".into());
+    }
     if let Some(x) = v.number() {
         let mut want = Vec::new();
         if let Some(b) = ge {
@@ -194,7 +263,7 @@ macro_rules! declare_params {
                 #[doc = $doc:literal]
                 $field:ident : $fty:ty = $default:expr, unit $unit:literal
                     $(, ge $ge:expr)? $(, gt $gt:expr)? $(, le $le:expr)? $(, lt $lt:expr)?
-                    $(, choices [$($choice:literal),* $(,)?])? ;
+                    $(, choices [$($choice:literal),* $(,)?])? $(, required $req:literal)? ;
             )*
         }
     ) => {
@@ -232,6 +301,8 @@ macro_rules! declare_params {
                         gt: None $(.or(Some(($gt) as f64)))?,
                         le: None $(.or(Some(($le) as f64)))?,
                         lt: None $(.or(Some(($lt) as f64)))?,
+                        required: false $(|| $req)?,
+                        optional: <$fty as $crate::params::ParamValue>::OPTIONAL,
                     },
                 )*]
             }
@@ -364,6 +435,8 @@ macro_rules! declare_params {
                         gt: None $(.or(Some(($gt) as f64)))?,
                         le: None $(.or(Some(($le) as f64)))?,
                         lt: None $(.or(Some(($lt) as f64)))?,
+                        required: false,
+                        optional: <$fty as $crate::params::ParamValue>::OPTIONAL,
                     },
                 )*)*]
             }

@@ -90,15 +90,15 @@ fn depth_map<'py>(
 }
 
 /// Every declared parameter of the scenario format (core `params`): a list of
-/// dicts with table, group, name, kind (float, int, bool, choice), choices,
-/// default (a TOML literal), unit, doc and the bounds ge, gt, le, lt (None where
-/// unbounded). The Python scenario models and docs/scenario-format.md's
+/// dicts with table, group, name, kind (float, int, bool, choice, vec3,
+/// time_step), choices, default (a TOML literal; empty when optional), unit,
+/// doc, the bounds ge, gt, le, lt (None where unbounded), required, optional. The Python scenario models and docs/scenario-format.md's
 /// parameter tables are made from it.
 #[pyfunction]
 fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
-    use floodcrowd_core::{agents::AgentModel, hazard::HazardParams};
+    use floodcrowd_core::{agents::AgentModel, hazard::HazardParams, sph::WaterParams};
     let mut out = Vec::new();
-    for p in AgentModel::schema().into_iter().chain(HazardParams::schema()) {
+    for p in WaterParams::schema().into_iter().chain(AgentModel::schema()).chain(HazardParams::schema()) {
         let d = pyo3::types::PyDict::new(py);
         d.set_item("table", p.table)?;
         d.set_item("group", p.group)?;
@@ -112,6 +112,8 @@ fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDic
         d.set_item("gt", p.gt)?;
         d.set_item("le", p.le)?;
         d.set_item("lt", p.lt)?;
+        d.set_item("required", p.required)?;
+        d.set_item("optional", p.optional)?;
         out.push(d);
     }
     Ok(out)

@@ -68,7 +68,7 @@ crate::declare_params! {
             max_overlap: f64 = 0.05, unit "-", ge 0.0, le 1.0;
             /// Interactions are cut off beyond this gap between bodies
             interaction_cutoff: f64 = 0.6, unit "m", ge 0.0;
-            /// Bound η of the casual force (eq. 12): uniform in the disc |f| < η
+            /// Bound η of the casual force (eq. 12): uniform in the disc of radius η
             casual_force: f64 = 5.0, unit "N", ge 0.0;
             /// Velocity decay λ per second when no force acts (§P3.1)
             decay: f64 = 0.2, unit "1/s", gt 0.0, lt 1.0;

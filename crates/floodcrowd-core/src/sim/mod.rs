@@ -905,7 +905,7 @@ impl World {
         let dfsph = params.solver == SolverKind::Dfsph;
         let w = &self.water;
         let (mut dt, vmax) = wcsph::choose_dt(params, &w.vel, &w.acc);
-        if let TimeStepMode::Adaptive { min_dt, .. } = params.time_step {
+        if let TimeStepMode::Adaptive { min_dt, .. } = params.time_step_mode() {
             if dt < min_dt {
                 let i = argmax(&w.acc);
                 return Err(self.blow_up(
@@ -1000,7 +1000,7 @@ impl World {
             let s = self.water.vel[i].length();
             return Err(self.blow_up(BlowUpKind::RunawaySpeed, i, format!("speed {s:.2} m/s exceeds the limit {limit:.2} m/s")));
         }
-        if let TimeStepMode::Fixed { dt } = params.time_step {
+        if let TimeStepMode::Fixed { dt } = params.time_step_mode() {
             if vmax * dt > h {
                 let i = argmax(&self.water.vel);
                 return Err(self.blow_up(

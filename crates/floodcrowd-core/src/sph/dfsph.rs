@@ -361,7 +361,7 @@ impl Dfsph {
     /// flow speed, not a sound speed, limits it), for speeds `vmax` [m/s].
     pub fn cfl_dt(params: &WaterParams, vmax: f32) -> f32 {
         use crate::sph::params::TimeStepMode;
-        match params.time_step {
+        match params.time_step_mode() {
             TimeStepMode::Fixed { dt } => dt,
             TimeStepMode::Adaptive { cfl, max_dt, .. } => {
                 let v = vmax.max(1e-6);

@@ -41,20 +41,17 @@ pub enum SolverKind {
     Dfsph,
 }
 
-/// Fixed or adaptive time stepping.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+/// Fixed or adaptive time stepping, as [`WaterParams::time_step_mode`] reads
+/// the declared keys `time_step`, `cfl`, `max_dt`, `min_dt`.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TimeStepMode {
     /// CFL-limited step: `dt = min(cfl h / (c + max|v|), 0.25 sqrt(h / max|a|), max_dt)`.
     Adaptive {
-        /// Courant number λ_cfl [-]. Default 0.4.
-        #[serde(default = "default_cfl")]
+        /// Courant number λ_cfl [-].
         cfl: f32,
-        /// Upper bound [s]. Default 0.01 s.
-        #[serde(default = "default_max_dt")]
+        /// Upper bound [s].
         max_dt: f32,
-        /// Floor [s]; a step below it is a blow-up. Default 1e-7 s.
-        #[serde(default = "default_min_dt")]
+        /// Floor [s]; a step below it is a blow-up.
         min_dt: f32,
     },
     /// A constant step [s]; a particle crossing more than `h` in one step is a blow-up.
@@ -64,98 +61,110 @@ pub enum TimeStepMode {
     },
 }
 
-fn default_cfl() -> f32 {
-    0.4
-}
-fn default_max_dt() -> f32 {
-    0.01
-}
-fn default_min_dt() -> f32 {
-    1e-7
-}
-
-impl Default for TimeStepMode {
-    fn default() -> Self {
-        TimeStepMode::Adaptive { cfl: default_cfl(), max_dt: default_max_dt(), min_dt: default_min_dt() }
+crate::declare_params! {
+    /// Parameters of the SPH water (`[water]`, SPEC §S3), declared once (issue 14).
+    pub struct WaterParams in "water" {
+        /// Solver: `wcsph` (default), `dfsph` (incompressible) or `paper` (the paper's model exactly)
+        solver: SolverKind = SolverKind::Wcsph, unit "-";
+        /// Equation of state of the weakly compressible solvers
+        eos: EosKind = EosKind::IdealGas, unit "-";
+        /// Initial particle spacing d; particle mass is about ρ0 d³
+        spacing: f32 = 0.1, unit "m", gt 0.0, required true;
+        /// Support radius over spacing, h = support_factor · d (2: about 30 neighbours)
+        support_factor: f32 = 2.0, unit "-", ge 1.2, le 4.0;
+        /// Rest density ρ0 (fresh water)
+        rest_density: f32 = 1000.0, unit "kg/m³", gt 0.0;
+        // c ≈ 32 m/s: about 1 % density error for flows up to ~3 m/s
+        /// Stiffness k of the ideal-gas law p = k (ρ − ρ0); c = √k
+        stiffness: f32 = 1000.0, unit "m²/s²", gt 0.0;
+        /// Speed of sound c of the Tait law
+        sound_speed: f32 = 30.0, unit "m/s", gt 0.0;
+        // water's own 1e-3 Pa·s is far too little: the paper's kernel pair (poly6 density, spiky
+        // pressure) is not energy-consistent, and under a sustained pressure gradient it pumps
+        // energy into particle noise unless viscosity removes it (a 0.1 m layer at d = 15 mm
+        // "boils" at 2 m/s with μ = 0.5 Pa·s and is at rest with μ = 2 Pa·s)
+        /// Dynamic viscosity μ of eq. 9; default from viscosity_alpha
+        viscosity: Option<f32> = None, unit "Pa·s", ge 0.0;
+        /// Artificial-viscosity number α: μ = α ρ0 c h / 10 when viscosity is not given
+        viscosity_alpha: f32 = 0.025, unit "-", ge 0.0;
+        /// Viscosity against boundary samples (wall friction; 0 = free slip)
+        boundary_viscosity: f32 = 0.0, unit "Pa·s", ge 0.0;
+        /// Clamp negative pressure to zero (no tensile attraction at the free surface)
+        clamp_negative_pressure: bool = true, unit "-";
+        /// Gravity
+        gravity: Vec3 = Vec3::new(0.0, 0.0, -9.81), unit "m/s²";
+        /// `"adaptive"` (CFL-limited) or a fixed step
+        time_step: TimeStep = TimeStep::Named(TimeStepName::Adaptive), unit "s", gt 0.0;
+        /// Courant number λ of the adaptive step, dt ≤ λ h / (c + the largest speed)
+        cfl: f32 = 0.4, unit "-", gt 0.0, le 1.0;
+        /// Upper bound of the adaptive step
+        max_dt: f32 = 0.01, unit "s", gt 0.0;
+        /// Floor of the adaptive step: a step below it is a blow-up
+        min_dt: f32 = 1e-7, unit "s", gt 0.0;
+        // dense enough that a single sample layer holds the fluid
+        /// Boundary sample spacing over fluid spacing
+        boundary_spacing_factor: f32 = 0.7, unit "-", ge 0.25, le 1.0;
+        /// Speed above which the run is declared blown up; default 1.5 c
+        max_speed: Option<f32> = None, unit "m/s", gt 0.0;
+        /// How the particle mass is set: `lattice` (rest density on the lattice) or `rho0_d3`
+        mass: MassRule = MassRule::Lattice, unit "-";
+        /// DFSPH: mean relative density error the constant-density solver iterates down to
+        density_tolerance: f32 = 1e-3, unit "-", gt 0.0, lt 0.1;
+        /// DFSPH: mean relative density change per step the divergence-free solver iterates down to
+        divergence_tolerance: f32 = 1e-2, unit "-", gt 0.0, lt 1.0;
+        /// DFSPH: iteration cap of each solver per step
+        max_iterations: u32 = 100, unit "-", ge 1, le 10000;
+        /// DFSPH: iterations each solver always runs
+        min_iterations: u32 = 2, unit "-", ge 0, le 10000;
     }
 }
 
-/// Parameters of the SPH water (SPEC §S3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WaterParams {
-    /// Solver. Default `wcsph`; `paper` is the paper's model exactly.
-    #[serde(default)]
-    pub solver: SolverKind,
-    /// Equation of state. Default `ideal_gas` (the paper's eq. 6).
-    #[serde(default)]
-    pub eos: EosKind,
-    /// Initial particle spacing d [m]; particle mass is `ρ0 d³`. [Limit: > 0]
-    pub spacing: f32,
-    /// Support radius over spacing, `h = support_factor · d` [-]. Default 2 (the
-    /// usual 4 particle radii; about 30 neighbours). [Limit: 1.2..=4]
-    #[serde(default = "default_support_factor")]
-    pub support_factor: f32,
-    /// Rest density ρ0 [kg/m³]. Default 1000 (fresh water).
-    #[serde(default = "default_rho0")]
-    pub rest_density: f32,
-    /// Stiffness k of the ideal-gas law [m²/s²] (c = √k). Default 1000
-    /// (c ≈ 32 m/s: about 1% density error for flows up to ~3 m/s).
-    #[serde(default = "default_stiffness")]
-    pub stiffness: f32,
-    /// Speed of sound c of the Tait law [m/s]. Default 30.
-    #[serde(default = "default_sound_speed")]
-    pub sound_speed: f32,
-    /// Dynamic viscosity μ of eq. (9) [Pa·s]. Default: from `viscosity_alpha`.
-    /// Water's own 1e-3 Pa·s is far too little: the paper's kernel pair (poly6
-    /// density, spiky pressure) is not energy-consistent, and under a sustained
-    /// pressure gradient (water at rest under gravity) it pumps energy into particle
-    /// noise unless viscosity removes it (measured: a 0.1 m layer at d = 15 mm
-    /// "boils" at 2 m/s with μ = 0.5 Pa·s and is at rest with μ = 2 Pa·s).
-    #[serde(default)]
-    pub viscosity: Option<f32>,
-    /// Artificial-viscosity number α [-] that sets `μ = α ρ0 c h / 10` when
-    /// `viscosity` is not given (the 3D form of Monaghan's ν = α c h / 10, so it
-    /// scales with resolution and stiffness). Default 0.025.
-    #[serde(default = "default_viscosity_alpha")]
-    pub viscosity_alpha: f32,
-    /// Viscosity against boundary samples [Pa·s] (wall friction). Default 0 (free slip).
-    #[serde(default)]
-    pub boundary_viscosity: f32,
-    /// Clamp negative pressure to zero (no tensile attraction at the free surface). Default true.
-    #[serde(default = "default_true")]
-    pub clamp_negative_pressure: bool,
-    /// Gravity [m/s²]. Default (0, 0, −9.81).
-    #[serde(default = "default_gravity")]
-    pub gravity: Vec3,
-    /// Time stepping. Default adaptive with λ_cfl = 0.4.
-    #[serde(default)]
-    pub time_step: TimeStepMode,
-    /// Boundary sample spacing over fluid spacing [-]. Default 0.7 (dense enough
-    /// that a single sample layer holds the fluid).
-    #[serde(default = "default_boundary_spacing")]
-    pub boundary_spacing_factor: f32,
-    /// Speed above which the run is declared blown up [m/s]. Default: 1.5 c.
-    #[serde(default)]
-    pub max_speed: Option<f32>,
-    /// How the particle mass is set. Default `lattice`.
-    #[serde(default)]
-    pub mass: MassRule,
-    /// DFSPH: mean relative density error the constant-density solver iterates
-    /// down to [-]. Default 0.001 (0.1 %; SPlisHSPlasH's default is 0.01 %).
-    #[serde(default = "default_density_tolerance")]
-    pub density_tolerance: f32,
-    /// DFSPH: mean relative density change per step (`dt · Dρ/Dt / ρ0`) the
-    /// divergence-free solver iterates down to [-]. Default 0.01 (1 %).
-    #[serde(default = "default_divergence_tolerance")]
-    pub divergence_tolerance: f32,
-    /// DFSPH: iteration cap of each solver per step [-]. Default 100.
-    #[serde(default = "default_max_iterations")]
-    pub max_iterations: u32,
-    /// DFSPH: iterations each solver always runs [-]. Default 2.
-    #[serde(default = "default_min_iterations")]
-    pub min_iterations: u32,
+/// The `time_step` key: the name `"adaptive"` or a fixed step [s].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum TimeStep {
+    /// A fixed step [s].
+    Fixed(f32),
+    /// A named mode.
+    Named(TimeStepName),
 }
+
+/// The named time-step modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TimeStepName {
+    /// CFL-limited (`cfl`, `max_dt`, `min_dt`).
+    Adaptive,
+}
+
+impl crate::params::ParamValue for TimeStep {
+    const KIND: &'static str = "time_step";
+    fn number(&self) -> Option<f64> {
+        match self {
+            TimeStep::Fixed(dt) => Some(*dt as f64),
+            TimeStep::Named(_) => None,
+        }
+    }
+    fn toml(&self) -> String {
+        match self {
+            TimeStep::Fixed(dt) => crate::params::ParamValue::toml(dt),
+            TimeStep::Named(TimeStepName::Adaptive) => "\"adaptive\"".into(),
+        }
+    }
+    fn choices() -> Vec<&'static str> {
+        vec!["adaptive"]
+    }
+    fn choice(&self) -> Option<String> {
+        match self {
+            TimeStep::Fixed(_) => None,
+            TimeStep::Named(TimeStepName::Adaptive) => Some("adaptive".into()),
+        }
+    }
+}
+
+crate::param_choice!(SolverKind { SolverKind::Paper => "paper", SolverKind::Wcsph => "wcsph", SolverKind::Dfsph => "dfsph" });
+crate::param_choice!(EosKind { EosKind::IdealGas => "ideal_gas", EosKind::Tait => "tait" });
+crate::param_choice!(MassRule { MassRule::Lattice => "lattice", MassRule::Rho0D3 => "rho0_d3" });
 
 /// How the (uniform) particle mass is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -171,67 +180,17 @@ pub enum MassRule {
     Rho0D3,
 }
 
-fn default_support_factor() -> f32 {
-    2.0
-}
-fn default_rho0() -> f32 {
-    1000.0
-}
-fn default_stiffness() -> f32 {
-    1000.0
-}
-fn default_sound_speed() -> f32 {
-    30.0
-}
-fn default_viscosity_alpha() -> f32 {
-    0.025
-}
-fn default_true() -> bool {
-    true
-}
-fn default_gravity() -> Vec3 {
-    Vec3::new(0.0, 0.0, -9.81)
-}
-fn default_boundary_spacing() -> f32 {
-    0.7
-}
-fn default_density_tolerance() -> f32 {
-    1e-3
-}
-fn default_divergence_tolerance() -> f32 {
-    1e-2
-}
-fn default_max_iterations() -> u32 {
-    100
-}
-fn default_min_iterations() -> u32 {
-    2
-}
-
 impl WaterParams {
     /// Defaults for a given spacing [m].
     pub fn with_spacing(spacing: f32) -> Self {
-        WaterParams {
-            solver: SolverKind::Wcsph,
-            eos: EosKind::IdealGas,
-            spacing,
-            support_factor: default_support_factor(),
-            rest_density: default_rho0(),
-            stiffness: default_stiffness(),
-            sound_speed: default_sound_speed(),
-            viscosity: None,
-            viscosity_alpha: default_viscosity_alpha(),
-            boundary_viscosity: 0.0,
-            clamp_negative_pressure: true,
-            gravity: default_gravity(),
-            time_step: TimeStepMode::default(),
-            boundary_spacing_factor: default_boundary_spacing(),
-            max_speed: None,
-            mass: MassRule::Lattice,
-            density_tolerance: default_density_tolerance(),
-            divergence_tolerance: default_divergence_tolerance(),
-            max_iterations: default_max_iterations(),
-            min_iterations: default_min_iterations(),
+        WaterParams { spacing, ..Default::default() }
+    }
+
+    /// The time stepping the keys `time_step`, `cfl`, `max_dt` and `min_dt` describe.
+    pub fn time_step_mode(&self) -> TimeStepMode {
+        match self.time_step {
+            TimeStep::Fixed(dt) => TimeStepMode::Fixed { dt },
+            TimeStep::Named(TimeStepName::Adaptive) => TimeStepMode::Adaptive { cfl: self.cfl, max_dt: self.max_dt, min_dt: self.min_dt },
         }
     }
 
@@ -308,52 +267,10 @@ impl WaterParams {
         self.max_speed.unwrap_or(1.5 * self.sound_speed())
     }
 
-    /// Check every value; errors name the field (under `water.`), the value and what is valid.
+    /// Check every value (the declared bounds and choices, then the rules
+    /// between keys); errors name the field (under `water.`), the value and what is valid.
     pub fn validate(&self) -> Result<()> {
-        let pos = |name: &str, v: f32| -> Result<()> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(FloodcrowdError::invalid(format!("water.{name}"), v, "a positive, finite number"))
-            }
-        };
-        let nonneg = |name: &str, v: f32| -> Result<()> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(FloodcrowdError::invalid(format!("water.{name}"), v, "a finite number >= 0"))
-            }
-        };
-        pos("spacing", self.spacing)?;
-        pos("rest_density", self.rest_density)?;
-        pos("stiffness", self.stiffness)?;
-        pos("sound_speed", self.sound_speed)?;
-        if let Some(mu) = self.viscosity {
-            nonneg("viscosity", mu)?;
-        }
-        nonneg("viscosity_alpha", self.viscosity_alpha)?;
-        nonneg("boundary_viscosity", self.boundary_viscosity)?;
-        if !(self.support_factor.is_finite() && (1.2..=4.0).contains(&self.support_factor)) {
-            return Err(FloodcrowdError::invalid("water.support_factor", self.support_factor, "a number in [1.2, 4]"));
-        }
-        if !(self.boundary_spacing_factor.is_finite() && (0.25..=1.0).contains(&self.boundary_spacing_factor)) {
-            return Err(FloodcrowdError::invalid("water.boundary_spacing_factor", self.boundary_spacing_factor, "a number in [0.25, 1]"));
-        }
-        if !self.gravity.is_finite() {
-            return Err(FloodcrowdError::invalid("water.gravity", self.gravity, "three finite numbers [m/s²]"));
-        }
-        if let Some(v) = self.max_speed {
-            pos("max_speed", v)?;
-        }
-        if !(self.density_tolerance.is_finite() && self.density_tolerance > 0.0 && self.density_tolerance < 0.1) {
-            return Err(FloodcrowdError::invalid("water.density_tolerance", self.density_tolerance, "a fraction in (0, 0.1)"));
-        }
-        if !(self.divergence_tolerance.is_finite() && self.divergence_tolerance > 0.0 && self.divergence_tolerance < 1.0) {
-            return Err(FloodcrowdError::invalid("water.divergence_tolerance", self.divergence_tolerance, "a fraction in (0, 1)"));
-        }
-        if self.max_iterations == 0 || self.max_iterations > 10_000 {
-            return Err(FloodcrowdError::invalid("water.max_iterations", self.max_iterations, "an integer in [1, 10000]"));
-        }
+        self.check()?;
         if self.min_iterations > self.max_iterations {
             return Err(FloodcrowdError::invalid(
                 "water.min_iterations",
@@ -361,18 +278,8 @@ impl WaterParams {
                 format!("an integer <= max_iterations ({})", self.max_iterations),
             ));
         }
-        match self.time_step {
-            TimeStepMode::Adaptive { cfl, max_dt, min_dt } => {
-                if !(cfl.is_finite() && cfl > 0.0 && cfl <= 1.0) {
-                    return Err(FloodcrowdError::invalid("water.time_step.cfl", cfl, "a number in (0, 1]"));
-                }
-                pos("time_step.max_dt", max_dt)?;
-                pos("time_step.min_dt", min_dt)?;
-                if min_dt >= max_dt {
-                    return Err(FloodcrowdError::invalid("water.time_step.min_dt", min_dt, "a value below max_dt"));
-                }
-            }
-            TimeStepMode::Fixed { dt } => pos("time_step.dt", dt)?,
+        if self.min_dt >= self.max_dt {
+            return Err(FloodcrowdError::invalid("water.min_dt", self.min_dt, format!("a value below max_dt = {} [s]", self.max_dt)));
         }
         Ok(())
     }

@@ -325,7 +325,7 @@ pub fn choose_dt(params: &WaterParams, vel: &[Vec3], acc: &[Vec3]) -> (f32, f32)
     use crate::sph::dfsph::Dfsph;
     let vmax2 = vel.par_iter().map(|v| v.length_squared()).reduce(|| 0.0, f32::max);
     let vmax = vmax2.sqrt();
-    match params.time_step {
+    match params.time_step_mode() {
         TimeStepMode::Fixed { dt } => (dt, vmax),
         TimeStepMode::Adaptive { cfl, max_dt, .. } => {
             let h = params.h();

@@ -9,7 +9,7 @@ fn too_large_fixed_step_is_reported_with_step_particle_and_cause() {
     let mut w = world(box_scene(
         [1.0, 0.1, 0.6],
         json!([{"min": [0.0, 0.0, 0.0], "max": [0.3, 0.1, 0.5]}]),
-        json!({"spacing": 0.02, "stiffness": 400.0, "time_step": {"mode": "fixed", "dt": 0.02}}),
+        json!({"spacing": 0.02, "stiffness": 400.0, "time_step": 0.02}),
     ));
     let err = (0..500).find_map(|_| w.step(None).err()).expect("the scene must blow up");
     let msg = err.to_string();

@@ -9,7 +9,7 @@ fn closed_box_without_gravity_conserves_momentum_and_count() {
     let mut w = world(box_scene(
         [2.0, 2.0, 2.0],
         json!([{"min": [0.8, 0.8, 0.8], "max": [1.0, 1.0, 1.0], "velocity": [0.1, 0.05, -0.02]}]),
-        json!({"gravity": [0.0, 0.0, 0.0], "time_step": {"mode": "fixed", "dt": 0.0005}, "viscosity": 0.05}),
+        json!({"gravity": [0.0, 0.0, 0.0], "time_step": 0.0005, "viscosity": 0.05}),
     ));
     // shake the velocities deterministically so pressure and viscosity do real work
     for (k, v) in w.water.vel.iter_mut().enumerate() {
