@@ -4,7 +4,7 @@ from typing import Any, final
 
 import numpy as np
 
-__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'World', '__version__', 'depth_map', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'xia_incipient']
+__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'World', '__version__', 'body_schema', 'depth_map', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'xia_incipient']
 
 __version__: str
 AGENT_STATES: list[str]
@@ -117,6 +117,8 @@ class World:
     def viscosity(self) -> float: ...
     def water_audit(self, z_surface, speed_bound) -> dict[str, Any]: ...
     def water_params_json(self) -> str: ...
+
+def body_schema() -> list[Any]: ...
 
 def depth_map(positions, spacing, h, origin, cell, nx, ny) -> np.ndarray: ...
 

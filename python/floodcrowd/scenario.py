@@ -310,6 +310,21 @@ class Dist(_Model):
 Value = Union[float, Dist]
 
 
+def _body_values() -> dict:
+    from floodcrowd._floodcrowd import body_schema
+
+    return {b["name"]: b for b in body_schema()}
+
+
+_BODY = _body_values()
+"""The per-agent body values as the core declares them: default, range (lo, hi], unit, doc."""
+
+
+def _body_doc(name: str) -> str:
+    b = _BODY[name]
+    return f"{b['doc']} [{b['unit']}], in ({b['lo']:g}, {b['hi']:g}]"
+
+
 class AgentGroup(_Model):
     """``[[agents]]``: a group of people. Either ``count`` agents placed at
     random in the ``spawn`` polygon (at least ``min_distance`` apart and
@@ -325,11 +340,12 @@ class AgentGroup(_Model):
     arrival: Literal["safe", "exit"] = "safe"
     seek_safety: bool = Field(default=False, description="choose a safe zone by sight (SPEC §S5.4) instead of a fixed goal")
     known_zones: list[int] = Field(default=[], description="safe zones (indices) known from the start")
-    radius: Value = Field(default=0.25, description="body radius [m]")
-    height: Value = Field(default=1.70, description="[m]")
-    mass: Value = Field(default=70.0, description="[kg]")
-    speed: Value = Field(default=1.34, description="free walking speed [m/s]")
-    age: Value = Field(default=35.0, description="[years]")
+    # the body values and their ranges are the core's (agents::state::BODY)
+    radius: Value = Field(default=_BODY["radius"]["default"], description=_body_doc("radius"))
+    height: Value = Field(default=_BODY["height"]["default"], description=_body_doc("height"))
+    mass: Value = Field(default=_BODY["mass"]["default"], description=_body_doc("mass"))
+    speed: Value = Field(default=_BODY["speed"]["default"], description=_body_doc("speed"))
+    age: Value = Field(default=_BODY["age"]["default"], description=_body_doc("age"))
     min_distance: float = Field(default=0.6, gt=0, description="between spawned agents [m]")
     wall_distance: float = Field(default=0.3, ge=0, description="from the spawn polygon's edges [m]")
 
@@ -471,6 +487,12 @@ def parameter_tables_markdown() -> str:
             if p["table"] == table:
                 out.append(f"| {p['group'] or '-'} | `{p['name']}` | {default(p)} | {p['unit']} | {bounds(p)} | {p['doc']} |")
         out.append("")
+    out.append("`[[agents]]` body values (a number or a distribution per group; the core's `agents::state::BODY`)\n")
+    out.append("| key | default | unit | valid | meaning |")
+    out.append("|---|---|---|---|---|")
+    for b in _BODY.values():
+        out.append(f"| `{b['name']}` | `{b['default']:g}` | {b['unit']} | > {b['lo']:g}, ≤ {b['hi']:g} | {b['doc']} |")
+    out.append("")
     return "\n".join(out).rstrip() + "\n"
 
 
@@ -633,7 +655,8 @@ class Scenario(_Model):
                 return v.sample(rng, n) if isinstance(v, Dist) else np.full(n, float(v))
 
             body = {k: values(getattr(g, k)) for k in ("radius", "height", "mass", "speed", "age")}
-            for k, lo, hi in (("radius", 0, 2), ("height", 0, 3), ("mass", 0, 500), ("speed", 0, 10), ("age", 0, 130)):
+            for k, b in _BODY.items():
+                lo, hi = b["lo"], b["hi"]
                 bad = (body[k] <= lo) | (body[k] > hi)
                 if bad.any():
                     raise _err(self._source, f"agents[{gi}].{k}", float(body[k][bad][0]), f"values in ({lo}, {hi}] (bound the distribution with min/max)")

@@ -17,6 +17,7 @@ fn _floodcrowd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     world::register(m)?;
     nav::register(m)?;
     m.add_function(wrap_pyfunction!(parameter_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(body_schema, m)?)?;
     m.add_function(wrap_pyfunction!(points_in_ring, m)?)?;
     m.add_function(wrap_pyfunction!(ring_problem, m)?)?;
     m.add_function(wrap_pyfunction!(ground_heights, m)?)?;
@@ -175,4 +176,24 @@ fn ground_heights<'py>(
     hf.validate().map_err(pyo3::exceptions::PyValueError::new_err)?;
     let p = points.as_array();
     Ok(numpy::PyArray1::from_vec(py, p.rows().into_iter().map(|q| hf.height(q[0] as f32, q[1] as f32)).collect()))
+}
+
+/// The per-agent body values as the core declares them (`agents::state::BODY`):
+/// a list of dicts with name, default, lo, hi (valid values in (lo, hi]), unit
+/// and doc, in the order radius, height, mass, speed, age.
+#[pyfunction]
+fn body_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
+    floodcrowd_core::agents::state::BODY
+        .iter()
+        .map(|b| {
+            let d = pyo3::types::PyDict::new(py);
+            d.set_item("name", b.name)?;
+            d.set_item("default", b.default)?;
+            d.set_item("lo", b.lo)?;
+            d.set_item("hi", b.hi)?;
+            d.set_item("unit", b.unit)?;
+            d.set_item("doc", b.doc)?;
+            Ok(d)
+        })
+        .collect()
 }

@@ -56,20 +56,54 @@ pub struct AgentSpec {
     pub known_zones: Vec<usize>,
 }
 
+/// One per-agent body value, declared once (issue 14): the core's defaults and
+/// range checks, the Python groups' defaults and bounds (`body_schema()` in the
+/// bindings) and the docs come from [`BODY`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyValue {
+    /// The key in `[[agents]]` and in the core's agent spec.
+    pub name: &'static str,
+    /// Default.
+    pub default: f64,
+    /// Valid values lie in `(lo, hi]`.
+    pub lo: f64,
+    /// See `lo`.
+    pub hi: f64,
+    /// Unit.
+    pub unit: &'static str,
+    /// One-line doc.
+    pub doc: &'static str,
+}
+
+/// The body values of an agent (Helbing et al. 2000's body radius; an adult of
+/// Xia et al. 2014's mean height and mass; Weidmann's free walking speed).
+pub const BODY: [BodyValue; 5] = [
+    BodyValue { name: "radius", default: 0.25, lo: 0.0, hi: 2.0, unit: "m", doc: "body radius R" },
+    BodyValue { name: "height", default: 1.70, lo: 0.0, hi: 3.0, unit: "m", doc: "body height H" },
+    BodyValue { name: "mass", default: 70.0, lo: 0.0, hi: 500.0, unit: "kg", doc: "body mass" },
+    BodyValue { name: "speed", default: 1.34, lo: 0.0, hi: 10.0, unit: "m/s", doc: "free walking speed v0 on dry ground" },
+    BodyValue { name: "age", default: 35.0, lo: 0.0, hi: 130.0, unit: "years", doc: "age (walking speed in water, Bernardini 2020)" },
+];
+
+/// The declared value `name` of [`BODY`].
+pub fn body_value(name: &str) -> BodyValue {
+    *BODY.iter().find(|b| b.name == name).expect("a declared body value")
+}
+
 fn default_radius() -> f64 {
-    0.25
+    body_value("radius").default
 }
 fn default_height() -> f64 {
-    1.70
+    body_value("height").default
 }
 fn default_mass() -> f64 {
-    70.0
+    body_value("mass").default
 }
 fn default_speed() -> f64 {
-    1.34
+    body_value("speed").default
 }
 fn default_age() -> f64 {
-    35.0
+    body_value("age").default
 }
 
 /// SPEC §S6 agent states.

@@ -142,18 +142,15 @@ impl WorldConfig {
             }
         }
         for (i, a) in self.agents.iter().enumerate() {
-            let check = |name: &str, v: f64, lo: f64, hi: f64, unit: &str| -> Result<()> {
-                if v.is_finite() && v > lo && v <= hi {
-                    Ok(())
-                } else {
-                    Err(FloodcrowdError::invalid(format!("agents[{i}].{name}"), v, format!("a number in ({lo}, {hi}] {unit}")))
+            for (b, v) in crate::agents::state::BODY.iter().zip([a.radius, a.height, a.mass, a.speed, a.age]) {
+                if !(v.is_finite() && v > b.lo && v <= b.hi) {
+                    return Err(FloodcrowdError::invalid(
+                        format!("agents[{i}].{}", b.name),
+                        v,
+                        format!("a number in ({}, {}] [{}]", b.lo, b.hi, b.unit),
+                    ));
                 }
-            };
-            check("radius", a.radius, 0.0, 2.0, "[m]")?;
-            check("height", a.height, 0.0, 3.0, "[m]")?;
-            check("mass", a.mass, 0.0, 500.0, "[kg]")?;
-            check("speed", a.speed, 0.0, 10.0, "[m/s]")?;
-            check("age", a.age, 0.0, 130.0, "[years]")?;
+            }
             if !(a.position[0].is_finite() && a.position[1].is_finite()) {
                 return Err(FloodcrowdError::invalid(format!("agents[{i}].position"), format!("{:?}", a.position), "finite (x, y) [m]"));
             }
