@@ -4,7 +4,7 @@ from typing import Any, final
 
 import numpy as np
 
-__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'World', '__version__', 'body_schema', 'depth_map', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'xia_incipient']
+__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'World', '__version__', 'body_schema', 'depth_map', 'estimated_memory', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'xia_incipient']
 
 __version__: str
 AGENT_STATES: list[str]
@@ -121,6 +121,8 @@ class World:
 def body_schema() -> list[Any]: ...
 
 def depth_map(positions, spacing, h, origin, cell, nx, ny) -> np.ndarray: ...
+
+def estimated_memory(blocks, spacing) -> np.ndarray: ...
 
 def ground_heights(origin, cell, heights, points) -> np.ndarray: ...
 

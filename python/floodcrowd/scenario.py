@@ -949,10 +949,11 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
     for i, s in enumerate(water.sinks):
         if not (np.array(s.max) > np.array(s.min)).all():
             raise _err(src, f"water.sinks[{i}].max", list(s.max), f"a corner above min {list(s.min)}")
-    # memory estimate before anything is allocated: ~200 B per water particle
+    # memory estimate before anything is allocated (the core's own estimate)
+    from floodcrowd._floodcrowd import estimated_memory
+
     d = water.spacing
-    n = sum(float(np.prod(np.maximum(np.floor((np.array(b.max) - np.array(b.min)) / d), 0))) for b in water.blocks)
-    need = n * 200.0
+    n, need = estimated_memory([(tuple(b.min), tuple(b.max)) for b in water.blocks], d)
     avail = _available_memory()
     if avail and need > 0.8 * avail:
         raise _err(

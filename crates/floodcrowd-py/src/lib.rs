@@ -18,6 +18,7 @@ fn _floodcrowd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     nav::register(m)?;
     m.add_function(wrap_pyfunction!(parameter_schema, m)?)?;
     m.add_function(wrap_pyfunction!(body_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(estimated_memory, m)?)?;
     m.add_function(wrap_pyfunction!(points_in_ring, m)?)?;
     m.add_function(wrap_pyfunction!(ring_problem, m)?)?;
     m.add_function(wrap_pyfunction!(ground_heights, m)?)?;
@@ -196,4 +197,13 @@ fn body_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> 
             Ok(d)
         })
         .collect()
+}
+
+/// The water particles the blocks `[((x0, y0, z0), (x1, y1, z1))]` [m] hold at
+/// `spacing` [m], and the memory they need [bytes] (the core's estimate,
+/// `sim::estimated_memory`): `(particles, bytes)`.
+#[pyfunction]
+fn estimated_memory(blocks: Vec<((f32, f32, f32), (f32, f32, f32))>, spacing: f32) -> (f64, f64) {
+    let v = |(x, y, z): (f32, f32, f32)| glam::Vec3::new(x, y, z);
+    floodcrowd_core::sim::estimated_memory(blocks.into_iter().map(|(a, b)| (v(a), v(b))), spacing)
 }

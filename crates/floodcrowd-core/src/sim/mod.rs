@@ -173,8 +173,7 @@ impl World {
         let threads = pool.current_num_threads();
 
         // estimate memory before allocating anything large
-        let n_fluid_est: f64 = config.blocks.iter().map(|b| ((b.max - b.min) / d).floor().max(Vec3::ZERO).element_product() as f64).sum();
-        let bytes = n_fluid_est * 200.0;
+        let (n_fluid_est, bytes) = estimated_memory(config.blocks.iter().map(|b| (b.min, b.max)), d);
         if bytes > config.max_memory_bytes as f64 {
             return Err(FloodcrowdError::TooLarge {
                 reason: format!(
@@ -1119,6 +1118,18 @@ pub const SPRAY_NEIGHBOURS: usize = 5;
 
 /// New water is never placed closer than this many spacings to existing water.
 pub const PLACE_APART: f32 = 0.9;
+
+/// Memory per water particle [bytes] for the estimate before a world is built
+/// (state, neighbour lists, scratch, measured on the river scenes: about 200).
+pub const BYTES_PER_PARTICLE: f64 = 200.0;
+
+/// The water particles that blocks `(min, max)` [m] hold at `spacing` [m], and
+/// the memory they need [bytes]: the one estimate (the world refuses a scene
+/// above its limit; `floodcrowd check` compares it with the memory available).
+pub fn estimated_memory(blocks: impl Iterator<Item = (Vec3, Vec3)>, spacing: f32) -> (f64, f64) {
+    let n: f64 = blocks.map(|(lo, hi)| ((hi - lo) / spacing).floor().max(Vec3::ZERO).element_product() as f64).sum();
+    (n, n * BYTES_PER_PARTICLE)
+}
 
 impl World {
     /// Inlet buffers move at their imposed velocity whatever the water did to
