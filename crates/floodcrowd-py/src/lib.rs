@@ -202,8 +202,11 @@ fn body_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> 
 /// The water particles the blocks `[((x0, y0, z0), (x1, y1, z1))]` [m] hold at
 /// `spacing` [m], and the memory they need [bytes] (the core's estimate,
 /// `sim::estimated_memory`): `(particles, bytes)`.
+/// A block's corners ((x0, y0, z0), (x1, y1, z1)) [m].
+type Corners = ((f32, f32, f32), (f32, f32, f32));
+
 #[pyfunction]
-fn estimated_memory(blocks: Vec<((f32, f32, f32), (f32, f32, f32))>, spacing: f32) -> (f64, f64) {
+fn estimated_memory(blocks: Vec<Corners>, spacing: f32) -> (f64, f64) {
     let v = |(x, y, z): (f32, f32, f32)| glam::Vec3::new(x, y, z);
     floodcrowd_core::sim::estimated_memory(blocks.into_iter().map(|(a, b)| (v(a), v(b))), spacing)
 }
