@@ -1,5 +1,6 @@
 //! `World`: the core world, stepped from Python, read as bulk numpy arrays.
 
+use crate::conv::{dvec3_array, f64_array, vec3_array};
 use crate::errors::{to_py, ScenarioError};
 use floodcrowd_core::sim::{World as CoreWorld, WorldConfig};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -10,20 +11,6 @@ use pyo3::types::PyDict;
 #[pyclass(name = "World", module = "floodcrowd._floodcrowd")]
 pub struct PyWorld {
     inner: CoreWorld,
-}
-
-fn dvec3_array<'py>(py: Python<'py>, v: &[glam::DVec3]) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let flat: Vec<f64> = v.iter().flat_map(|p| p.to_array()).collect();
-    PyArray1::from_vec(py, flat).reshape([v.len(), 3])
-}
-
-fn f64_array<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, v)
-}
-
-fn vec3_array<'py>(py: Python<'py>, v: &[glam::Vec3]) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let flat: &[f32] = bytemuck::cast_slice(v);
-    PyArray1::from_slice(py, flat).reshape([v.len(), 3])
 }
 
 #[pymethods]

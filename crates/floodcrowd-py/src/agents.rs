@@ -1,0 +1,58 @@
+//! Bindings of `floodcrowd_core::agents`: the S6 criteria and the declared body values.
+
+use pyo3::prelude::*;
+
+/// Xia et al. 2014 incipient velocities (sliding, toppling) [m/s] of a body of
+/// `height` [m] and `mass` [kg] in water `depth` [m] deep (Table 1 coefficients).
+#[pyfunction]
+fn xia_incipient(height: f64, mass: f64, depth: f64) -> (f64, f64) {
+    let i = floodcrowd_core::agents::stability::xia2014::XiaCoefficients::default().incipient(height, mass, depth);
+    (i.sliding, i.toppling)
+}
+
+/// FD2320 hazard rating `d (v + 0.5) + DF` [-] for depth `depth` [m] and speed
+/// `speed` [m/s] with the FD2321 debris factor of `land_use` (`urban`,
+/// `woodland`, `pasture`); 0 in dry conditions.
+#[pyfunction]
+fn hazard_rating(depth: f64, speed: f64, land_use: &str) -> PyResult<f64> {
+    use floodcrowd_core::agents::stability::fd2320::{hazard_rating, LandUse};
+    let land = match land_use {
+        "urban" => LandUse::Urban,
+        "woodland" => LandUse::Woodland,
+        "pasture" => LandUse::Pasture,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "land_use = {other:?}: use \"urban\", \"woodland\" or \"pasture\""
+            )))
+        }
+    };
+    Ok(hazard_rating(depth, speed, land))
+}
+
+/// The per-agent body values as the core declares them (`agents::state::BODY`):
+/// a list of dicts with name, default, lo, hi (valid values in (lo, hi]), unit
+/// and doc, in the order radius, height, mass, speed, age.
+#[pyfunction]
+fn body_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
+    floodcrowd_core::agents::state::BODY
+        .iter()
+        .map(|b| {
+            let d = pyo3::types::PyDict::new(py);
+            d.set_item("name", b.name)?;
+            d.set_item("default", b.default)?;
+            d.set_item("lo", b.lo)?;
+            d.set_item("hi", b.hi)?;
+            d.set_item("unit", b.unit)?;
+            d.set_item("doc", b.doc)?;
+            Ok(d)
+        })
+        .collect()
+}
+
+/// Add this module's functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(xia_incipient, m)?)?;
+    m.add_function(wrap_pyfunction!(hazard_rating, m)?)?;
+    m.add_function(wrap_pyfunction!(body_schema, m)?)?;
+    Ok(())
+}

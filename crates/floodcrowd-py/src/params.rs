@@ -1,0 +1,39 @@
+//! Bindings of `floodcrowd_core::params`: the declared parameters of the scenario format.
+
+use pyo3::prelude::*;
+
+/// Every declared parameter of the scenario format (core `params`): a list of
+/// dicts with table, group, name, kind (float, int, bool, choice, vec3,
+/// time_step), choices, default (a TOML literal; empty when optional), unit,
+/// doc, the bounds ge, gt, le, lt (None where unbounded), required, optional. The Python scenario models and docs/scenario-format.md's
+/// parameter tables are made from it.
+#[pyfunction]
+fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
+    use floodcrowd_core::{agents::AgentModel, hazard::HazardParams, sph::WaterParams};
+    let mut out = Vec::new();
+    for p in WaterParams::schema().into_iter().chain(AgentModel::schema()).chain(HazardParams::schema()) {
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("table", p.table)?;
+        d.set_item("group", p.group)?;
+        d.set_item("name", p.name)?;
+        d.set_item("kind", p.kind)?;
+        d.set_item("choices", p.choices)?;
+        d.set_item("default", p.default)?;
+        d.set_item("unit", p.unit)?;
+        d.set_item("doc", p.doc)?;
+        d.set_item("ge", p.ge)?;
+        d.set_item("gt", p.gt)?;
+        d.set_item("le", p.le)?;
+        d.set_item("lt", p.lt)?;
+        d.set_item("required", p.required)?;
+        d.set_item("optional", p.optional)?;
+        out.push(d);
+    }
+    Ok(out)
+}
+
+/// Add this module's functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(parameter_schema, m)?)?;
+    Ok(())
+}
