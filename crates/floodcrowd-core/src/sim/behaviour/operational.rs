@@ -1,0 +1,133 @@
+//! Operational layer (SPEC §S5.5, §S7): this step's desired directions.
+//! Writes, per agent: `density`, `jammed`, `heading`, `reacting`,
+//! `whirlpool_seen`, `drop_seen` (and replans agents a jam releases).
+
+use crate::agents::crowd::AgentIndex;
+use crate::sim::World;
+use glam::DVec2;
+use rayon::prelude::*;
+
+impl World {
+    /// Operational layer (SPEC §S5.5, §S7): desired directions after the density
+    /// slowdown, the local scan and the hazard strategies.
+    pub(in crate::sim) fn operational(&mut self, _dt: f64, index: &AgentIndex) -> Vec<DVec2> {
+        use crate::agents::behaviour::{crowd_density, density_factor, drop_escape, local_scan, whirlpool_avoid};
+        let n = self.agents.len();
+        let m = self.agent_model.clone();
+        let dens = crowd_density(&self.agents, index, m.density.density_radius);
+        let mut replan = Vec::new();
+        for i in 0..n {
+            let was = self.agents.jammed[i];
+            self.agents.density[i] = dens[i];
+            self.agents.jammed[i] = self.agents.state[i].is_upright() && dens[i] >= m.density.density_stop;
+            if was && !self.agents.jammed[i] {
+                replan.push(i); // the density fell below the threshold again: re-plan and resume
+            }
+        }
+        if let Some(mesh) = &self.navmesh {
+            let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
+            for i in replan {
+                let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
+                self.agents.plan(i, mesh, &fi, self.method);
+            }
+        }
+        let mut dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, &m)).collect();
+        // agents that seek safety but know no zone explore: along their heading,
+        // turning away from walls, drifting a little once per target interval
+        let period = m.perception.target_interval;
+        let new_interval = (self.time / period).floor() != ((self.time + _dt) / period).floor();
+        for i in 0..n {
+            if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright()
+            {
+                let u =
+                    if new_interval { crate::agents::crowd::hash_uniform(self.seed, self.agents.id[i], self.step_count, 7) } else { 0.5 };
+                let e = crate::agents::behaviour::explore(self.agents.pos[i].truncate(), self.agents.heading[i], &self.walls, u, 0.5);
+                self.agents.heading[i] = e;
+                dirs[i] = e;
+            }
+        }
+        // hazard strategies (perceived within the reaction distance)
+        if let Some(hz) = &self.hazard {
+            let r2 = (m.hazard_response.reaction_distance * m.hazard_response.reaction_distance) as f32;
+            for i in 0..n {
+                self.agents.reacting[i] = 0;
+                if !self.agents.state[i].is_upright() {
+                    continue;
+                }
+                let x = self.agents.pos[i].truncate();
+                let xf = glam::Vec2::new(x.x as f32, x.y as f32);
+                // the nearest flagged cell within the reaction distance
+                let nearest = |flags: &[bool]| {
+                    (0..flags.len())
+                        .filter(|&c| flags[c] && (hz.center(c) - xf).length_squared() <= r2)
+                        .min_by(|&a, &b| (hz.center(a) - xf).length_squared().total_cmp(&(hz.center(b) - xf).length_squared()))
+                };
+                if m.hazard_response.drop_strategy {
+                    // a level drop perceived now, or remembered for `hazard_memory` while
+                    // within the reaction distance of it: the fall of the bed stays when
+                    // the water over it thins and the flags go (level_drop: the flags
+                    // vanished at t = 8 s and the agents walked on over the fall)
+                    if let Some(k) = nearest(&hz.drop) {
+                        self.agents.drop_seen[i] = Some((hz.center(k).as_dvec2(), self.time));
+                    }
+                    let remembered = self.agents.drop_seen[i]
+                        .filter(|&(c, seen)| self.time - seen <= m.hazard_response.hazard_memory && (c - x).length_squared() <= r2 as f64);
+                    if let Some((c, _)) = remembered {
+                        let u = self.agents.flow[i].truncate().try_normalize().unwrap_or(DVec2::X);
+                        let side = u.perp();
+                        let speed_at = |p: DVec2| {
+                            hz.cell_of(glam::Vec2::new(p.x as f32, p.y as f32)).map_or(0.0, |k| hz.velocity[k].truncate().length())
+                        };
+                        let slow = if speed_at(x + side * 2.0) <= speed_at(x - side * 2.0) { side } else { -side };
+                        dirs[i] = drop_escape(x, c, self.agents.flow[i], slow);
+                        self.agents.reacting[i] = 2;
+                        continue;
+                    }
+                }
+                if m.hazard_response.whirlpool_strategy {
+                    // a whirlpool perceived now (the area of the nearest flagged cell), or remembered
+                    if let Some(k) = nearest(&hz.whirlpool) {
+                        let centre = hz.points[hz.whirlpool_point[k] as usize];
+                        self.agents.whirlpool_seen[i] = Some((centre.as_dvec2(), hz.detection_radius as f64, self.time));
+                    }
+                    if let Some((centre, radius, seen)) = self.agents.whirlpool_seen[i] {
+                        if self.time - seen <= m.hazard_response.hazard_memory {
+                            // escape inside the area, walk round it outside
+                            let e = whirlpool_avoid(x, centre, radius, self.agents.flow[i], dirs[i]);
+                            if e != dirs[i] {
+                                dirs[i] = e;
+                                self.agents.reacting[i] = 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // local scan and the density slowdown
+        if m.density.scan_angle > 0.0 {
+            let scanned: Vec<DVec2> =
+                (0..n)
+                    .into_par_iter()
+                    .map(|i| {
+                        if self.agents.state[i].is_upright() {
+                            local_scan(&self.agents, i, dirs[i], index, &self.walls, &m)
+                        } else {
+                            dirs[i]
+                        }
+                    })
+                    .collect();
+            dirs = scanned;
+        }
+        for i in 0..n {
+            dirs[i] *= density_factor(self.agents.density[i], &m);
+            let exploring = self.agents.seek_safety[i] && self.agents.target[i].is_none();
+            let v = self.agents.vel[i].truncate();
+            if !exploring && v.length() > 0.1 {
+                self.agents.heading[i] = v.normalize();
+            } else if !exploring && dirs[i] != DVec2::ZERO {
+                self.agents.heading[i] = dirs[i].normalize();
+            }
+        }
+        dirs
+    }
+}

@@ -1,0 +1,115 @@
+//! Tactical layer (SPEC §S5.2): the route. One [`RouteFilter`] per hazard
+//! interval (eq. 14 costs from the crowd and the water, polygons closed per
+//! agent by its own Xia onset); writes `path`, `next`, `replans` through
+//! `Agents::plan` (the replanning triggers are in `World::agent_step`).
+
+use crate::agents::Agents;
+use crate::nav::{NavMesh, QueryFilter};
+use crate::sim::World;
+use glam::DVec2;
+
+impl World {
+    /// The query filter for routing (SPEC §S5.2): eq. 14 costs from the agents
+    /// and the water now (`route_alpha` per person/m², `route_beta` per m/s of
+    /// wet-weighted water speed), and the water each polygon holds for closing
+    /// it per agent ([`RouteFilter::for_agent`]).
+    pub(in crate::sim) fn route_filter(&self, mesh: &NavMesh) -> RouteFilter {
+        let m = &self.agent_model;
+        if !m.routing.hazard_routing {
+            return RouteFilter { base: QueryFilter::uniform(mesh.len()), water: Vec::new(), wet_depth: m.body.wet_depth };
+        }
+        let base = if m.routing.route_alpha > 0.0 || m.routing.route_beta > 0.0 {
+            let people: Vec<DVec2> =
+                (0..self.agents.len()).filter(|&i| self.agents.state[i].is_active()).map(|i| self.agents.pos[i].truncate()).collect();
+            QueryFilter::from_crowd_and_water(
+                mesh,
+                &people,
+                &self.water.pos,
+                &self.water.vel,
+                m.routing.route_alpha,
+                m.routing.route_beta,
+                self.params.spacing as f64,
+            )
+        } else {
+            QueryFilter::uniform(mesh.len())
+        };
+        // the water over each polygon's whole area: the hazard cells whose centres
+        // lie in it, and the cell of its centroid (a polygon smaller than a cell)
+        let water = match &self.hazard {
+            None => Vec::new(),
+            Some(hz) => (0..mesh.len())
+                .map(|p| {
+                    let (lo, hi) = mesh
+                        .edges(p)
+                        .map(|e| mesh.edge(e).0)
+                        .fold((DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)), |(a, b), v| (a.min(v), b.max(v)));
+                    let mut cells: Vec<usize> = Vec::new();
+                    let c = mesh.centroids[p];
+                    cells.extend(hz.cell_of(glam::Vec2::new(c.x as f32, c.y as f32)));
+                    let cs = hz.cell as f64;
+                    let (o, nx, ny) = (hz.origin.as_dvec2(), hz.nx as i64, hz.ny as i64);
+                    let (i0, i1) = ((((lo.x - o.x) / cs).floor() as i64).max(0), (((hi.x - o.x) / cs).ceil() as i64).min(nx - 1));
+                    let (j0, j1) = ((((lo.y - o.y) / cs).floor() as i64).max(0), (((hi.y - o.y) / cs).ceil() as i64).min(ny - 1));
+                    for j in j0..=j1 {
+                        for i in i0..=i1 {
+                            let k = (j * nx + i) as usize;
+                            if mesh.polygon_contains(p, hz.center(k).as_dvec2(), 1e-9) {
+                                cells.push(k);
+                            }
+                        }
+                    }
+                    cells.sort_unstable();
+                    cells.dedup();
+                    cells
+                        .into_iter()
+                        .filter(|&k| hz.depth[k] > 0.0)
+                        .map(|k| (hz.depth[k] as f64, hz.velocity[k].truncate().length() as f64))
+                        .collect()
+                })
+                .collect(),
+        };
+        RouteFilter { base, water, wet_depth: m.body.wet_depth }
+    }
+}
+
+/// The routing filter of one hazard interval: the shared eq. 14 costs, and per
+/// polygon the water (depth [m], depth-averaged speed [m/s]) of the hazard
+/// cells over its whole area. Built once per `hazard.interval` (at the agent
+/// step after each refresh of the hazard fields) and used by every plan of
+/// the interval.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub(crate) struct RouteFilter {
+    pub(crate) base: QueryFilter,
+    pub(crate) water: Vec<Vec<(f64, f64)>>,
+    pub(crate) wet_depth: f64,
+}
+
+impl RouteFilter {
+    /// The filter for agent `i`: a polygon is closed when any of its water is
+    /// beyond this body's Xia 2014 onset (the lower of its sliding and toppling
+    /// velocities at that depth; water shallower than `wet_depth` never closes
+    /// one), so a child is routed round water an adult may cross. The polygon
+    /// the agent stands in (`here`) stays open: it may always leave it.
+    pub(crate) fn for_agent(&self, agents: &Agents, i: usize, here: Option<usize>) -> QueryFilter {
+        let mut f = self.base.clone();
+        if self.water.is_empty() {
+            return f;
+        }
+        let xia = crate::agents::stability::xia2014::XiaCoefficients::default();
+        let (hgt, mass) = (agents.height[i], agents.mass[i]);
+        for (p, cells) in self.water.iter().enumerate() {
+            if cells.iter().any(|&(d, u)| {
+                d >= self.wet_depth && {
+                    let inc = xia.incipient(hgt, mass, d);
+                    u >= inc.sliding.min(inc.toppling)
+                }
+            }) {
+                f.passable[p] = false;
+            }
+        }
+        if let Some(p) = here {
+            f.passable[p] = true;
+        }
+        f
+    }
+}
