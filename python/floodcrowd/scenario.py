@@ -502,13 +502,19 @@ class ControlSpec(_Model):
     description: str = ""
     set: list[str] = Field(min_length=1, description="overrides, as --set KEY=VALUE")
     count_beyond_x: Optional[float] = Field(default=None, description="also count the agents that got beyond this x [m] (e.g. over a drop)")
-    region_center: Optional[Vec2] = Field(default=None, description="with region_radius: a hazard region (x, y) [m]; count who leaves it and when")
-    region_radius: Optional[float] = Field(default=None, gt=0, description="radius of the hazard region [m]")
+    region: Optional[Literal["whirlpool"]] = Field(
+        default=None,
+        description="count who leaves the whirlpool area the detector finds (its centre and DetectionR, from the behaviour-on run's hazard fields), and when",
+    )
+    region_center: Optional[Vec2] = Field(default=None, description="with region_radius: a fixed hazard region (x, y) [m]; count who leaves it and when")
+    region_radius: Optional[float] = Field(default=None, gt=0, description="radius of the fixed hazard region [m]")
 
     @model_validator(mode="after")
     def _region(self):
         if (self.region_center is None) != (self.region_radius is None):
             raise ValueError("give both 'region_center' [m] and 'region_radius' [m], or neither")
+        if self.region is not None and self.region_center is not None:
+            raise ValueError("give either 'region' (the detected whirlpool area) or 'region_center' with 'region_radius', not both")
         return self
 
 

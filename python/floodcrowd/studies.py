@@ -256,6 +256,11 @@ def study(
     if sc0.control is None:
         raise ValueError(f"{path}: no [control] table: nothing to compare with")
     out = []
+    ctl = sc0.control
+    # the hazard region: fixed by [control], or the whirlpool area the detector
+    # finds in the behaviour-on run (its first flagged area: centre and
+    # DetectionR), used for both runs
+    region = None if ctl.region_center is None else (np.asarray(ctl.region_center, dtype=float), float(ctl.region_radius))
     for label, extra in (("behaviour on", []), (f"control: {sc0.control.description}", sc0.control.set)):
         sc = load_scenario(path, overrides=base + list(extra))
         sim = Simulation(sc, threads)
@@ -265,9 +270,8 @@ def study(
         series, worst, inside = [], [0.0], [0]
         reacted = {1: np.zeros(n, dtype=bool), 2: np.zeros(n, dtype=bool)}  # whirlpool, level drop
         beyond = np.zeros(n, dtype=bool)
-        ctl = sc0.control
         line = ctl.count_beyond_x
-        left_at = np.full(n, np.nan)  # first time outside the hazard region [s]
+        track = []  # (time [s], positions, states) per frame, for the region afterwards
 
         def frame(s, k):
             st = s.agents.state_codes
@@ -281,12 +285,26 @@ def study(
                 seen |= s.agents.behaviour["reacting"] == kind
             if line is not None:
                 beyond[:] |= (p[:, 0] > line) & np.isin(st, (State.WADING, State.UNSTABLE, State.SWEPT))  # in the water beyond the line
-            if ctl.region_center is not None:
-                out_now = (np.hypot(p[:, 0] - ctl.region_center[0], p[:, 1] - ctl.region_center[1]) > ctl.region_radius) | np.isin(st, EVACUATED)
-                left_at[np.isnan(left_at) & out_now] = s.time
+            if ctl.region is not None or region is not None:
+                track.append((s.time, p.copy(), st.copy()))
+            if ctl.region == "whirlpool" and region is None and label == "behaviour on":
+                hz = s.hazard_fields()
+                if hz is not None and hz["whirlpool"].any():
+                    cell = int(np.flatnonzero(hz["whirlpool"].ravel())[0])
+                    centre = hz["points"][int(hz["whirlpool_point"].ravel()[cell])]
+                    found[0] = (np.asarray(centre, dtype=float), float(hz["detection_radius"]))
+
+        found = [None]
 
         t0 = time.perf_counter()
         sim.run(progress=False, on_frame=frame, output_rate=rate)
+        if region is None and found[0] is not None:
+            region = found[0]
+        left_at = np.full(n, np.nan)  # first time outside the hazard region [s]
+        if region is not None:
+            for t, p, st in track:
+                out_now = (np.hypot(p[:, 0] - region[0][0], p[:, 1] - region[0][1]) > region[1]) | np.isin(st, EVACUATED)
+                left_at[np.isnan(left_at) & out_now] = t
         o = outcome(sim)
         occ = sim.safe_zone_occupants()
         caps = np.array([z.capacity for z in sc.safe_zones])
@@ -307,9 +325,10 @@ def study(
                 "over_capacity": bool((occ > caps).any()) if len(caps) else False,
                 "beyond_x": None if line is None else int(beyond.sum()),
                 "line_x": line,
-                "left_region": None if ctl.region_center is None else int(np.isfinite(left_at).sum()),
+                "left_region": None if region is None else int(np.isfinite(left_at).sum()),
                 "mean_time_to_leave_region_s": float(np.nanmean(left_at)) if np.isfinite(left_at).any() else None,
-                "region_radius": ctl.region_radius,
+                "region_radius": None if region is None else region[1],
+                "region_center": None if region is None else [float(v) for v in region[0]],
                 "series": series,
                 "wall_s": time.perf_counter() - t0,
             }
