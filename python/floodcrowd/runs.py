@@ -1,6 +1,6 @@
 """Run directories: what `floodcrowd run` writes.
 
-Layout (issue 5 settles the final form; this is the water-only version):
+Layout (the run directory is the contract: report, export, view and --resume read only it; docs/outputs.md):
 
     RUN_DIR/
       scenario.resolved.json   the scenario with every default filled in (after
