@@ -161,10 +161,12 @@ class RunRecorder:
                 self._checkpoint(k)
 
     def _hazard_fields(self, sim: Simulation, k: int) -> None:
-        """The §S7 fields of a refresh not yet written, as hazard_fields/frame_K.npz."""
-        f = sim.hazard_fields()
-        if f is None or f["time"] == self.hazard_time:
+        """The §S7 fields of a refresh not yet written, as hazard_fields/frame_K.npz
+        (the fields are copied out of the core only when a refresh is new)."""
+        t = sim.world.hazard_time
+        if t is None or t == self.hazard_time:
             return
+        f = sim.hazard_fields()
         (self.dir / "hazard_fields").mkdir(exist_ok=True)
         tmp = self.dir / "hazard_fields" / f"frame_{k:05d}.tmp.npz"
         np.savez(tmp, **{n: np.asarray(v) for n, v in f.items()})

@@ -169,6 +169,10 @@ class Member(BaseModel):
     def name(self) -> str:
         return f"{self.index:04d}_{self.key}"
 
+    def row(self, status: str, error: Optional[str] = None) -> dict:
+        """This member's row of the study table before (or without) its figures."""
+        return {"member": self.index, "key": self.key, "seed": self.seed, **self.params, "run_dir": f"members/{self.name}", "status": status, "error": error}
+
 
 def load_sweep(src: Union[str, Path, dict]) -> tuple[SweepSpec, Optional[Path]]:
     """Read and validate a sweep file (or dict); returns (spec, its path)."""
@@ -241,16 +245,7 @@ def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir
 
     m = Member.model_validate(member)
     run_dir = Path(study_dir) / "members" / m.name
-    row = {
-        "member": m.index,
-        "key": m.key,
-        "seed": m.seed,
-        **m.params,
-        "run_dir": f"members/{m.name}",
-        "status": "failed",
-        "error": None,
-        "host": os.uname().nodename,
-    }
+    row = {**m.row("failed"), "host": os.uname().nodename}
     if run_dir.exists():
         shutil.rmtree(run_dir)  # a failed or interrupted earlier try
     run_dir.mkdir(parents=True)
@@ -297,10 +292,7 @@ def _write_table(study_dir: Path, rows: dict[int, dict], ms: list[Member]) -> "A
 
     full = []
     for m in ms:
-        full.append(
-            rows.get(m.index)
-            or {"member": m.index, "key": m.key, "seed": m.seed, **m.params, "run_dir": f"members/{m.name}", "status": "not run", "error": None}
-        )
+        full.append(rows.get(m.index) or m.row("not run"))
     df = pd.DataFrame(full)
     # parameter columns holding lists or tables are kept as their TOML text
     for c in df.columns:
@@ -408,15 +400,7 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
             try:
                 row = fut.result()
             except Exception as e:  # the worker died, or the task could not run at all
-                row = {
-                    "member": m.index,
-                    "key": m.key,
-                    "seed": m.seed,
-                    **m.params,
-                    "run_dir": f"members/{m.name}",
-                    "status": "failed",
-                    "error": f"{type(e).__name__}: {e}",
-                }
+                row = m.row("failed", f"{type(e).__name__}: {e}")
             rows[m.index] = row
             failed += row["status"] != "complete"
             bar.set_postfix_str(f"{failed} failed" if failed else "")

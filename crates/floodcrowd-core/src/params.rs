@@ -198,6 +198,12 @@ impl ParamValue for String {
     }
 }
 
+/// Check one value against its schema row; the error names the field as `table.name`.
+pub fn check_field<T: ParamValue>(v: &T, p: &ParamInfo) -> crate::error::Result<()> {
+    check_value(v, p.ge, p.gt, p.le, p.lt, &p.choices)
+        .map_err(|want| crate::error::FloodcrowdError::invalid(format!("{}.{}", p.table, p.name), v.toml(), want))
+}
+
 /// Check one value against its declared bounds and choices; `Err(what is valid)`.
 pub fn check_value<T: ParamValue>(
     v: &T,
@@ -288,47 +294,19 @@ macro_rules! declare_params {
             pub fn schema() -> Vec<$crate::params::ParamInfo> {
                 let d = $name::default();
                 vec![$(
-                    $crate::params::ParamInfo {
-                        table: $table,
-                        group: "",
-                        name: stringify!($field),
-                        kind: <$fty as $crate::params::ParamValue>::KIND,
-                        choices: $crate::__param_choices!($fty $(, [$($choice),*])?),
-                        default: $crate::params::ParamValue::toml(&d.$field),
-                        unit: $unit,
-                        doc: $doc.trim(),
-                        ge: None $(.or(Some(($ge) as f64)))?,
-                        gt: None $(.or(Some(($gt) as f64)))?,
-                        le: None $(.or(Some(($le) as f64)))?,
-                        lt: None $(.or(Some(($lt) as f64)))?,
-                        required: false $(|| $req)?,
-                        optional: <$fty as $crate::params::ParamValue>::OPTIONAL,
-                    },
+                    $crate::__param_info!($table, "", $field, $fty, &d.$field, $unit, $doc,
+                        [$($ge)?], [$($gt)?], [$($le)?], [$($lt)?], [$($($choice),*)?], [$($req)?]),
                 )*]
             }
 
             /// Check every value against its declaration; the error names the
             /// field as `table.name`.
             pub fn check(&self) -> $crate::error::Result<()> {
+                // the bounds and choices of each field are those of its schema row
+                let schema = Self::schema();
+                let mut rows = schema.iter();
                 $(
-                    {
-                        let choices: Vec<&'static str> = $crate::__param_choices!($fty $(, [$($choice),*])?);
-                        let v = &self.$field;
-                        if let Err(want) = $crate::params::check_value(
-                            v,
-                            None $(.or(Some(($ge) as f64)))?,
-                            None $(.or(Some(($gt) as f64)))?,
-                            None $(.or(Some(($le) as f64)))?,
-                            None $(.or(Some(($lt) as f64)))?,
-                            &choices,
-                        ) {
-                            return Err($crate::error::FloodcrowdError::invalid(
-                                concat!($table, ".", stringify!($field)),
-                                $crate::params::ParamValue::toml(v),
-                                want,
-                            ));
-                        }
-                    }
+                    $crate::params::check_field(&self.$field, rows.next().expect("one schema row per field"))?;
                 )*
                 Ok(())
             }
@@ -422,47 +400,19 @@ macro_rules! declare_params {
                 let d = $name::default();
                 let _ = &d;
                 vec![$($(
-                    $crate::params::ParamInfo {
-                        table: $table,
-                        group: $gname,
-                        name: stringify!($field),
-                        kind: <$fty as $crate::params::ParamValue>::KIND,
-                        choices: $crate::__param_choices!($fty $(, [$($choice),*])?),
-                        default: $crate::params::ParamValue::toml(&d.$group.$field),
-                        unit: $unit,
-                        doc: $doc.trim(),
-                        ge: None $(.or(Some(($ge) as f64)))?,
-                        gt: None $(.or(Some(($gt) as f64)))?,
-                        le: None $(.or(Some(($le) as f64)))?,
-                        lt: None $(.or(Some(($lt) as f64)))?,
-                        required: false,
-                        optional: <$fty as $crate::params::ParamValue>::OPTIONAL,
-                    },
+                    $crate::__param_info!($table, $gname, $field, $fty, &d.$group.$field, $unit, $doc,
+                        [$($ge)?], [$($gt)?], [$($le)?], [$($lt)?], [$($($choice),*)?], []),
                 )*)*]
             }
 
             /// Check every value against its declaration; the error names the
             /// field as `table.name`.
             pub fn check(&self) -> $crate::error::Result<()> {
+                // the bounds and choices of each field are those of its schema row
+                let schema = Self::schema();
+                let mut rows = schema.iter();
                 $($(
-                    {
-                        let choices: Vec<&'static str> = $crate::__param_choices!($fty $(, [$($choice),*])?);
-                        let v = &self.$group.$field;
-                        if let Err(want) = $crate::params::check_value(
-                            v,
-                            None $(.or(Some(($ge) as f64)))?,
-                            None $(.or(Some(($gt) as f64)))?,
-                            None $(.or(Some(($le) as f64)))?,
-                            None $(.or(Some(($lt) as f64)))?,
-                            &choices,
-                        ) {
-                            return Err($crate::error::FloodcrowdError::invalid(
-                                concat!($table, ".", stringify!($field)),
-                                $crate::params::ParamValue::toml(v),
-                                want,
-                            ));
-                        }
-                    }
+                    $crate::params::check_field(&self.$group.$field, rows.next().expect("one schema row per field"))?;
                 )*)*
                 Ok(())
             }
@@ -474,10 +424,35 @@ macro_rules! declare_params {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __param_choices {
-    ($fty:ty) => {
+    ($fty:ty, []) => {
         <$fty as $crate::params::ParamValue>::choices()
     };
-    ($fty:ty, [$($c:literal),*]) => {
-        vec![$($c),*]
+    ($fty:ty, [$($c:literal),+]) => {
+        vec![$($c),+]
+    };
+}
+
+/// The [`ParamInfo`] row of one declared field (both arms of [`declare_params!`]).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __param_info {
+    ($table:expr, $group:expr, $field:ident, $fty:ty, $value:expr, $unit:literal, $doc:literal,
+     [$($ge:expr)?], [$($gt:expr)?], [$($le:expr)?], [$($lt:expr)?], [$($choice:literal),*], [$($req:literal)?]) => {
+        $crate::params::ParamInfo {
+            table: $table,
+            group: $group,
+            name: stringify!($field),
+            kind: <$fty as $crate::params::ParamValue>::KIND,
+            choices: $crate::__param_choices!($fty, [$($choice),*]),
+            default: $crate::params::ParamValue::toml($value),
+            unit: $unit,
+            doc: $doc.trim(),
+            ge: None $(.or(Some(($ge) as f64)))?,
+            gt: None $(.or(Some(($gt) as f64)))?,
+            le: None $(.or(Some(($le) as f64)))?,
+            lt: None $(.or(Some(($lt) as f64)))?,
+            required: false $(|| $req)?,
+            optional: <$fty as $crate::params::ParamValue>::OPTIONAL,
+        }
     };
 }

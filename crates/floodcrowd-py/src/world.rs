@@ -207,6 +207,13 @@ impl PyWorld {
         Ok(d)
     }
 
+    /// Simulated time of the latest refresh of the hazard fields [s] (None before
+    /// the first): a cheap test for a new refresh, without copying the fields.
+    #[getter]
+    fn hazard_time(&self) -> Option<f64> {
+        self.inner.hazard.as_ref().map(|h| h.time)
+    }
+
     /// The latest hazard fields (SPEC §S7) as a dict of `[(ny, nx)]` arrays —
     /// count, surface [m] (NaN dry), divergence [1/s], whirlpool, drop, and
     /// velocity `[(ny, nx, 3)]` [m/s] — with origin (x, y) [m], cell [m], the

@@ -356,26 +356,10 @@ pub fn drop_escape(x: DVec2, drop_at: DVec2, flow: DVec3, slow_side: DVec2) -> D
 mod tests {
     use super::*;
     use crate::agents::crowd::AgentSpec;
-    use crate::agents::Arrival;
 
     fn one_agent(x: f64, y: f64, heading: DVec2) -> Agents {
         let mut a = Agents::default();
-        a.push(
-            &AgentSpec {
-                position: [x, y],
-                goal: None,
-                radius: 0.25,
-                height: 1.7,
-                mass: 70.0,
-                speed: 1.34,
-                age: 35.0,
-                group: 0,
-                arrival: Arrival::Safe,
-                seek_safety: true,
-                known_zones: vec![],
-            },
-            0.0,
-        );
+        a.push(&AgentSpec { seek_safety: true, ..AgentSpec::at([x, y]) }, 0.0);
         a.heading[0] = heading;
         a
     }

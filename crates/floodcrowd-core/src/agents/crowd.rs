@@ -26,19 +26,7 @@ mod tests {
     use glam::{DVec2, DVec3};
 
     fn spec(x: f64, y: f64) -> AgentSpec {
-        AgentSpec {
-            position: [x, y],
-            goal: None,
-            radius: 0.25,
-            height: 1.7,
-            mass: 70.0,
-            speed: 1.34,
-            age: 35.0,
-            group: 0,
-            arrival: Arrival::Safe,
-            seek_safety: false,
-            known_zones: vec![],
-        }
+        AgentSpec::at([x, y])
     }
 
     #[test]

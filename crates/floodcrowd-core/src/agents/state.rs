@@ -56,6 +56,26 @@ pub struct AgentSpec {
     pub known_zones: Vec<usize>,
 }
 
+impl AgentSpec {
+    /// An agent at `position` (x, y) [m] with the declared body defaults
+    /// ([`BODY`]), no goal, in group 0.
+    pub fn at(position: [f64; 2]) -> Self {
+        AgentSpec {
+            position,
+            goal: None,
+            radius: default_radius(),
+            height: default_height(),
+            mass: default_mass(),
+            speed: default_speed(),
+            age: default_age(),
+            group: 0,
+            arrival: Arrival::Safe,
+            seek_safety: false,
+            known_zones: vec![],
+        }
+    }
+}
+
 /// One per-agent body value, declared once (issue 14): the core's defaults and
 /// range checks, the Python groups' defaults and bounds (`body_schema()` in the
 /// bindings) and the docs come from [`BODY`].

@@ -1047,7 +1047,7 @@ fn argmax(v: &[Vec3]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::agents::crowd::{AgentSpec, Arrival};
+    use crate::agents::crowd::AgentSpec;
 
     #[test]
     fn a_child_is_routed_round_water_an_adult_may_cross() {
@@ -1055,19 +1055,7 @@ mod tests {
         // the child (1.21 m, 22 kg) from 0.96 m/s; polygon 0 holds 0.4 m at 1.2 m/s,
         // polygon 1 a 3 cm film at 3 m/s (below wet_depth), polygon 2 0.4 m at 2 m/s
         let mut a = Agents::default();
-        let spec = |h: f64, m: f64| AgentSpec {
-            position: [0.0, 0.0],
-            goal: None,
-            radius: 0.25,
-            height: h,
-            mass: m,
-            speed: 1.34,
-            age: 35.0,
-            group: 0,
-            arrival: Arrival::Safe,
-            seek_safety: false,
-            known_zones: vec![],
-        };
+        let spec = |h: f64, m: f64| AgentSpec { height: h, mass: m, ..AgentSpec::at([0.0, 0.0]) };
         a.push(&spec(1.71, 68.7), 0.0);
         a.push(&spec(1.21, 22.0), 0.0);
         let f = RouteFilter {

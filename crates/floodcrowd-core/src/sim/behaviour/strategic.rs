@@ -24,7 +24,7 @@ impl World {
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         let n = self.agents.len();
         // one routing filter for this interval (eq. 14 costs, impassable polygons)
-        let filter = self.route.clone().expect("the route filter is made at the start of the agent step");
+        let filter = self.route.as_ref().expect("the route filter is made at the start of the agent step");
         // tactical: a path that now crosses an impassable polygon is replanned
         if m.routing.hazard_routing && self.hazard.is_some() {
             for i in 0..n {
