@@ -5,6 +5,7 @@ mod integration {
     mod agents_water;
     mod checkpoint;
     pub mod common;
+    mod nav_exact;
     mod nav_properties;
     mod water_blowup;
     mod water_budget;

@@ -3,6 +3,7 @@
 //! with the straight-line distance to the goal as the (admissible, consistent)
 //! heuristic, since `1 + cost ≥ 1`. [`dijkstra_cost`] is the oracle.
 
+use super::polyanya::shortest_corridor;
 use super::{NavMesh, QueryFilter};
 use glam::DVec2;
 use std::collections::BinaryHeap;
@@ -104,12 +105,41 @@ fn locate_both(mesh: &NavMesh, start: DVec2, goal: DVec2) -> Result<(usize, usiz
     Ok((s, g))
 }
 
-/// A* from `start` to `goal` [m] under `filter`.
+/// The route from `start` to `goal` [m] under `filter` (issue 15):
+///
+/// - no polygon costs anything (eq. 14 off, or nobody and no water about):
+///   the corridor of the exact Euclidean shortest path ([`shortest_corridor`],
+///   Polyanya), so the funnel over it is the shortest path;
+/// - some polygons cost something: the least-effort corridor of the centre →
+///   portal midpoint → centre graph (eq. 1, A*), the shortest path inside it
+///   by the funnel;
+/// - the goal cannot be reached: the corridor to the reachable point closest
+///   to it (`partial`), by the same rule.
+///
+/// On an eroded mesh (`mesh.radius > 0`) a start or goal off the mesh by no
+/// more than the radius is moved to the closest point of the mesh (a body
+/// standing closer to a wall than its radius); farther off is an error.
 pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFilter) -> Result<Corridor, PathError> {
-    let (s, g) = locate_both(mesh, start, goal)?;
+    let snap = mesh.radius * (1.0 + 1e-6) + 1e-9;
+    let (s, start) = mesh.nearest(start, snap).ok_or(PathError::StartOutside(start.x, start.y))?;
+    let (g, goal) = mesh.nearest(goal, snap).ok_or(PathError::GoalOutside(goal.x, goal.y))?;
     if !filter.passable[s] {
         return Err(PathError::StartImpassable);
     }
+    if filter.cost.iter().all(|&c| c == 0.0) {
+        if let Some(c) = shortest_corridor(mesh, start, s, goal, g, filter) {
+            return Ok(c);
+        }
+        let c = least_effort(mesh, start, s, goal, g, filter);
+        let last = *c.polygons.last().unwrap();
+        return Ok(shortest_corridor(mesh, start, s, c.end, last, filter).map(|e| Corridor { partial: c.partial, ..e }).unwrap_or(c));
+    }
+    Ok(least_effort(mesh, start, s, goal, g, filter))
+}
+
+/// A* over the polygons for the least-effort corridor (eq. 1) from `start` in
+/// `s` to `goal` in `g`; partial when the goal cannot be reached.
+fn least_effort(mesh: &NavMesh, start: DVec2, s: usize, goal: DVec2, g: usize, filter: &QueryFilter) -> Corridor {
     SEARCH.with_borrow_mut(|sr| {
         sr.begin(mesh.len());
         let q = sr.query;
@@ -167,7 +197,7 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
         polys.reverse();
         vias.reverse();
         let cost = sr.slots[last].dist + (mesh.centroids[last] - end).length() * (1.0 + filter.cost[last]);
-        Ok(finish(mesh, start, end, polys, &vias, partial, cost))
+        finish(mesh, start, end, polys, &vias, partial, cost)
     })
 }
 

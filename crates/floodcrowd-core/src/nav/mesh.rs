@@ -25,6 +25,12 @@ pub enum NavMeshError {
     /// The triangulation failed.
     #[error("triangulation failed: {0}")]
     Triangulation(String),
+    /// Nothing walkable is left once the area is eroded by the body radius.
+    #[error("no walkable area is left at radius {0} m: every passage is narrower than {d} m", d = 2.0 * .0)]
+    ErodedAway(f64),
+    /// The radius is not a finite number ≥ 0.
+    #[error("radius = {0}: must be a finite number ≥ 0 [m]")]
+    BadRadius(f64),
 }
 
 /// The walkable area as convex polygons (SPEC §S5.1): the constrained Delaunay
@@ -58,6 +64,19 @@ pub struct NavMesh {
     pub triangle_polygon: Vec<u32>,
     /// Wall segments (edges without a neighbour) [m].
     pub walls: Vec<(DVec2, DVec2)>,
+    /// The polygon owning each wall segment.
+    pub wall_poly: Vec<u32>,
+    /// The body radius the walkable area was eroded by [m] (0: the area itself).
+    /// Every point of the mesh keeps at least this from the original walls.
+    pub radius: f64,
+    /// Edges touching each vertex (as start or end), `vertex_edge_start[v]..[v + 1]`.
+    pub vertex_edge_start: Vec<u32>,
+    /// See `vertex_edge_start`.
+    pub vertex_edges: Vec<u32>,
+    /// A vertex on a wall (a possible turning point of a shortest path).
+    pub corner: Vec<bool>,
+    /// A polygon with a single neighbour (a dead end: Polyanya's one-way pruning).
+    pub one_way: Vec<bool>,
     locator: Locator,
 }
 
@@ -177,6 +196,33 @@ fn merge_convex(vertices: &[DVec2], triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, V
     (polys, tri_poly)
 }
 
+/// The rings as f64 without a closing point, checked: simple rings, holes
+/// inside the outer ring, no two holes overlapping.
+fn validated(outer: &[Vec2], holes: &[Vec<Vec2>]) -> Result<(Vec<DVec2>, Vec<Vec<DVec2>>), NavMeshError> {
+    let outer = ring_f64(outer);
+    let holes: Vec<Vec<DVec2>> = holes.iter().map(|h| ring_f64(h)).collect();
+    let as32 = |r: &[DVec2]| r.iter().map(|p| p.as_vec2()).collect::<Vec<_>>();
+    if let Some(reason) = ring_problem(&as32(&outer)) {
+        return Err(NavMeshError::BadRing { ring: "outer".into(), reason });
+    }
+    for (i, h) in holes.iter().enumerate() {
+        if let Some(reason) = ring_problem(&as32(h)) {
+            return Err(NavMeshError::BadRing { ring: format!("holes[{i}]"), reason });
+        }
+        if !h.iter().all(|&p| point_in_ring(&outer, p)) || rings_cross(h, &outer) {
+            return Err(NavMeshError::HoleOutside(i));
+        }
+    }
+    for i in 0..holes.len() {
+        for j in (i + 1)..holes.len() {
+            if rings_cross(&holes[i], &holes[j]) || point_in_ring(&holes[i], holes[j][0]) || point_in_ring(&holes[j], holes[i][0]) {
+                return Err(NavMeshError::HolesOverlap(i, j));
+            }
+        }
+    }
+    Ok((outer, holes))
+}
+
 impl NavMesh {
     /// Build from a walkable outer ring [m] and holes (obstacles, buildings),
     /// with the triangles merged into convex polygons.
@@ -187,29 +233,65 @@ impl NavMesh {
     /// Build from a walkable outer ring [m] and holes; `merge = false` keeps
     /// the constrained Delaunay triangles as the polygons.
     pub fn build(outer: &[Vec2], holes: &[Vec<Vec2>], merge: bool) -> Result<NavMesh, NavMeshError> {
-        let outer = ring_f64(outer);
-        let holes: Vec<Vec<DVec2>> = holes.iter().map(|h| ring_f64(h)).collect();
-        let as32 = |r: &[DVec2]| r.iter().map(|p| p.as_vec2()).collect::<Vec<_>>();
-        if let Some(reason) = ring_problem(&as32(&outer)) {
-            return Err(NavMeshError::BadRing { ring: "outer".into(), reason });
+        let (outer, holes) = validated(outer, holes)?;
+        let mut rings = vec![outer];
+        rings.extend(holes);
+        Self::triangulate(&rings, merge, 0.0)
+    }
+
+    /// The mesh of the walkable area eroded by a body of radius `radius` [m]
+    /// (issue 15; Recast erodes its walkable area the same way): the outer ring
+    /// offset inward and the holes outward by `radius` (a Minkowski erosion by
+    /// `geo`'s `Buffer`, round joins), so every point of the mesh, and so every
+    /// path inside it, keeps at least `radius` from every wall, and gaps
+    /// narrower than `2 radius` are gone. The round joins are polygons whose
+    /// chords stay outside the radius-`radius` circle (the offset is
+    /// `radius / cos(θ/2)` for arc steps of θ ≤ 6°, at most 0.6 ‰ more).
+    /// `radius = 0` is [`NavMesh::from_polygons`].
+    pub fn eroded(outer: &[Vec2], holes: &[Vec<Vec2>], radius: f64) -> Result<NavMesh, NavMeshError> {
+        use geo::algorithm::buffer::{BufferStyle, LineJoin};
+        use geo::{Buffer, Coord, LineString, Polygon};
+        if !radius.is_finite() || radius < 0.0 {
+            return Err(NavMeshError::BadRadius(radius));
         }
-        for (i, h) in holes.iter().enumerate() {
-            if let Some(reason) = ring_problem(&as32(h)) {
-                return Err(NavMeshError::BadRing { ring: format!("holes[{i}]"), reason });
-            }
-            if !h.iter().all(|&p| point_in_ring(&outer, p)) || rings_cross(h, &outer) {
-                return Err(NavMeshError::HoleOutside(i));
-            }
+        let (o, hs) = validated(outer, holes)?;
+        if radius == 0.0 {
+            let mut rings = vec![o];
+            rings.extend(hs);
+            return Self::triangulate(&rings, true, 0.0);
         }
-        for i in 0..holes.len() {
-            for j in (i + 1)..holes.len() {
-                if rings_cross(&holes[i], &holes[j]) || point_in_ring(&holes[i], holes[j][0]) || point_in_ring(&holes[j], holes[i][0]) {
-                    return Err(NavMeshError::HolesOverlap(i, j));
-                }
+        let ls = |r: &[DVec2]| LineString::new(r.iter().chain(r.first()).map(|p| Coord { x: p.x, y: p.y }).collect());
+        let area = Polygon::new(ls(&o), hs.iter().map(|h| ls(h)).collect());
+        let step = 6f64.to_radians();
+        let style = BufferStyle::new(-radius / (0.5 * step).cos()).line_join(LineJoin::Round(step));
+        let eroded = area.buffer_with_style(style);
+        let ring = |l: &LineString<f64>| {
+            let mut v: Vec<DVec2> = l.coords().map(|c| DVec2::new(c.x, c.y)).collect();
+            if v.len() > 1 && v.first() == v.last() {
+                v.pop();
             }
+            v
+        };
+        let mut rings = Vec::new();
+        for p in &eroded {
+            rings.push(ring(p.exterior()));
+            rings.extend(p.interiors().iter().map(ring));
         }
+        rings.retain(|r| r.len() >= 3);
+        if rings.is_empty() {
+            return Err(NavMeshError::ErodedAway(radius));
+        }
+        Self::triangulate(&rings, true, radius).map_err(|e| match e {
+            NavMeshError::Triangulation(_) => NavMeshError::ErodedAway(radius),
+            e => e,
+        })
+    }
+
+    /// Constrained Delaunay triangulation of the area inside an odd number of
+    /// `rings` (outer rings and their holes, none crossing another).
+    fn triangulate(rings: &[Vec<DVec2>], merge: bool, radius: f64) -> Result<NavMesh, NavMeshError> {
         let mut cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::new();
-        for ring in std::iter::once(&outer).chain(holes.iter()) {
+        for ring in rings {
             let handles = ring
                 .iter()
                 .map(|p| cdt.insert(Point2::new(p.x, p.y)).map_err(|e| NavMeshError::Triangulation(format!("{e:?}"))))
@@ -217,7 +299,12 @@ impl NavMesh {
             for k in 0..handles.len() {
                 let (a, b) = (handles[k], handles[(k + 1) % handles.len()]);
                 if a != b {
-                    cdt.add_constraint(a, b);
+                    if cdt.can_add_constraint(a, b) {
+                        cdt.add_constraint(a, b);
+                    } else {
+                        // rings from the offsetting may touch a constraint: split it there
+                        cdt.add_constraint_and_split(a, b, |p| p);
+                    }
                 }
             }
         }
@@ -226,10 +313,14 @@ impl NavMesh {
         for f in cdt.inner_faces() {
             let vs = f.vertices().map(|v| v.fix().index() as u32);
             let c = (vertices[vs[0] as usize] + vertices[vs[1] as usize] + vertices[vs[2] as usize]) / 3.0;
-            if point_in_ring(&outer, c) && !holes.iter().any(|h| point_in_ring(h, c)) {
+            if rings.iter().filter(|r| point_in_ring(r, c)).count() % 2 == 1 {
                 let mut t = vs;
                 let (a, b, cc) = (vertices[t[0] as usize], vertices[t[1] as usize], vertices[t[2] as usize]);
-                if (b - a).perp_dot(cc - a) < 0.0 {
+                let w = (b - a).perp_dot(cc - a);
+                if w == 0.0 {
+                    continue; // a sliver from collinear constraint points
+                }
+                if w < 0.0 {
                     t.swap(1, 2);
                 }
                 triangles.push(t);
@@ -243,7 +334,9 @@ impl NavMesh {
         } else {
             (triangles.iter().map(|t| t.to_vec()).collect(), (0..triangles.len() as u32).collect())
         };
-        Ok(Self::assemble(vertices, triangles, triangle_polygon, &polys))
+        let mut mesh = Self::assemble(vertices, triangles, triangle_polygon, &polys);
+        mesh.radius = radius;
+        Ok(mesh)
     }
 
     /// Adjacency, twins, centroids, areas, walls, half legs and the locator from polygon loops.
@@ -300,11 +393,21 @@ impl NavMesh {
             centroids.push(if a2 > 0.0 { c / a2 } else { l.iter().map(|&i| vertices[i as usize]).sum::<DVec2>() / l.len() as f64 });
         }
         let mut walls = Vec::new();
+        let mut wall_poly = Vec::new();
         let mut half_leg = Vec::with_capacity(ne);
+        let nv = vertices.len();
+        let mut corner = vec![false; nv];
+        let mut per_vertex: Vec<Vec<u32>> = vec![Vec::new(); nv];
         for e in 0..ne {
-            let (a, b) = (vertices[poly_verts[e] as usize], vertices[poly_verts[next(e)] as usize]);
+            let (va, vb) = (poly_verts[e] as usize, poly_verts[next(e)] as usize);
+            per_vertex[va].push(e as u32);
+            per_vertex[vb].push(e as u32);
+            let (a, b) = (vertices[va], vertices[vb]);
             if edge_neighbor[e] < 0 {
                 walls.push((a, b));
+                wall_poly.push(edge_poly[e]);
+                corner[va] = true;
+                corner[vb] = true;
             }
             half_leg.push((centroids[edge_poly[e] as usize] - 0.5 * (a + b)).length());
         }
@@ -317,6 +420,15 @@ impl NavMesh {
             })
             .collect();
         let locator = Locator::build(&vertices, &boxes);
+        let mut vertex_edge_start = Vec::with_capacity(nv + 1);
+        let mut vertex_edges = Vec::new();
+        for l in per_vertex {
+            vertex_edge_start.push(vertex_edges.len() as u32);
+            vertex_edges.extend(l);
+        }
+        vertex_edge_start.push(vertex_edges.len() as u32);
+        let one_way =
+            (0..polys.len()).map(|p| (poly_start[p]..poly_start[p + 1]).filter(|&e| edge_neighbor[e as usize] >= 0).count() == 1).collect();
         NavMesh {
             vertices,
             poly_start,
@@ -330,6 +442,12 @@ impl NavMesh {
             triangles,
             triangle_polygon,
             walls,
+            wall_poly,
+            radius: 0.0,
+            vertex_edge_start,
+            vertex_edges,
+            corner,
+            one_way,
             locator,
         }
     }
@@ -399,6 +517,21 @@ impl NavMesh {
             })
             .min_by(|x, y| (*x - p).length_squared().total_cmp(&(*y - p).length_squared()))
             .expect("a polygon has edges")
+    }
+
+    /// The polygon holding `p` and `p` itself, or, outside the mesh, the closest
+    /// point of the mesh within `max_dist` [m] and its polygon.
+    pub fn nearest(&self, p: DVec2, max_dist: f64) -> Option<(usize, DVec2)> {
+        if let Some(t) = self.locate(p) {
+            return Some((t, p));
+        }
+        let (k, q) = self
+            .walls
+            .iter()
+            .enumerate()
+            .map(|(k, &(a, b))| (k, closest_on_segment(a, b, p)))
+            .min_by(|x, y| (x.1 - p).length_squared().total_cmp(&(y.1 - p).length_squared()))?;
+        ((q - p).length() <= max_dist).then_some((self.wall_poly[k] as usize, q))
     }
 
     /// Smallest distance from segment `a-b` to any wall [m].

@@ -7,8 +7,13 @@
 //!   location. Immutable once built.
 //! - [`QueryFilter`]: per-polygon cost and passable flag (Recast's
 //!   `dtQueryFilter`); eq. 14 lives in [`QueryFilter::from_crowd_and_water`].
-//! - [`astar`]: A* over polygons minimising `∫ (1 + cost) dl`, with a
-//!   Dijkstra oracle, returning a [`Corridor`] (complete or partial).
+//! - [`polyanya`]: the exact Euclidean shortest path (Cui, Harabor & Grastien
+//!   2017) and its corridor, used whenever no polygon costs anything.
+//! - [`astar`]: [`find_corridor`] (Polyanya, or A* over polygons minimising
+//!   `∫ (1 + cost) dl` where eq. 14 costs are set), with a Dijkstra oracle,
+//!   returning a [`Corridor`] (complete or partial).
+//! - [`NavMesh::eroded`]: the mesh of the walkable area eroded by a body radius
+//!   (clearance by construction, issue 15).
 //! - [`smoothing`]: pure functions of a corridor: `min_rotation` (the paper),
 //!   `midpoint`, `funnel`.
 //! - [`metrics`]: length, rotation, turns, clearance for any path.
@@ -19,6 +24,7 @@ pub mod astar;
 mod filter;
 mod mesh;
 pub mod metrics;
+pub mod polyanya;
 pub mod smoothing;
 
 pub use astar::{find_corridor, Corridor};
