@@ -228,7 +228,7 @@ fn gaps_narrower_than_the_body_close_and_the_start_is_snapped() {
     assert!(c.partial, "a 0.4 m door lets a 0.5 m body through");
     // it ends in the door's mouth, as close as the door's corners let the body come
     let corner = (c.end - DVec2::new(4.9, 1.8)).length().min((c.end - DVec2::new(4.9, 2.2)).length());
-    assert!(c.end.x < 4.9 && corner >= 0.25 - 1e-3 && corner < 0.26, "ends at {}, {corner} m from the door's corners", c.end);
+    assert!(c.end.x < 4.9 && (0.25 - 1e-3..0.26).contains(&corner), "ends at {}, {corner} m from the door's corners", c.end);
     // 0.1 m from the west wall: moved onto the mesh, 0.25 m from it
     let c = find_corridor(&closed, DVec2::new(0.1, 2.0), a, &QueryFilter::uniform(closed.len())).unwrap();
     assert!((c.start - DVec2::new(0.25, 2.0)).length() < 1e-3, "snapped to {}", c.start);
