@@ -2,6 +2,7 @@
 //! minimising `∫ (1 + cost) dl` along centre → portal midpoint → centre legs,
 //! with the straight-line distance to the goal as the (admissible, consistent)
 //! heuristic, since `1 + cost ≥ 1`. [`dijkstra_cost`] is the oracle.
+//! [`find_corridor`] weighs it against the least-effort taut path (Polyanya).
 
 use super::polyanya::shortest_corridor;
 use super::{NavMesh, QueryFilter};
@@ -107,15 +108,18 @@ fn locate_both(mesh: &NavMesh, start: DVec2, goal: DVec2) -> Result<(usize, usiz
 
 /// The route from `start` to `goal` [m] under `filter` (issue 15):
 ///
-/// - no polygon costs anything (eq. 14 off, or nobody and no water about):
-///   the corridor of the exact Euclidean shortest path ([`shortest_corridor`],
-///   Polyanya), so the funnel over it is the shortest path;
-/// - some polygons cost something: the least-effort corridor of the centre →
-///   portal midpoint → centre graph (eq. 1, A*), the shortest path inside it
-///   by the funnel;
+/// - the corridor of the least-effort path that bends only at wall corners,
+///   minimising `∫ (1 + cost) dl` (eq. 1 with eq. 14's costs), by Polyanya
+///   ([`shortest_corridor`]); with no costs this is the exact Euclidean
+///   shortest path, and the funnel over the corridor is it;
+/// - with costs, also the least-effort corridor of the centre → portal
+///   midpoint → centre graph (A*, the paper's plane-partition search), which
+///   may bend inside an open area to skirt a crowded or wet polygon; the
+///   corridor whose funnel path has the lower effort wins (ties: the taut one);
 /// - the goal cannot be reached: the corridor to the reachable point closest
-///   to it (`partial`), by the same rule.
+///   to it (`partial`), the taut path to that point.
 ///
+/// `Corridor::cost` is the effort of the funnel path over the corridor [m].
 /// On an eroded mesh (`mesh.radius > 0`) a start or goal off the mesh by no
 /// more than the radius is moved to the closest point of the mesh (a body
 /// standing closer to a wall than its radius); farther off is an error.
@@ -126,13 +130,74 @@ pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFi
     if !filter.passable[s] {
         return Err(PathError::StartImpassable);
     }
-    if filter.cost.iter().all(|&c| c == 0.0) {
+    let uniform = filter.cost.iter().all(|&c| c == 0.0);
+    if uniform {
         if let Some(c) = shortest_corridor(mesh, start, s, goal, g, filter) {
             return Ok(c);
         }
-        let c = least_effort(mesh, start, s, goal, g, filter);
-        let last = *c.polygons.last().unwrap();
-        return Ok(shortest_corridor(mesh, start, s, c.end, last, filter).map(|e| Corridor { partial: c.partial, ..e }).unwrap_or(c));
+    }
+    let mut a = least_effort(mesh, start, s, goal, g, filter);
+    if a.partial || uniform {
+        let last = *a.polygons.last().unwrap();
+        return Ok(shortest_corridor(mesh, start, s, a.end, last, filter).map(|e| Corridor { partial: a.partial, ..e }).unwrap_or(a));
+    }
+    // efforts of the funnel paths (what the corridor's taut path costs: with
+    // costs, Polyanya's own path may bend at a corner the funnel straightens)
+    let effort = |c: &Corridor| path_effort(filter, c, &crate::nav::smoothing::funnel(c, 0.0));
+    a.cost = effort(&a);
+    Ok(match shortest_corridor(mesh, start, s, goal, g, filter) {
+        Some(mut b) => {
+            b.cost = effort(&b);
+            if b.cost <= a.cost {
+                b
+            } else {
+                a
+            }
+        }
+        None => a,
+    })
+}
+
+/// `∫ (1 + cost) dl` along the polyline `pts` [m], which runs through the
+/// corridor's polygons in order, crossing each of its portals once.
+pub fn path_effort(filter: &QueryFilter, c: &Corridor, pts: &[DVec2]) -> f64 {
+    let w = |k: usize| 1.0 + filter.cost[c.polygons[k.min(c.polygons.len() - 1)]];
+    let mut k = 0; // the polygon the path is in
+    let mut effort = 0.0;
+    for seg in pts.windows(2) {
+        let (a, b) = (seg[0], seg[1]);
+        let (r, len) = (b - a, (b - a).length());
+        let mut t0 = 0.0;
+        while k < c.portals.len() {
+            let (pl, pr) = c.portals[k];
+            let sv = pr - pl;
+            let den = r.perp_dot(sv);
+            if den.abs() < 1e-300 {
+                break;
+            }
+            let t = (pl - a).perp_dot(sv) / den;
+            let u = (pl - a).perp_dot(r) / den;
+            const E: f64 = 1e-9;
+            if !((t0 - E..=1.0 + E).contains(&t) && (-E..=1.0 + E).contains(&u)) {
+                break;
+            }
+            let t = t.clamp(t0, 1.0);
+            effort += (t - t0) * len * w(k);
+            t0 = t;
+            k += 1;
+        }
+        effort += (1.0 - t0) * len * w(k);
+    }
+    effort
+}
+
+/// The least-effort corridor of the centre → portal midpoint → centre graph
+/// (eq. 1, A*) alone; its `cost` is that graph's path effort ([`dijkstra_cost`]
+/// is its oracle). [`find_corridor`] is the route agents take.
+pub fn least_effort_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFilter) -> Result<Corridor, PathError> {
+    let (s, g) = locate_both(mesh, start, goal)?;
+    if !filter.passable[s] {
+        return Err(PathError::StartImpassable);
     }
     Ok(least_effort(mesh, start, s, goal, g, filter))
 }

@@ -93,6 +93,8 @@ struct View<'a> {
     filter: &'a QueryFilter,
     /// Some polygon is closed: corners and walls depend on the filter.
     closures: bool,
+    /// No polygon costs anything: lengths are Euclidean.
+    uniform: bool,
 }
 
 impl View<'_> {
@@ -123,6 +125,55 @@ impl View<'_> {
         let n = if e + 1 == m.poly_start[p + 1] as usize { m.poly_start[p] as usize } else { e + 1 };
         (m.poly_verts[e] as usize, m.poly_verts[n] as usize)
     }
+}
+
+impl View<'_> {
+    /// `1 + Cost(pln)` of eq. 14: the effort per metre in polygon `p`.
+    #[inline]
+    fn weight(&self, p: usize) -> f64 {
+        if self.uniform {
+            1.0
+        } else {
+            1.0 + self.filter.cost[p]
+        }
+    }
+}
+
+/// The effort of the straight leg from node `k`'s root to `x` [m] (`x` in
+/// `k`'s polygon or on its entry edge): `∫ (1 + cost) dl` over the polygons
+/// of the nodes that share the root, cut where the leg crosses their entry
+/// edges; the Euclidean length when nothing costs anything.
+fn leg(view: &View, nodes: &[Node], k: u32, x: DVec2) -> f64 {
+    let root = nodes[k as usize].root;
+    let len = (x - root).length();
+    if view.uniform || len == 0.0 {
+        return len;
+    }
+    let mesh = view.mesh;
+    // back along the nodes of this root: (t where the leg enters the node's polygon, polygon)
+    let mut pieces: Vec<(f64, usize)> = Vec::new();
+    let mut j = k;
+    loop {
+        let n = nodes[j as usize];
+        if n.entry == NONE || n.root != root {
+            pieces.push((0.0, n.poly as usize)); // the polygon the root sees from
+            break;
+        }
+        let (a, b) = mesh.edge(n.entry as usize);
+        let (ca, cx) = (cross(a, b, root), cross(a, b, x));
+        let t = if (ca - cx).abs() > 1e-300 { (ca / (ca - cx)).clamp(0.0, 1.0) } else { 0.0 };
+        pieces.push((t, n.poly as usize));
+        j = n.parent;
+    }
+    pieces.reverse();
+    let mut effort = 0.0;
+    let mut t_end = 1.0;
+    for &(t, p) in pieces.iter().rev() {
+        let t = t.min(t_end);
+        effort += (t_end - t) * view.weight(p);
+        t_end = t;
+    }
+    effort * len
 }
 
 /// Lower bound of the path length from `root` through `l`–`r` to `goal` [m].
@@ -159,16 +210,16 @@ pub fn shortest_corridor(mesh: &NavMesh, start: DVec2, s: usize, goal: DVec2, g:
     if !filter.passable[s] || !filter.passable[g] {
         return None;
     }
-    let view = View { mesh, filter, closures: filter.passable.iter().any(|&p| !p) };
+    let view = View { mesh, filter, closures: filter.passable.iter().any(|&p| !p), uniform: filter.cost.iter().all(|&c| c == 0.0) };
     SEARCH.with_borrow_mut(|sr| {
         sr.begin(mesh.vertices.len(), mesh.len());
         let start_node =
             Node { root: start, root_v: NONE, l: start, r: start, poly: s as u32, entry: NONE, g: 0.0, parent: NONE, goal: false };
         sr.push(start_node, (goal - start).length());
-        while let Some(Reverse((_, k))) = sr.heap.pop() {
+        while let Some(Reverse((f, k))) = sr.heap.pop() {
             let n = sr.nodes[k as usize];
             if n.goal {
-                return Some(corridor(mesh, &sr.nodes, k, start, goal));
+                return Some(corridor(mesh, &sr.nodes, k, start, goal, f64::from_bits(f)));
             }
             if n.root_v != NONE && sr.root_seen[n.root_v as usize] == sr.query && n.g > sr.root_g[n.root_v as usize] + EPS {
                 continue; // the root was reached by a shorter path since
@@ -209,7 +260,7 @@ fn expand(view: &View, sr: &mut Search, k: u32, n: Node, goal: DVec2, gpoly: usi
         }
         let (v, pt) = if t < 0.0 { (v0, e0) } else { (v1, e1) };
         if view.corner(v) {
-            let g2 = n.g + (pt - n.root).length();
+            let g2 = n.g + leg(view, &sr.nodes, k, pt);
             if new_root(sr, v, g2) && sr.full_seen[p] != (sr.query, v as u32) {
                 sr.full_seen[p] = (sr.query, v as u32);
                 expand_full(view, sr, k, n, pt, v as u32, g2, entry, goal, gpoly);
@@ -267,7 +318,11 @@ fn expand(view: &View, sr: &mut Search, k: u32, n: Node, goal: DVec2, gpoly: usi
         } else {
             l
         };
-        let cost = n.g + (turn - root).length() + (goal - turn).length();
+        let cost = if turn == root {
+            n.g + leg(view, &sr.nodes, k, goal)
+        } else {
+            n.g + leg(view, &sr.nodes, k, turn) + view.weight(p) * (goal - turn).length()
+        };
         sr.push(Node { goal: true, parent: k, root: turn, root_v: NONE, ..n }, cost);
     }
     // observable successors: same root
@@ -279,7 +334,7 @@ fn expand(view: &View, sr: &mut Search, k: u32, n: Node, goal: DVec2, gpoly: usi
     // non-observable successors behind the interval's ends, rooted at a corner
     let (wv0, wp0) = w(0);
     if (r - wp0).length_squared() < EPS * EPS && view.corner(wv0) {
-        let g2 = n.g + (wp0 - root).length();
+        let g2 = n.g + leg(view, &sr.nodes, k, wp0);
         if new_root(sr, wv0, g2) {
             for i in 0..=kr {
                 let b = if i == kr { pr } else { w(i + 1).1 };
@@ -289,7 +344,7 @@ fn expand(view: &View, sr: &mut Search, k: u32, n: Node, goal: DVec2, gpoly: usi
     }
     let (wvm, wpm) = w(m);
     if (l - wpm).length_squared() < EPS * EPS && view.corner(wvm) {
-        let g2 = n.g + (wpm - root).length();
+        let g2 = n.g + leg(view, &sr.nodes, k, wpm);
         if new_root(sr, wvm, g2) {
             for i in kl..m {
                 let a = if i == kl { pl } else { w(i).1 };
@@ -317,7 +372,7 @@ fn expand_full(view: &View, sr: &mut Search, k: u32, n: Node, root: DVec2, root_
     let p = n.poly as usize;
     if p == gpoly {
         let node = Node { root, root_v, goal: true, parent: k, g, ..n };
-        sr.push(node, g + (goal - root).length());
+        sr.push(node, g + view.weight(p) * (goal - root).length());
     }
     for e in view.mesh.edges(p) {
         if e != entry {
@@ -354,8 +409,8 @@ fn push_interval(
 }
 
 /// The corridor of the goal node `k`: its polygons from the start's and the
-/// portals crossed (the whole edges), with the path's length as `cost`.
-fn corridor(mesh: &NavMesh, nodes: &[Node], k: u32, start: DVec2, goal: DVec2) -> Corridor {
+/// portals crossed (the whole edges), with the path's effort `cost` [m].
+fn corridor(mesh: &NavMesh, nodes: &[Node], k: u32, start: DVec2, goal: DVec2, cost: f64) -> Corridor {
     let mut chain = Vec::new();
     let mut cur = nodes[k as usize].parent;
     while cur != NONE {
@@ -371,18 +426,5 @@ fn corridor(mesh: &NavMesh, nodes: &[Node], k: u32, start: DVec2, goal: DVec2) -
             (b, a) // leaving a counter-clockwise polygon across a→b: b is on the left
         })
         .collect();
-    // the path's length: the roots in order, then the goal
-    let last = nodes[k as usize];
-    let mut roots = vec![last.root];
-    let mut cur = last.parent;
-    while cur != NONE {
-        let n = nodes[cur as usize];
-        if (n.root - *roots.last().unwrap()).length_squared() > 0.0 {
-            roots.push(n.root);
-        }
-        cur = n.parent;
-    }
-    let cost = (goal - last.root).length() + roots.windows(2).map(|w| (w[0] - w[1]).length()).sum::<f64>();
-    debug_assert!((roots.last().unwrap() - start).length() < 1e-9);
     Corridor { start, end: goal, polygons, portals, partial: false, cost }
 }

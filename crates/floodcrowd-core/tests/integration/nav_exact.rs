@@ -237,3 +237,29 @@ fn gaps_narrower_than_the_body_close_and_the_start_is_snapped() {
     // a body wider than every passage
     assert!(NavMesh::eroded(&sq(0.0, 0.0, 1.0, 0.3), &[], 0.2).is_err());
 }
+
+#[test]
+fn costs_send_the_taut_path_round_the_other_side() {
+    // a 20 m × 10 m yard with a 4 m × 4 m block in the middle; from west to east
+    // the ways north and south of it are equally long
+    let sq = |x0: f32, y0: f32, x1: f32, y1: f32| vec![Vec2::new(x0, y0), Vec2::new(x1, y0), Vec2::new(x1, y1), Vec2::new(x0, y1)];
+    let mesh = NavMesh::from_polygons(&sq(0.0, 0.0, 20.0, 10.0), &[sq(8.0, 3.0, 12.0, 7.0)]).unwrap();
+    let (s, g) = (DVec2::new(1.0, 5.2), DVec2::new(19.0, 5.2)); // north a little shorter
+    let north = |c: &floodcrowd_core::nav::Corridor| smooth(Method::Funnel, c, 0.0).iter().any(|p| p.y > 6.9);
+    let free = QueryFilter::uniform(mesh.len());
+    let c = find_corridor(&mesh, s, g, &free).unwrap();
+    assert!(north(&c));
+    let exact = 2.0 * ((7.0f64).powi(2) + 1.8f64.powi(2)).sqrt() + 4.0;
+    assert!((c.cost - exact).abs() < 1e-9, "{} vs {exact}", c.cost);
+    // every polygon north of the block costs 1: effort doubles there, the south way wins
+    let mut f = QueryFilter::uniform(mesh.len());
+    for p in 0..mesh.len() {
+        if mesh.centroids[p].y > 7.0 {
+            f.cost[p] = 1.0;
+        }
+    }
+    let c = find_corridor(&mesh, s, g, &f).unwrap();
+    assert!(!north(&c), "round the crowded side: {:?}", smooth(Method::Funnel, &c, 0.0));
+    let south = 2.0 * ((7.0f64).powi(2) + 2.2f64.powi(2)).sqrt() + 4.0;
+    assert!((c.cost - south).abs() < 1e-9, "{} vs {south}", c.cost);
+}

@@ -1,5 +1,5 @@
 //! Property tests of the navigation layer over random maps (issue 3).
-use floodcrowd_core::nav::astar::{dijkstra_cost, find_corridor};
+use floodcrowd_core::nav::astar::{dijkstra_cost, find_corridor, least_effort_corridor, path_effort};
 use floodcrowd_core::nav::metrics::measure;
 use floodcrowd_core::nav::smoothing::{shrunk_portals, smooth, Method};
 use floodcrowd_core::nav::{Corridor, NavMesh, QueryFilter};
@@ -161,10 +161,19 @@ proptest! {
         }
         for _ in 0..5 {
             let (s, g) = (random_walkable(&mesh, &mut rng), random_walkable(&mesh, &mut rng));
-            let c = find_corridor(&mesh, s, g, &f).unwrap();
+            let c = least_effort_corridor(&mesh, s, g, &f).unwrap();
             let oracle = dijkstra_cost(&mesh, s, g, &f).unwrap().unwrap();
             prop_assert!(!c.partial);
             prop_assert!((c.cost - oracle).abs() <= 1e-9 * oracle.max(1.0), "A* {} vs Dijkstra {}", c.cost, oracle);
+            // the route agents take is never more effort than that corridor's funnel path,
+            // nor less than the Euclidean shortest path
+            let route = find_corridor(&mesh, s, g, &f).unwrap();
+            let funnel_effort = path_effort(&f, &c, &smooth(Method::Funnel, &c, 0.0));
+            let route_effort = path_effort(&f, &route, &smooth(Method::Funnel, &route, 0.0));
+            prop_assert!((route.cost - route_effort).abs() <= 1e-6 * route_effort, "reported {} vs its path {}", route.cost, route_effort);
+            prop_assert!(route_effort <= funnel_effort + 1e-9 * funnel_effort, "route {route_effort} vs A* corridor {funnel_effort}");
+            let shortest = find_corridor(&mesh, s, g, &QueryFilter { cost: vec![0.0; mesh.len()], passable: f.passable.clone() }).unwrap().cost;
+            prop_assert!(route_effort >= shortest - 1e-9 * shortest);
         }
     }
 
