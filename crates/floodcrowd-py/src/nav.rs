@@ -60,7 +60,8 @@ struct Found {
 
 fn query(mesh: &NavMesh, s: DVec2, g: DVec2, m: Method, radius: f64, f: &QueryFilter) -> Result<Found, String> {
     let c = find_corridor(mesh, s, g, f).map_err(|e| e.to_string())?;
-    Ok(Found { points: smooth(m, &c, radius), polygons: c.polygons.clone(), partial: c.partial, cost: c.cost })
+    // an eroded mesh has its clearance built in: shrink portals only by what is left
+    Ok(Found { points: smooth(m, &c, (radius - mesh.radius).max(0.0)), polygons: c.polygons.clone(), partial: c.partial, cost: c.cost })
 }
 
 fn to_dict<'py>(py: Python<'py>, f: Found) -> PyResult<Bound<'py, PyDict>> {
@@ -83,16 +84,26 @@ pub struct PyNavMesh {
 impl PyNavMesh {
     /// Build from an outer ring `[(N, 2) f64]` [m] and hole rings; `merge = False`
     /// keeps the triangles of the constrained Delaunay triangulation as the polygons.
+    /// `radius` [m] > 0: the mesh of the area eroded by a body of that radius
+    /// (every path keeps at least `radius` from every wall; gaps narrower than
+    /// `2 radius` are closed; always merged).
     #[staticmethod]
-    #[pyo3(signature = (outer, holes, merge=true))]
-    fn from_polygons(outer: PyReadonlyArray2<f64>, holes: Vec<PyReadonlyArray2<f64>>, merge: bool) -> PyResult<Self> {
+    #[pyo3(signature = (outer, holes, merge=true, radius=0.0))]
+    fn from_polygons(outer: PyReadonlyArray2<f64>, holes: Vec<PyReadonlyArray2<f64>>, merge: bool, radius: f64) -> PyResult<Self> {
         let o: Vec<Vec2> = points2(&outer, "outer")?.iter().map(|p| p.as_vec2()).collect();
         let hs = holes
             .iter()
             .enumerate()
             .map(|(i, h)| Ok(points2(h, &format!("holes[{i}]"))?.iter().map(|p| p.as_vec2()).collect::<Vec<Vec2>>()))
             .collect::<PyResult<Vec<_>>>()?;
-        NavMesh::build(&o, &hs, merge).map(|inner| PyNavMesh { inner }).map_err(|e| NavError::new_err(e.to_string()))
+        let built = if radius == 0.0 { NavMesh::build(&o, &hs, merge) } else { NavMesh::eroded(&o, &hs, radius) };
+        built.map(|inner| PyNavMesh { inner }).map_err(|e| NavError::new_err(e.to_string()))
+    }
+
+    /// The body radius the walkable area was eroded by [m] (0: the area itself).
+    #[getter]
+    fn radius(&self) -> f64 {
+        self.inner.radius
     }
 
     /// Polygon index holding each point `[(N, 2) f64]`, −1 outside: `[(N,) i64]`.

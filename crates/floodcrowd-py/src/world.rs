@@ -296,14 +296,18 @@ impl PyWorld {
         PyArray1::from_vec(py, self.inner.agents.arrival_time.iter().map(|t| t.unwrap_or(f64::NAN)).collect())
     }
 
-    /// The agents' navigation mesh as (vertices `[(V, 2) f64]`, polygon vertex
-    /// indices flat `[(L,) i64]`, offsets `[(P + 1,) i64]`), or None without agents.
+    /// The agents' navigation mesh (the walkable area itself, `radius = 0`, or
+    /// the mesh eroded by the radius [m] of a body class the agents use) as
+    /// (vertices `[(V, 2) f64]`, polygon vertex indices flat `[(L,) i64]`,
+    /// offsets `[(P + 1,) i64]`), or None without agents or such a class.
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (radius=0.0))]
     fn navmesh<'py>(
         &self,
         py: Python<'py>,
+        radius: f64,
     ) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)>> {
-        let Some(m) = &self.inner.navmesh else { return Ok(None) };
+        let Some(m) = self.inner.meshes.iter().find(|m| (m.radius - radius).abs() < 1e-9) else { return Ok(None) };
         let flat: Vec<f64> = m.vertices.iter().flat_map(|p| [p.x, p.y]).collect();
         let v = PyArray1::from_vec(py, flat).reshape([m.vertices.len(), 2])?;
         Ok(Some((
@@ -311,6 +315,12 @@ impl PyWorld {
             PyArray1::from_vec(py, m.poly_verts.iter().map(|&x| x as i64).collect()),
             PyArray1::from_vec(py, m.poly_start.iter().map(|&x| x as i64).collect()),
         )))
+    }
+
+    /// The body radii [m] of the agents' navigation meshes, `[0, r1, r2, …]`,
+    /// and the mesh index each agent plans on `[(N,) i64]`.
+    fn navmesh_classes<'py>(&self, py: Python<'py>) -> (Vec<f64>, Bound<'py, PyArray1<i64>>) {
+        (self.inner.meshes.iter().map(|m| m.radius).collect(), PyArray1::from_vec(py, self.inner.agent_mesh.iter().map(|&k| k as i64).collect()))
     }
 
     /// Simulated time [s].

@@ -121,6 +121,10 @@ crate::declare_params! {
             route_beta: f64 = 0.5, unit "s/m", ge 0.0;
             /// Route around deep fast water and replan when the route floods; off: fixed routes
             hazard_routing: bool = true, unit "-";
+            /// Plan on the walkable area eroded by the body radius (clearance by construction, issue 15); off: the paper's mesh with portals shrunk by the radius
+            erode: bool = true, unit "-";
+            /// Body radii are rounded up to a multiple of this for their eroded mesh (one mesh per class); 0: one per distinct radius
+            radius_bin: f64 = 0.05, unit "m", ge 0.0, le 1.0;
         }
         /// Reactions to whirlpools and level drops (SPEC §S7).
         pub hazard_response: HazardResponseParams "hazard_response" {

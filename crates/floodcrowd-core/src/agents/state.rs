@@ -346,13 +346,17 @@ impl Agents {
 
     /// (Re)plan agent `i`'s path to its goal on `mesh`; an agent without a goal,
     /// or whose start is off the mesh, keeps an empty path (and walks straight at its goal).
-    pub fn plan(&mut self, i: usize, mesh: &NavMesh, filter: &QueryFilter, method: Method) {
+    ///
+    /// On an eroded mesh the clearance is built in: the path is smoothed with
+    /// portals shrunk only by what the body's radius exceeds the mesh's.
+    /// Returns whether a path was found.
+    pub fn plan(&mut self, i: usize, mesh: &NavMesh, filter: &QueryFilter, method: Method) -> bool {
         if !self.path[i].is_empty() {
             self.replans[i] += 1;
         }
         self.path[i].clear();
         self.next[i] = 0;
-        let Some(g) = self.goal[i] else { return };
+        let Some(g) = self.goal[i] else { return true };
         let s = self.pos[i].truncate();
         let found = match find_corridor(mesh, s, g, filter) {
             // standing in an impassable polygon: it may still leave it
@@ -363,10 +367,14 @@ impl Agents {
             }),
             r => r.ok(),
         };
-        if let Some(c) = found {
-            let pts = smooth(method, &c, self.radius[i]);
-            self.path[i] = pts;
-            self.next[i] = 1.min(self.path[i].len().saturating_sub(1));
+        match found {
+            Some(c) => {
+                let pts = smooth(method, &c, (self.radius[i] - mesh.radius).max(0.0));
+                self.path[i] = pts;
+                self.next[i] = 1.min(self.path[i].len().saturating_sub(1));
+                true
+            }
+            None => false,
         }
     }
 

@@ -21,7 +21,7 @@ use crate::sph::WaterParticles;
 use serde::{Deserialize, Serialize};
 
 /// Format version: a checkpoint of another version is refused.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 
 #[derive(Serialize, Deserialize)]
 struct Snapshot {
@@ -46,7 +46,7 @@ struct Snapshot {
     last_projected: usize,
     last_overlap: f64,
     dfsph: DfsphState,
-    route: Option<super::RouteFilter>,
+    route: Option<Vec<super::RouteFilter>>,
     next_route: f64,
 }
 

@@ -97,8 +97,12 @@ pub struct World {
     pub agents: Agents,
     /// Parameters shared by all agents.
     pub agent_model: AgentModel,
-    /// The agents' navigation mesh (built when there are agents).
-    pub navmesh: Option<NavMesh>,
+    /// The agents' navigation meshes (built when there are agents; issue 15):
+    /// `meshes[0]` is the walkable area itself, the others the area eroded by
+    /// each body radius class ([`NavMesh::radius`]).
+    pub meshes: Vec<NavMesh>,
+    /// The mesh each agent plans on (an index into `meshes`).
+    pub agent_mesh: Vec<u32>,
     /// Every change of agent state so far.
     pub events: Vec<Event>,
     /// Safe zones and their occupants.
@@ -130,7 +134,7 @@ pub struct World {
     /// Hash of the configuration this world was built from (checkpoints check it).
     config_hash: u64,
     /// The routing filter of this hazard interval, and when the next is due [s].
-    route: Option<RouteFilter>,
+    route: Option<Vec<RouteFilter>>,
     next_route: f64,
 }
 
@@ -241,7 +245,7 @@ impl World {
             .parse()
             .map_err(|e: String| FloodcrowdError::invalid("agent_model.path_method", &model.routing.path_method, e))?;
         let land = model.land_use()?;
-        let (agents, navmesh, walls) = build_agents(&config, &solids, &model, method)?;
+        let (agents, meshes, agent_mesh, walls) = build_agents(&config, &solids, &model, method)?;
         let mut water = water;
         // the bodies are where the people stand: no water starts inside them
         coupling::remove_water_in_bodies(&agents, &mut water, h, d);
@@ -249,7 +253,8 @@ impl World {
         Ok(World {
             agents,
             agent_model: model,
-            navmesh,
+            meshes,
+            agent_mesh,
             events: Vec::new(),
             safe_zones: config.safe_zones.clone(),
             hazard: None,
@@ -374,8 +379,8 @@ impl World {
     fn agent_step(&mut self, dt: f64, loads: Option<coupling::Loads>) {
         // one route filter per hazard interval, shared by every plan in it
         if self.time >= self.next_route - 1e-9 || self.route.is_none() {
-            if let Some(mesh) = &self.navmesh {
-                self.route = Some(self.route_filter(mesh));
+            if !self.meshes.is_empty() {
+                self.route = Some(self.meshes.iter().map(|mesh| self.route_filter(mesh)).collect());
             }
             self.next_route = self.time + self.hazard_params.interval as f64;
         }
@@ -384,19 +389,15 @@ impl World {
         }
         let n = self.agents.len();
         // tactical layer (SPEC §S11.5): replan agents pushed off their legs
-        if let Some(mesh) = &self.navmesh {
+        if !self.meshes.is_empty() {
             // at most once per target interval each, so that sidestepping in a crowd does not replan every step
             let (tol, every) = (self.agent_model.routing.replan_distance, self.agent_model.perception.target_interval);
             let now = self.time;
             let off: Vec<usize> =
                 (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
-            if !off.is_empty() {
-                let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
-                for i in off {
-                    let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
-                    self.agents.plan(i, mesh, &fi, self.method);
-                    self.agents.last_offpath_plan[i] = now;
-                }
+            for i in off {
+                self.replan(i);
+                self.agents.last_offpath_plan[i] = now;
             }
         }
         // one neighbour index of the active agents serves every query of this step before integration
@@ -449,11 +450,9 @@ impl World {
         };
         let recovered =
             update_states(&mut self.agents, model, self.land, self.time + dt, dt, &leaves, &mut self.safe_zones, &mut self.events);
-        if let (Some(mesh), false) = (&self.navmesh, recovered.is_empty()) {
-            let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
+        if !self.meshes.is_empty() {
             for i in recovered {
-                let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
-                self.agents.plan(i, mesh, &fi, self.method);
+                self.replan(i);
             }
         }
     }
@@ -968,11 +967,13 @@ impl World {
     }
 }
 
-/// The agents, their navigation mesh and walls, every agent planned to its goal.
-fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, method: Method) -> Result<(Agents, Option<NavMesh>, Walls)> {
+/// The agents, their navigation meshes (the walkable area and one eroded mesh
+/// per body radius class), the mesh of each agent, and the walls; every agent
+/// planned to its goal.
+fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, method: Method) -> Result<(Agents, Vec<NavMesh>, Vec<u32>, Walls)> {
     let mut agents = Agents::default();
     if config.agents.is_empty() {
-        return Ok((agents, None, Walls::default()));
+        return Ok((agents, Vec::new(), Vec::new(), Walls::default()));
     }
     // the jam stop must be reachable by these bodies (SPEC §S5.5, issue 13)
     let r_mean = config.agents.iter().map(|a| a.radius).sum::<f64>() / config.agents.len() as f64;
@@ -1019,15 +1020,69 @@ fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, metho
         }
         agents.push(a, solids.ground_height(p.x as f32, p.y as f32) as f64);
     }
-    let f = QueryFilter::uniform(mesh.len());
-    for i in 0..agents.len() {
-        agents.plan(i, &mesh, &f, method);
-    }
     let walls = Walls::new(
         mesh.walls.clone(),
         (2.0 * config.agents.iter().map(|a| a.radius).fold(0.0, f64::max) + model.social.interaction_cutoff).max(1.0),
     );
-    Ok((agents, Some(mesh), walls))
+    // one eroded mesh per body radius class (clearance by construction, issue 15);
+    // a class whose every passage is narrower than the body plans on the area itself
+    let mut meshes = vec![mesh];
+    let mut class_of: Vec<(f64, u32)> = Vec::new();
+    let mut agent_mesh = Vec::with_capacity(agents.len());
+    for i in 0..agents.len() {
+        let r = body_class_radius(agents.radius[i], model.routing.radius_bin);
+        if !model.routing.erode || r <= 0.0 {
+            agent_mesh.push(0);
+            continue;
+        }
+        let k = match class_of.iter().find(|c| c.0 == r) {
+            Some(&(_, k)) => k,
+            None => {
+                let k = match NavMesh::eroded(&outer, &holes, r) {
+                    Ok(m) => {
+                        meshes.push(m);
+                        meshes.len() as u32 - 1
+                    }
+                    Err(_) => 0,
+                };
+                class_of.push((r, k));
+                k
+            }
+        };
+        agent_mesh.push(k);
+    }
+    let filters: Vec<QueryFilter> = meshes.iter().map(|m| QueryFilter::uniform(m.len())).collect();
+    for i in 0..agents.len() {
+        let k = usable_mesh(&meshes, &agent_mesh, &agents, i);
+        if !agents.plan(i, &meshes[k], &filters[k], method) && k != 0 {
+            agents.plan(i, &meshes[0], &filters[0], method);
+        }
+    }
+    Ok((agents, meshes, agent_mesh, walls))
+}
+
+/// The radius of a body's navigation class [m]: `radius` rounded up to a
+/// multiple of `bin` (so the class mesh keeps at least the body's own radius
+/// from the walls); `bin = 0`: the radius itself.
+pub fn body_class_radius(radius: f64, bin: f64) -> f64 {
+    if bin <= 0.0 {
+        radius
+    } else {
+        ((radius / bin - 1e-9).ceil() * bin).max(0.0)
+    }
+}
+
+/// The mesh agent `i` can plan on from where it stands: its class mesh when
+/// it stands on it (or within its radius of it), the walkable area itself
+/// otherwise (a body squeezed into a gap narrower than itself).
+pub(crate) fn usable_mesh(meshes: &[NavMesh], agent_mesh: &[u32], agents: &Agents, i: usize) -> usize {
+    let k = agent_mesh[i] as usize;
+    let m = &meshes[k];
+    if k == 0 || m.nearest(agents.pos[i].truncate(), m.radius * (1.0 + 1e-6) + 1e-9).is_some() {
+        k
+    } else {
+        0
+    }
 }
 
 fn argmax(v: &[Vec3]) -> usize {

@@ -24,11 +24,9 @@ impl World {
                 replan.push(i); // the density fell below the threshold again: re-plan and resume
             }
         }
-        if let Some(mesh) = &self.navmesh {
-            let f = self.route.as_ref().expect("the route filter is made at the start of the agent step");
+        if !self.meshes.is_empty() {
             for i in replan {
-                let fi = f.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
-                self.agents.plan(i, mesh, &fi, self.method);
+                self.replan(i);
             }
         }
         let mut dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, &m)).collect();

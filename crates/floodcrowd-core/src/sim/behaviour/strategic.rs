@@ -13,34 +13,36 @@ impl World {
     /// paper's three rules; the tactical layer plans the path to it.
     pub(in crate::sim) fn strategic(&mut self, dt: f64, index: &AgentIndex) {
         use crate::agents::behaviour::{choose_target, look_around, share_knowledge, zone_point};
-        let Some(mesh) = &self.navmesh else { return };
+        if self.meshes.is_empty() {
+            return;
+        }
         let period = self.agent_model.perception.target_interval;
         let due = (self.time / period).floor() != ((self.time + dt) / period).floor() || self.step_count == 0;
         if !due {
             return;
         }
-        let m = &self.agent_model;
-        let solids = &self.solids;
-        let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         let n = self.agents.len();
-        // one routing filter for this interval (eq. 14 costs, impassable polygons)
-        let filter = self.route.as_ref().expect("the route filter is made at the start of the agent step");
         // tactical: a path that now crosses an impassable polygon is replanned
-        if m.routing.hazard_routing && self.hazard.is_some() {
+        // (the route filters of this interval: eq. 14 costs, impassable polygons)
+        if self.agent_model.routing.hazard_routing && self.hazard.is_some() {
             for i in 0..n {
                 if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 {
                     continue;
                 }
-                let fi = filter.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
+                let (mk, fi) = self.agent_route(i);
+                let mesh = &self.meshes[mk];
                 let path = &self.agents.path[i];
                 let k0 = self.agents.next[i].max(1);
                 let blocked = (k0..path.len())
                     .any(|k| (0..=4).any(|s| mesh.locate(path[k - 1].lerp(path[k], s as f64 / 4.0)).is_some_and(|p| !fi.passable[p])));
                 if blocked {
-                    self.agents.plan(i, mesh, &fi, self.method);
+                    self.replan(i);
                 }
             }
         }
+        let m = &self.agent_model;
+        let solids = &self.solids;
+        let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         if self.safe_zones.is_empty() || !self.agents.seek_safety.iter().any(|&s| s) {
             return;
         }
@@ -61,7 +63,8 @@ impl World {
         for &i in &look {
             // keep a target while it still qualifies (room left counting those heading
             // there, still reachable): re-choosing every interval makes crowds flip-flop
-            let fi = filter.for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate()));
+            let (mk, fi) = self.agent_route(i);
+            let mesh = &self.meshes[mk];
             if let Some(k) = self.agents.target[i] {
                 let others = heading_to[k] - 1;
                 let room = self.safe_zones[k].occupants + others < self.safe_zones[k].capacity;
@@ -81,7 +84,7 @@ impl World {
                 }
                 self.agents.target[i] = t;
                 self.agents.goal[i] = t.map(|k| points[k]);
-                self.agents.plan(i, mesh, &fi, self.method);
+                self.replan(i);
             }
         }
     }

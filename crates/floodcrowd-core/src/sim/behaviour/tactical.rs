@@ -9,6 +9,26 @@ use crate::sim::World;
 use glam::DVec2;
 
 impl World {
+    /// The mesh agent `i` plans on now (an index into `meshes`) and its filter
+    /// for agent `i` in this hazard interval.
+    pub(in crate::sim) fn agent_route(&self, i: usize) -> (usize, QueryFilter) {
+        let k = crate::sim::usable_mesh(&self.meshes, &self.agent_mesh, &self.agents, i);
+        let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
+        let mesh = &self.meshes[k];
+        (k, routes[k].for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate())))
+    }
+
+    /// Plan agent `i`'s path to its goal on its mesh (tactical layer); when its
+    /// class mesh has no way there, on the walkable area itself.
+    pub(in crate::sim) fn replan(&mut self, i: usize) {
+        let (k, fi) = self.agent_route(i);
+        if !self.agents.plan(i, &self.meshes[k], &fi, self.method) && k != 0 {
+            let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
+            let fi = routes[0].for_agent(&self.agents, i, self.meshes[0].locate(self.agents.pos[i].truncate()));
+            self.agents.plan(i, &self.meshes[0], &fi, self.method);
+        }
+    }
+
     /// The query filter for routing (SPEC §S5.2): eq. 14 costs from the agents
     /// and the water now (`route_alpha` per person/m², `route_beta` per m/s of
     /// wet-weighted water speed), and the water each polygon holds for closing
