@@ -14,10 +14,19 @@ is (b) findPath + findStraightPath, single-threaded; the native -O3 figure is
 quoted from the anchor's RESULTS.md (4.07e4 q/s), as the issue does.
 
 Ours: mesh build time, triangles, and queries/s of each method
-(``find_paths`` with 1 thread: A* + corridor + smoothing, no per-query Python
-call) and batched with all cores.
+(``find_paths`` with 1 thread: the exact search + corridor + smoothing, no
+per-query Python call) and batched with all cores, on the village's mesh
+(points, radius 0) and on the mesh eroded by a 0.25 m body (as agents plan).
 
-Usage: .venv/bin/python benchmarks/nav_queries.py [--pairs 10000] [--skip-anchor]
+Polyanya (issue 15): the ``polyanya`` crate (0.18, vleue) on the very same
+polygons and pairs, one thread, driven by ``crates/nav-bench`` (a workspace
+binary outside the default members). The same binary computes the exact
+shortest path of each pair by a visibility graph over the buildings' corners
+(its own geometry, independent of every engine): path lengths are reported
+relative to it (mean of the per-pair ratios; Detour's as the ratio of its mean
+length to the reference's mean, as its driver reports only the mean).
+
+Usage: .venv/bin/python benchmarks/nav_queries.py [--pairs 10000] [--reference 10000] [--skip-anchor] [--json PATH]
 """
 
 from __future__ import annotations
@@ -68,22 +77,58 @@ def our_pairs(mesh, n: int, seed: int = 1):
     return random_pairs(mesh, n, seed)
 
 
-def time_queries(mesh, s, g, method: str, threads: int, repeats: int = 3) -> float:
+def time_queries(mesh, s, g, method: str, threads: int, radius: float, repeats: int = 3) -> tuple[float, list]:
+    """(queries/s, the paths) of one method over all pairs."""
     best = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        out = mesh.find_paths(s, g, method=method, radius=0.25, threads=threads)
+        out = mesh.find_paths(s, g, method=method, radius=radius, threads=threads)
         best.append(time.perf_counter() - t0)
     bad = sum(1 for p in out if not hasattr(p, "points"))
     if bad:
         print(f"  warning: {bad} queries had no path", file=sys.stderr)
-    return len(s) / float(np.median(best))
+    return len(s) / float(np.median(best)), out
+
+
+def path_lengths(paths) -> np.ndarray:
+    """Length [m] of each path (NaN where there was none)."""
+    out = np.full(len(paths), np.nan)
+    for i, p in enumerate(paths):
+        if hasattr(p, "points"):
+            out[i] = float(np.sum(np.linalg.norm(np.diff(p.points[:, :2], axis=0), axis=1)))
+    return out
+
+
+def run_polyanya(vil, s, g, radius: float, reference: int, repeats: int = 3) -> dict:
+    """The polyanya crate (and the visibility-graph reference) by crates/nav-bench."""
+    import tempfile
+
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "nav-bench"], cwd=ROOT, check=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        inp, out = Path(tmp) / "in.json", Path(tmp) / "out.json"
+        ring = lambda r: [[float(x), float(y)] for x, y in np.asarray(r, dtype=float)[:, :2]]  # noqa: E731
+        inp.write_text(
+            json.dumps(
+                {
+                    "outer": ring(vil.outer),
+                    "holes": [ring(h) for h in vil.holes],
+                    "starts": s.tolist(),
+                    "goals": g.tolist(),
+                    "radius": radius,
+                    "repeats": repeats,
+                    "reference": reference,
+                }
+            )
+        )
+        subprocess.run([str(ROOT / "target" / "release" / "nav-bench"), str(inp), str(out)], check=True)
+        return json.loads(out.read_text())
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--pairs", type=int, default=10000)
     ap.add_argument("--skip-anchor", action="store_true")
+    ap.add_argument("--reference", type=int, default=10000, help="pairs given the visibility-graph reference (at least 1,000)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
 
@@ -107,13 +152,32 @@ def main() -> int:
     s, g = s[inside], g[inside]
     dist = float(np.mean(np.linalg.norm(s - g, axis=1)))
 
-    rows = []
-    for method in ("min_rotation", "funnel", "midpoint"):
-        q1 = time_queries(mesh, s, g, method, threads=1)
-        qn = time_queries(mesh, s, g, method, threads=0)
-        rows.append((method, q1, qn))
-    corr = mesh.find_paths(s[:2000], g[:2000], method="funnel", threads=0)
+    # the agents' mesh: the area eroded by a 0.25 m body
+    eroded = NavMesh.from_polygons(vil.outer, vil.holes, radius=0.25)
+    rows, lengths = [], {}
+    for label, m, radius in (("village mesh, points", mesh, 0.0), ("eroded by 0.25 m", eroded, 0.25)):
+        for method in ("min_rotation", "funnel", "midpoint"):
+            q1, paths = time_queries(m, s, g, method, threads=1, radius=radius)
+            qn, _ = time_queries(m, s, g, method, threads=0, radius=radius)
+            rows.append((label, method, q1, qn))
+            lengths[(label, method)] = path_lengths(paths)
+    corr = mesh.find_paths(s[:2000], g[:2000], method="funnel", radius=0.0, threads=0)
     mean_corridor = float(np.mean([len(p.polygons) for p in corr]))
+
+    print("running the polyanya crate and the visibility-graph reference (crates/nav-bench) ...", file=sys.stderr)
+    t0 = time.perf_counter()
+    pa = run_polyanya(vil, s, g, 0.0, args.reference)
+    pa_eroded = run_polyanya(vil, s, g, 0.25, 0)
+    ref_s = time.perf_counter() - t0
+    ref = np.asarray(pa["reference_lengths"], dtype=float)
+    k = len(ref)
+
+    def ratio(lens) -> float:
+        lens = np.asarray(lens, dtype=float)[:k]
+        ok = np.isfinite(lens) & (ref > 0)
+        return float(np.mean(lens[ok] / ref[ok]))
+
+    pa_len = np.array([np.nan if x is None else x for x in pa["polyanya_lengths"]], dtype=float)
 
     wasm_qps = wasm_fp = None
     if anchor is not None:
@@ -127,23 +191,56 @@ def main() -> int:
     )
     print(
         f"floodcrowd mesh: {len(mesh.triangles)} triangles merged into {len(mesh)} convex polygons, built in {build_s:.3f} s; "
-        f"mean corridor {mean_corridor:.1f} polygons"
+        f"eroded by 0.25 m: {len(eroded)} polygons; mean corridor {mean_corridor:.1f} polygons"
     )
+    print(f"exact reference: visibility graph on the first {k} pairs (with the polyanya runs: {ref_s:.0f} s)")
     if anchor is not None:
         nm = anchor["navmesh"]
         print(
             f"Recast/Detour (WASM) mesh: {nm['polygons']} polygons, built in {anchor['build_ms_median_after_first'] / 1000:.2f} s "
             f"(floodcrowd {anchor['build_ms_median_after_first'] / 1000 / build_s:.0f}x faster); Detour findPath alone {wasm_fp:,} q/s"
         )
-    print("| method | queries/s, 1 thread | queries/s, all cores | ratio vs Detour WASM (same run) | ratio vs Detour native (RESULTS.md) |")
-    print("|---|---|---|---|---|")
-    for method, q1, qn in rows:
+    print("| mesh | engine / method | queries/s, 1 thread | queries/s, all cores | vs Detour WASM (same run) | vs polyanya crate (same mesh) | mean length / exact |")
+    print("|---|---|---|---|---|---|---|")
+    for label, method, q1, qn in rows:
         rw = f"{q1 / wasm_qps:.2f}" if wasm_qps else ""
-        print(f"| {method} | {q1:,.0f} | {qn:,.0f} | {rw} | {q1 / NATIVE_QPS:.2f} |")
+        pq = pa["polyanya_qps"] if label.startswith("village") else pa_eroded["polyanya_qps"]
+        lr = f"{ratio(lengths[(label, method)]):.6f}" if label.startswith("village") else ""
+        print(f"| {label} | floodcrowd {method} | {q1:,.0f} | {qn:,.0f} | {rw} | {q1 / pq:.2f} | {lr} |")
+    print(f"| village mesh, points | polyanya crate 0.18 | {pa['polyanya_qps']:,.0f} | | "
+          f"{pa['polyanya_qps'] / wasm_qps if wasm_qps else float('nan'):.2f} | 1.00 | {ratio(pa_len):.6f} |")
+    print(f"| eroded by 0.25 m | polyanya crate 0.18 | {pa_eroded['polyanya_qps']:,.0f} | | "
+          f"{pa_eroded['polyanya_qps'] / wasm_qps if wasm_qps else float('nan'):.2f} | 1.00 | |")
+    detour_ratio = None
     if wasm_qps:
-        print(f"| Detour findPath + findStraightPath (WASM) | {wasm_qps:,.0f} | | 1.00 | {wasm_qps / NATIVE_QPS:.2f} |")
+        if k == len(s):
+            detour_ratio = anchor["paths"]["mean_path_length_m"] / float(np.mean(ref))
+        dr = f"{detour_ratio:.4f}" if detour_ratio else "(mean over all pairs needs --reference = --pairs)"
+        print(f"| Recast's own mesh | Detour findPath + findStraightPath (WASM) | {wasm_qps:,.0f} | | 1.00 | | {dr} |")
+    get = {(lab, m): q1 for lab, m, q1, _ in rows}
+    fig = {
+        "min_rotation_qps": get[("village mesh, points", "min_rotation")],
+        "funnel_qps": get[("village mesh, points", "funnel")],
+        "midpoint_qps": get[("village mesh, points", "midpoint")],
+        "polyanya_qps": pa["polyanya_qps"],
+        "detour_wasm_qps": wasm_qps,
+        "min_rotation_qps_eroded": get[("eroded by 0.25 m", "min_rotation")],
+        "funnel_qps_eroded": get[("eroded by 0.25 m", "funnel")],
+        "polyanya_qps_eroded": pa_eroded["polyanya_qps"],
+        "funnel_length_ratio_mean": ratio(lengths[("village mesh, points", "funnel")]),
+        "min_rotation_length_ratio_mean": ratio(lengths[("village mesh, points", "min_rotation")]),
+        "midpoint_length_ratio_mean": ratio(lengths[("village mesh, points", "midpoint")]),
+        "polyanya_length_ratio_mean": ratio(pa_len),
+        "detour_length_ratio_of_means": detour_ratio,
+        "reference_pairs": k,
+        "pairs": len(s),
+        "mesh_polygons": len(mesh),
+        "eroded_mesh_polygons": len(eroded),
+        "rows": rows,
+        "anchor": anchor,
+    }
     if args.json:
-        Path(args.json).write_text(json.dumps({"rows": rows, "wasm_qps": wasm_qps, "anchor": anchor}, indent=2, default=str))
+        Path(args.json).write_text(json.dumps(fig, indent=2, default=str))
     return 0
 
 

@@ -375,8 +375,9 @@ def cmd_paths_compare(args) -> int:
 
     out = Path(args.output)
     merge = not args.triangles
-    png = figure2(out / "fig2_path_methods.png", merge=merge)
-    rows = compare(pairs=args.pairs, radius=args.radius, seed=args.seed, merge=merge)
+    erode = not (args.shrunk or args.triangles)
+    png = figure2(out / "fig2_path_methods.png", merge=merge, erode=erode)
+    rows = compare(pairs=args.pairs, radius=args.radius, seed=args.seed, merge=merge, erode=erode)
     write_table(rows, out / "path_metrics.csv")
     print(format_table(rows))
     print(f"figure: {png}; table: {out / 'path_metrics.csv'}")
@@ -440,7 +441,8 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("--pairs", type=int, default=1000, help="random start/goal pairs per map")
     pc.add_argument("--radius", type=float, default=0.25, help="body radius [m]")
     pc.add_argument("--seed", type=int, default=0)
-    pc.add_argument("--triangles", action="store_true", help="plan on the bare triangles instead of merged convex polygons")
+    pc.add_argument("--triangles", action="store_true", help="plan on the bare triangles of the area's own mesh (portals shrunk by the radius)")
+    pc.add_argument("--shrunk", action="store_true", help="the paper's set-up: the area's own mesh, portals shrunk by the radius (default: the mesh eroded by it)")
     pc.set_defaults(func=cmd_paths_compare)
     rp = sub.add_parser("report", help="PNG figures and one self-contained HTML page of a run or of a sweep's study")
     rp.add_argument("run", help="run directory, or a sweep's study directory")

@@ -30,11 +30,12 @@ class Map:
     holes: list = field(default_factory=list)
     description: str = ""
 
-    def navmesh(self, merge: bool = True):
-        """The map's navigation mesh (convex polygons; ``merge=False``: bare triangles)."""
+    def navmesh(self, merge: bool = True, radius: float = 0.0):
+        """The map's navigation mesh (convex polygons; ``merge=False``: bare
+        triangles); ``radius`` [m] > 0: the area eroded by a body of that radius."""
         from floodcrowd.nav import NavMesh
 
-        return NavMesh.from_polygons(self.outer, self.holes, merge=merge)
+        return NavMesh.from_polygons(self.outer, self.holes, merge=merge, radius=radius)
 
     def to_toml(self) -> str:
         def ring(r):

@@ -107,15 +107,27 @@ class NavMesh:
         self.terrain = terrain
 
     @classmethod
-    def from_polygons(cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None, merge: bool = True) -> "NavMesh":
+    def from_polygons(
+        cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None, merge: bool = True, radius: float = 0.0
+    ) -> "NavMesh":
         """From an outer ring and holes (sequences of (x, y) [m] or shapely Polygons).
         ``terrain`` (a :class:`Terrain` or a dict with origin, cell, heights) lifts
         path points to 3D; ``merge=False`` keeps the bare triangles as polygons.
-        Raises :class:`NavError` on invalid rings."""
+        ``radius`` [m] > 0 builds the mesh of the area eroded by a body of that
+        radius: every path on it keeps at least ``radius`` from every wall (a
+        query's own ``radius`` then shrinks portals only by what exceeds it),
+        passages narrower than ``2 radius`` are closed, and a start or goal
+        within ``radius`` of the mesh is moved onto it.
+        Raises :class:`NavError` on invalid rings, or when nothing is left at ``radius``."""
         o, hs = _rings_of(outer, holes)
         if isinstance(terrain, dict):
             terrain = Terrain(tuple(terrain["origin"]), float(terrain["cell"]), np.asarray(terrain["heights"]))
-        return cls(_NativeNavMesh.from_polygons(o, hs, merge), terrain)
+        return cls(_NativeNavMesh.from_polygons(o, hs, merge, float(radius)), terrain)
+
+    @property
+    def radius(self) -> float:
+        """The body radius the walkable area was eroded by [m] (0: the area itself)."""
+        return self._native.radius
 
     def __len__(self) -> int:
         return len(self._native)

@@ -32,21 +32,30 @@ def random_pairs(mesh: NavMesh, n: int, seed: int, min_distance: float = 0.0):
     return s, g
 
 
-def compare(maps=None, pairs: int = 1000, radius: float = 0.25, seed: int = 0, merge: bool = True) -> list[dict]:
-    """Per map and method: mean and median of each metric over ``pairs`` queries
-    (on merged convex polygons, or on the bare triangles with ``merge=False``)."""
+def compare(maps=None, pairs: int = 1000, radius: float = 0.25, seed: int = 0, merge: bool = True, erode: bool = True) -> list[dict]:
+    """Per map and method: mean and median of each metric over ``pairs`` queries.
+    ``erode`` (default): on the mesh eroded by ``radius`` (the exact corridors
+    agents plan on, clearance by construction); else on the area's own mesh
+    with portals shrunk by ``radius`` (the paper's set-up; ``merge=False``: its
+    bare triangles). The pairs lie on the eroded area either way, and the
+    smallest clearance is measured to the map's own walls."""
     names = maps or sorted(p.stem for p in MAP_DIR.glob("*.toml"))
     rows = []
     for k, name in enumerate(names):
-        mesh = load_map(name).navmesh(merge)
-        s, g = random_pairs(mesh, pairs, seed + k)
+        m = load_map(name)
+        walls = m.navmesh(True)
+        mesh = m.navmesh(merge, radius if erode else 0.0)
+        s, g = random_pairs(m.navmesh(True, radius), pairs, seed + k)
         for method in METHODS:
             paths = mesh.find_paths(s, g, method=method, radius=radius)
-            vals = {m: np.array([getattr(p, m) for p in paths], dtype=float) for m in METRICS}
+            measured = [walls._native.measure(np.ascontiguousarray(p.points[:, :2])) for p in paths]
+            vals = {mt: np.array([d[mt] for d in measured], dtype=float) for mt in METRICS}
             row = {"map": name, "method": method, "pairs": len(paths)}
-            for m in METRICS:
-                row[f"{m}_mean"] = float(vals[m].mean())
-                row[f"{m}_median"] = float(np.median(vals[m]))
+            for mt in METRICS:
+                row[f"{mt}_mean"] = float(vals[mt].mean())
+                row[f"{mt}_median"] = float(np.median(vals[mt]))
+            row["min_clearance_min"] = float(vals["min_clearance"].min())
+            row["below_radius_share"] = float(np.mean(vals["min_clearance"] < radius - 1e-3))
             # how often this method has the least rotation / length of the three on the same pair
             rows.append(row)
             row["_vals"] = vals
@@ -72,21 +81,25 @@ def write_table(rows: list[dict], path: Path) -> None:
 def format_table(rows: list[dict]) -> str:
     head = (
         "| map | method | pairs | length mean/median [m] | rotation mean/median [rad] | turns mean/median "
-        "| max turn mean [rad] | min clearance mean [m] | least rotation | shortest |"
+        "| max turn mean [rad] | min clearance mean / worst [m] | closer than r | least rotation | shortest |"
     )
-    lines = [head, "|" + "---|" * 10]
+    lines = [head, "|" + "---|" * 11]
     for r in rows:
         lines.append(
             f"| {r['map']} | {r['method']} | {r['pairs']} | {r['length_mean']:.2f} / {r['length_median']:.2f} | "
             f"{r['total_rotation_mean']:.3f} / {r['total_rotation_median']:.3f} | {r['turns_mean']:.2f} / {r['turns_median']:.0f} | "
-            f"{r['max_turn_mean']:.3f} | {r['min_clearance_mean']:.3f} | {100 * r['least_total_rotation_share']:.0f}% | "
+            f"{r['max_turn_mean']:.3f} | {r['min_clearance_mean']:.3f} / {r['min_clearance_min']:.3f} | "
+            f"{100 * r['below_radius_share']:.0f}% | {100 * r['least_total_rotation_share']:.0f}% | "
             f"{100 * r['least_length_share']:.0f}% |"
         )
     return "\n".join(lines)
 
 
-def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25, merge: bool = True) -> Path:
-    """The three methods on one map (the paper's Fig. 2)."""
+def figure2(
+    path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25, merge: bool = True, erode: bool = True
+) -> Path:
+    """The three methods on one map (the paper's Fig. 2), on the mesh eroded by
+    ``radius`` (``erode``) or on the area's own mesh with shrunk portals."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -94,7 +107,7 @@ def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5
     from matplotlib.collections import PolyCollection
 
     m = load_map(map_name)
-    mesh = m.navmesh(merge)
+    mesh = m.navmesh(merge, radius if erode else 0.0)
     fig, ax = plt.subplots(figsize=(7.5, 7.5))
     polys = [mesh.vertices[p] for p in mesh.polygons]
     ax.add_collection(PolyCollection(polys, facecolor="#f3f3f0", edgecolor="#cfcfc8", linewidth=0.4))
@@ -116,7 +129,8 @@ def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5
     ax.set_aspect("equal")
     ax.autoscale()
     ax.legend(loc="lower right", fontsize=8)
-    ax.set_title(f"Path methods on '{map_name}' (radius {radius} m)")
+    how = "mesh eroded by the radius" if erode else "portals shrunk by the radius"
+    ax.set_title(f"Path methods on '{map_name}' (radius {radius} m, {how})")
     from floodcrowd.report import save_figure
 
     return save_figure(fig, path, dpi=130)

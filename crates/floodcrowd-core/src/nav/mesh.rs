@@ -245,8 +245,9 @@ impl NavMesh {
     /// `geo`'s `Buffer`, round joins), so every point of the mesh, and so every
     /// path inside it, keeps at least `radius` from every wall, and gaps
     /// narrower than `2 radius` are gone. The round joins are polygons whose
-    /// chords stay outside the radius-`radius` circle (the offset is
-    /// `radius / cos(θ/2)` for arc steps of θ ≤ 6°, at most 0.6 ‰ more).
+    /// chords stay outside the radius-`radius` circle: the offset is
+    /// `radius / cos(θ/2)` with arc steps θ = 15° (0.86 % more than the
+    /// radius, 2 mm at 0.25 m; six chords per right-angled corner).
     /// `radius = 0` is [`NavMesh::from_polygons`].
     pub fn eroded(outer: &[Vec2], holes: &[Vec<Vec2>], radius: f64) -> Result<NavMesh, NavMeshError> {
         use geo::algorithm::buffer::{BufferStyle, LineJoin};
@@ -262,7 +263,7 @@ impl NavMesh {
         }
         let ls = |r: &[DVec2]| LineString::new(r.iter().chain(r.first()).map(|p| Coord { x: p.x, y: p.y }).collect());
         let area = Polygon::new(ls(&o), hs.iter().map(|h| ls(h)).collect());
-        let step = 6f64.to_radians();
+        let step = 15f64.to_radians();
         let style = BufferStyle::new(-radius / (0.5 * step).cos()).line_join(LineJoin::Round(step));
         let eroded = area.buffer_with_style(style);
         let ring = |l: &LineString<f64>| {
