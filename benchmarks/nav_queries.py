@@ -200,17 +200,23 @@ def main() -> int:
             f"Recast/Detour (WASM) mesh: {nm['polygons']} polygons, built in {anchor['build_ms_median_after_first'] / 1000:.2f} s "
             f"(floodcrowd {anchor['build_ms_median_after_first'] / 1000 / build_s:.0f}x faster); Detour findPath alone {wasm_fp:,} q/s"
         )
-    print("| mesh | engine / method | queries/s, 1 thread | queries/s, all cores | vs Detour WASM (same run) | vs polyanya crate (same mesh) | mean length / exact |")
+    cols = ("mesh", "engine / method", "queries/s, 1 thread", "queries/s, all cores", "vs Detour WASM (same run)")
+    cols += ("vs polyanya crate (same mesh)", "mean length / exact")
+    print("| " + " | ".join(cols) + " |")
     print("|---|---|---|---|---|---|---|")
     for label, method, q1, qn in rows:
         rw = f"{q1 / wasm_qps:.2f}" if wasm_qps else ""
         pq = pa["polyanya_qps"] if label.startswith("village") else pa_eroded["polyanya_qps"]
         lr = f"{ratio(lengths[(label, method)]):.6f}" if label.startswith("village") else ""
         print(f"| {label} | floodcrowd {method} | {q1:,.0f} | {qn:,.0f} | {rw} | {q1 / pq:.2f} | {lr} |")
-    print(f"| village mesh, points | polyanya crate 0.18 | {pa['polyanya_qps']:,.0f} | | "
-          f"{pa['polyanya_qps'] / wasm_qps if wasm_qps else float('nan'):.2f} | 1.00 | {ratio(pa_len):.6f} |")
-    print(f"| eroded by 0.25 m | polyanya crate 0.18 | {pa_eroded['polyanya_qps']:,.0f} | | "
-          f"{pa_eroded['polyanya_qps'] / wasm_qps if wasm_qps else float('nan'):.2f} | 1.00 | |")
+    print(
+        f"| village mesh, points | polyanya crate 0.18 | {pa['polyanya_qps']:,.0f} | | "
+        f"{pa['polyanya_qps'] / wasm_qps if wasm_qps else float('nan'):.2f} | 1.00 | {ratio(pa_len):.6f} |"
+    )
+    print(
+        f"| eroded by 0.25 m | polyanya crate 0.18 | {pa_eroded['polyanya_qps']:,.0f} | | "
+        f"{pa_eroded['polyanya_qps'] / wasm_qps if wasm_qps else float('nan'):.2f} | 1.00 | |"
+    )
     detour_ratio = None
     if wasm_qps:
         if k == len(s):

@@ -442,7 +442,9 @@ def build_parser() -> argparse.ArgumentParser:
     pc.add_argument("--radius", type=float, default=0.25, help="body radius [m]")
     pc.add_argument("--seed", type=int, default=0)
     pc.add_argument("--triangles", action="store_true", help="plan on the bare triangles of the area's own mesh (portals shrunk by the radius)")
-    pc.add_argument("--shrunk", action="store_true", help="the paper's set-up: the area's own mesh, portals shrunk by the radius (default: the mesh eroded by it)")
+    pc.add_argument(
+        "--shrunk", action="store_true", help="the paper's set-up: the area's own mesh, portals shrunk by the radius (default: the mesh eroded by it)"
+    )
     pc.set_defaults(func=cmd_paths_compare)
     rp = sub.add_parser("report", help="PNG figures and one self-contained HTML page of a run or of a sweep's study")
     rp.add_argument("run", help="run directory, or a sweep's study directory")

@@ -107,9 +107,7 @@ class NavMesh:
         self.terrain = terrain
 
     @classmethod
-    def from_polygons(
-        cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None, merge: bool = True, radius: float = 0.0
-    ) -> "NavMesh":
+    def from_polygons(cls, outer, holes: Sequence = (), terrain: Union[None, Terrain, dict] = None, merge: bool = True, radius: float = 0.0) -> "NavMesh":
         """From an outer ring and holes (sequences of (x, y) [m] or shapely Polygons).
         ``terrain`` (a :class:`Terrain` or a dict with origin, cell, heights) lifts
         path points to 3D; ``merge=False`` keeps the bare triangles as polygons.

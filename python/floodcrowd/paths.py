@@ -95,9 +95,7 @@ def format_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def figure2(
-    path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25, merge: bool = True, erode: bool = True
-) -> Path:
+def figure2(path: Path, map_name: str = "village", start=(1.5, 1.5), goal=(118.5, 118.5), radius: float = 0.25, merge: bool = True, erode: bool = True) -> Path:
     """The three methods on one map (the paper's Fig. 2), on the mesh eroded by
     ``radius`` (``erode``) or on the area's own mesh with shrunk portals."""
     import matplotlib

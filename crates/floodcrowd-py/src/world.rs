@@ -320,7 +320,10 @@ impl PyWorld {
     /// The body radii [m] of the agents' navigation meshes, `[0, r1, r2, …]`,
     /// and the mesh index each agent plans on `[(N,) i64]`.
     fn navmesh_classes<'py>(&self, py: Python<'py>) -> (Vec<f64>, Bound<'py, PyArray1<i64>>) {
-        (self.inner.meshes.iter().map(|m| m.radius).collect(), PyArray1::from_vec(py, self.inner.agent_mesh.iter().map(|&k| k as i64).collect()))
+        (
+            self.inner.meshes.iter().map(|m| m.radius).collect(),
+            PyArray1::from_vec(py, self.inner.agent_mesh.iter().map(|&k| k as i64).collect()),
+        )
     }
 
     /// Simulated time [s].

@@ -286,10 +286,7 @@ fn main() {
         let f64ring = |r: &[Vec2]| r.iter().map(|p| p.as_dvec2()).collect::<Vec<_>>();
         let vis = Visibility::new(f64ring(&outer), holes.iter().map(|h| f64ring(h)).collect());
         let k = input.reference.min(pairs.len());
-        (0..k)
-            .into_par_iter()
-            .map(|i| vis.shortest(DVec2::from(input.starts[i]), DVec2::from(input.goals[i])))
-            .collect()
+        (0..k).into_par_iter().map(|i| vis.shortest(DVec2::from(input.starts[i]), DVec2::from(input.goals[i]))).collect()
     } else {
         Vec::new()
     };

@@ -246,8 +246,11 @@ impl NavMesh {
     /// path inside it, keeps at least `radius` from every wall, and gaps
     /// narrower than `2 radius` are gone. The round joins are polygons whose
     /// chords stay outside the radius-`radius` circle: the offset is
-    /// `radius / cos(θ/2)` with arc steps θ = 15° (0.86 % more than the
-    /// radius, 2 mm at 0.25 m; six chords per right-angled corner).
+    /// `radius / cos(θ/2)` with arc steps θ = 30° (3.5 % more than the radius,
+    /// 9 mm at 0.25 m; three chords per right-angled corner: finer arcs cost
+    /// queries, 15° halves them on the 400 m village), and where the offsetting
+    /// merges the chords of neighbouring corners into a longer one the offset
+    /// grows until every edge of the result keeps `radius` (measured).
     /// `radius = 0` is [`NavMesh::from_polygons`].
     pub fn eroded(outer: &[Vec2], holes: &[Vec<Vec2>], radius: f64) -> Result<NavMesh, NavMeshError> {
         use geo::algorithm::buffer::{BufferStyle, LineJoin};
@@ -263,9 +266,7 @@ impl NavMesh {
         }
         let ls = |r: &[DVec2]| LineString::new(r.iter().chain(r.first()).map(|p| Coord { x: p.x, y: p.y }).collect());
         let area = Polygon::new(ls(&o), hs.iter().map(|h| ls(h)).collect());
-        let step = 15f64.to_radians();
-        let style = BufferStyle::new(-radius / (0.5 * step).cos()).line_join(LineJoin::Round(step));
-        let eroded = area.buffer_with_style(style);
+        let step = 30f64.to_radians();
         let ring = |l: &LineString<f64>| {
             let mut v: Vec<DVec2> = l.coords().map(|c| DVec2::new(c.x, c.y)).collect();
             if v.len() > 1 && v.first() == v.last() {
@@ -273,12 +274,33 @@ impl NavMesh {
             }
             v
         };
-        let mut rings = Vec::new();
-        for p in &eroded {
-            rings.push(ring(p.exterior()));
-            rings.extend(p.interiors().iter().map(ring));
+        let mut walls: Vec<(DVec2, DVec2)> = Vec::new();
+        for r in std::iter::once(&o).chain(hs.iter()) {
+            walls.extend((0..r.len()).map(|i| (r[i], r[(i + 1) % r.len()])));
         }
-        rings.retain(|r| r.len() >= 3);
+        let near = SegmentGrid::new(&walls, (4.0 * radius).max(1.0));
+        // the offsetting may merge the chords of neighbouring corners into a longer
+        // one that cuts into the circle: measure, and offset further until none does
+        let mut offset = radius / (0.5 * step).cos();
+        let mut rings = Vec::new();
+        for _ in 0..6 {
+            let eroded = area.buffer_with_style(BufferStyle::new(-offset).line_join(LineJoin::Round(step)));
+            rings.clear();
+            for p in &eroded {
+                rings.push(ring(p.exterior()));
+                rings.extend(p.interiors().iter().map(ring));
+            }
+            rings.retain(|r| r.len() >= 3);
+            let closest = rings
+                .iter()
+                .flat_map(|r| (0..r.len()).map(move |i| (r[i], r[(i + 1) % r.len()])))
+                .map(|(a, b)| near.distance(&walls, a, b, 2.0 * radius))
+                .fold(f64::INFINITY, f64::min);
+            if closest >= radius * (1.0 - 1e-6) {
+                break;
+            }
+            offset += (radius - closest) * 1.05 + 1e-9;
+        }
         if rings.is_empty() {
             return Err(NavMeshError::ErodedAway(radius));
         }
@@ -610,5 +632,57 @@ impl Locator {
         }
         let c = y * self.nx + x;
         &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+    }
+}
+
+/// The wall segments in a uniform grid, for distance queries near them.
+struct SegmentGrid {
+    lo: DVec2,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    items: Vec<Vec<u32>>,
+}
+
+impl SegmentGrid {
+    fn new(segs: &[(DVec2, DVec2)], cell: f64) -> SegmentGrid {
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for &(a, b) in segs {
+            lo = lo.min(a).min(b);
+            hi = hi.max(a).max(b);
+        }
+        let nx = (((hi.x - lo.x) / cell).ceil() as usize).clamp(1, 4096);
+        let ny = (((hi.y - lo.y) / cell).ceil() as usize).clamp(1, 4096);
+        let mut g = SegmentGrid { lo, cell, nx, ny, items: vec![Vec::new(); nx * ny] };
+        for (k, &(a, b)) in segs.iter().enumerate() {
+            let ((i0, j0), (i1, j1)) = g.span(a.min(b), a.max(b));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    g.items[j * nx + i].push(k as u32);
+                }
+            }
+        }
+        g
+    }
+
+    fn span(&self, lo: DVec2, hi: DVec2) -> ((usize, usize), (usize, usize)) {
+        let c = |x: f64, o: f64, n: usize| (((x - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        ((c(lo.x, self.lo.x, self.nx), c(lo.y, self.lo.y, self.ny)), (c(hi.x, self.lo.x, self.nx), c(hi.y, self.lo.y, self.ny)))
+    }
+
+    /// Distance from segment `a-b` to the closest of `segs` within `reach` [m]
+    /// (infinity when none is that close).
+    fn distance(&self, segs: &[(DVec2, DVec2)], a: DVec2, b: DVec2, reach: f64) -> f64 {
+        let ((i0, j0), (i1, j1)) = self.span(a.min(b) - DVec2::splat(reach), a.max(b) + DVec2::splat(reach));
+        let mut best = f64::INFINITY;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                for &k in &self.items[j * self.nx + i] {
+                    let (c, d) = segs[k as usize];
+                    best = best.min(segment_distance(a, b, c, d));
+                }
+            }
+        }
+        best
     }
 }

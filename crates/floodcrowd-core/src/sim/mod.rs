@@ -970,7 +970,12 @@ impl World {
 /// The agents, their navigation meshes (the walkable area and one eroded mesh
 /// per body radius class), the mesh of each agent, and the walls; every agent
 /// planned to its goal.
-fn build_agents(config: &WorldConfig, solids: &Solids, model: &AgentModel, method: Method) -> Result<(Agents, Vec<NavMesh>, Vec<u32>, Walls)> {
+fn build_agents(
+    config: &WorldConfig,
+    solids: &Solids,
+    model: &AgentModel,
+    method: Method,
+) -> Result<(Agents, Vec<NavMesh>, Vec<u32>, Walls)> {
     let mut agents = Agents::default();
     if config.agents.is_empty() {
         return Ok((agents, Vec::new(), Vec::new(), Walls::default()));

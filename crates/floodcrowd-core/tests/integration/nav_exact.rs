@@ -231,7 +231,8 @@ fn gaps_narrower_than_the_body_close_and_the_start_is_snapped() {
     assert!(c.end.x < 4.9 && (0.25 - 1e-3..0.26).contains(&corner), "ends at {}, {corner} m from the door's corners", c.end);
     // 0.1 m from the west wall: moved onto the mesh, 0.25 m from it
     let c = find_corridor(&closed, DVec2::new(0.1, 2.0), a, &QueryFilter::uniform(closed.len())).unwrap();
-    assert!((c.start - DVec2::new(0.25, 2.0)).length() < 1e-3, "snapped to {}", c.start);
+    // (the offset is r / cos 15° at the 30° arc steps: 0.2588 m)
+    assert!((c.start.y - 2.0).abs() < 1e-9 && (0.25..0.26).contains(&c.start.x), "snapped to {}", c.start);
     // farther than the radius inside the wall's gap: an error, not a guess
     assert!(find_corridor(&closed, DVec2::new(5.0, 2.0), a, &QueryFilter::uniform(closed.len())).is_err());
     // a body wider than every passage
