@@ -43,13 +43,11 @@ def compare(maps=None, pairs: int = 1000, radius: float = 0.25, seed: int = 0, m
     rows = []
     for k, name in enumerate(names):
         m = load_map(name)
-        walls = m.navmesh(True)
         mesh = m.navmesh(merge, radius if erode else 0.0)
         s, g = random_pairs(m.navmesh(True, radius), pairs, seed + k)
         for method in METHODS:
             paths = mesh.find_paths(s, g, method=method, radius=radius)
-            measured = [walls._native.measure(np.ascontiguousarray(p.points[:, :2])) for p in paths]
-            vals = {mt: np.array([d[mt] for d in measured], dtype=float) for mt in METRICS}
+            vals = {mt: np.array([getattr(p, mt) for p in paths], dtype=float) for mt in METRICS}
             row = {"map": name, "method": method, "pairs": len(paths)}
             for mt in METRICS:
                 row[f"{mt}_mean"] = float(vals[mt].mean())

@@ -66,6 +66,9 @@ pub struct NavMesh {
     pub walls: Vec<(DVec2, DVec2)>,
     /// The polygon owning each wall segment.
     pub wall_poly: Vec<u32>,
+    /// The walls of the walkable area itself [m] (`walls` unless the mesh is
+    /// eroded): what [`NavMesh::clearance`] measures to.
+    pub area_walls: Vec<(DVec2, DVec2)>,
     /// The body radius the walkable area was eroded by [m] (0: the area itself).
     /// Every point of the mesh keeps at least this from the original walls.
     pub radius: f64,
@@ -304,10 +307,12 @@ impl NavMesh {
         if rings.is_empty() {
             return Err(NavMeshError::ErodedAway(radius));
         }
-        Self::triangulate(&rings, true, radius).map_err(|e| match e {
+        let mut mesh = Self::triangulate(&rings, true, radius).map_err(|e| match e {
             NavMeshError::Triangulation(_) => NavMeshError::ErodedAway(radius),
             e => e,
-        })
+        })?;
+        mesh.area_walls = walls;
+        Ok(mesh)
     }
 
     /// Constrained Delaunay triangulation of the area inside an odd number of
@@ -464,6 +469,7 @@ impl NavMesh {
             areas,
             triangles,
             triangle_polygon,
+            area_walls: walls.clone(),
             walls,
             wall_poly,
             radius: 0.0,
@@ -557,9 +563,10 @@ impl NavMesh {
         ((q - p).length() <= max_dist).then_some((self.wall_poly[k] as usize, q))
     }
 
-    /// Smallest distance from segment `a-b` to any wall [m].
+    /// Smallest distance from segment `a-b` to any wall of the walkable area [m]
+    /// (on an eroded mesh: to the area's own walls, not the eroded boundary).
     pub fn clearance(&self, a: DVec2, b: DVec2) -> f64 {
-        self.walls.iter().map(|&(c, d)| segment_distance(a, b, c, d)).fold(f64::INFINITY, f64::min)
+        self.area_walls.iter().map(|&(c, d)| segment_distance(a, b, c, d)).fold(f64::INFINITY, f64::min)
     }
 }
 
