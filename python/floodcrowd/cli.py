@@ -109,6 +109,32 @@ def cmd_check(args) -> int:
     return 0
 
 
+def _validate_swe(args) -> int:
+    """The shallow-water backend against Ritter, Stoker, Thacker and a lake at rest (issue 16)."""
+    from floodcrowd.swe_validation import as_json, validate_swe
+
+    v = validate_swe()
+    out = Path(args.output)
+    pngs = v.plot(out)
+    text = as_json(v)
+    (out / "swe_validation.json").write_text(text)
+    if args.json:
+        Path(args.json).write_text(text)
+    f = v.figures()
+    print("shallow water (2D solver, second order, HLL + hydrostatic reconstruction):")
+    for name, d in (("Ritter (dry bed)", v.ritter), ("Stoker (wet bed)", v.stoker)):
+        errs = ", ".join(f"{n}: {100 * e:.2f} %" for n, e in zip(d.cells, d.l1_rel))
+        print(f"  {name}: L1 depth error / mean depth at t = 4 s: {errs} cells; order {', '.join(f'{o:.2f}' for o in d.order)}")
+    th = v.thacker
+    print(
+        f"  Thacker's bowl ({th.cells} cells, 3 periods): period {th.period_measured:.4f} s against {th.period:.4f} s "
+        f"({100 * th.period_error:.3f} %), wet/dry front within {th.front_error_max * 1000:.1f} mm ({100 * th.front_error_rel:.2f} % of a)"
+    )
+    print(f"  lake at rest over bumps, islands and a building: largest speed {f['lake_at_rest_max_speed']:.2e} m/s after 20 s")
+    print(f"plots: {', '.join(map(str, pngs))}")
+    return 0
+
+
 def cmd_validate(args) -> int:
     if args.case == "river-flow":
         return _validate_river_flow(args)
@@ -120,6 +146,8 @@ def cmd_validate(args) -> int:
         return _validate_river(args)
     if args.case == "flume":
         return _validate_flume(args)
+    if args.case == "swe":
+        return _validate_swe(args)
     from floodcrowd.validate import dam_break
 
     r = dam_break(spacing=args.spacing, threads=args.threads, solver=args.solver)
@@ -413,7 +441,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--print-resolved", action="store_true", help="print the scenario with defaults filled in")
     c.set_defaults(func=cmd_check)
     v = sub.add_parser("validate", help="compare with published data: the dam break (water), the bottleneck (crowd), a river crossing (people in water)")
-    v.add_argument("case", choices=["dam-break", "bottleneck", "river-crossing", "river-flow", "convergence", "flume"])
+    v.add_argument("case", choices=["dam-break", "bottleneck", "river-crossing", "river-flow", "convergence", "flume", "swe"])
     v.add_argument("scenario", nargs="?", default=None, help="river-flow, convergence: the scenario (default river_crossing)")
     v.add_argument("--duration", type=float, default=None, help="river-flow (default 8 s), convergence (default the scenario's): simulated time [s]")
     v.add_argument("--json", default=None, metavar="PATH", help="river-flow, convergence, flume: write the figures as JSON")

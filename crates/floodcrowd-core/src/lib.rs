@@ -6,6 +6,7 @@
 //!   cell key, 27-cell neighbour queries, a naive O(n²) reference);
 //! - [`sph`]: the water (SPEC §S3): kernels, equations of state, Akinci 2012
 //!   boundaries, emitters and sinks, the WCSPH solver;
+//! - [`swe`]: the 2D shallow-water backend (issue 16), for floods over a town;
 //! - [`sim`]: the world and its ordered, timed step (SPEC §S11). It is the only
 //!   module that will see water and people together.
 //!
@@ -21,6 +22,7 @@ pub mod nav;
 pub mod params;
 pub mod sim;
 pub mod sph;
+pub mod swe;
 
 pub use error::{FloodcrowdError, Result};
 pub use glam::Vec3;

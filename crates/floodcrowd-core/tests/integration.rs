@@ -7,6 +7,7 @@ mod integration {
     pub mod common;
     mod nav_exact;
     mod nav_properties;
+    mod swe;
     mod water_blowup;
     mod water_budget;
     mod water_conservation;

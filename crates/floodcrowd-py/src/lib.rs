@@ -1,7 +1,7 @@
 //! PyO3 bindings of floodcrowd-core, imported as `floodcrowd._floodcrowd`.
 //! No logic lives here: conversions (`conv.rs`), bulk numpy arrays, and the
 //! error mapping (`errors.rs`); one file per core module (`agents`, `geom`,
-//! `hazard`, `nav`, `params`, `sim` with the `World` class in `world.rs`).
+//! `hazard`, `nav`, `params`, `sim` with the `World` class in `world.rs`, `swe`).
 
 mod agents;
 mod conv;
@@ -11,6 +11,7 @@ mod hazard;
 mod nav;
 mod params;
 mod sim;
+mod swe;
 mod world;
 
 use pyo3::prelude::*;
@@ -29,5 +30,6 @@ fn _floodcrowd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     params::register(m)?;
     geom::register(m)?;
     sim::register(m)?;
+    swe::register(m)?;
     Ok(())
 }

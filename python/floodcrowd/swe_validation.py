@@ -1,0 +1,232 @@
+"""``floodcrowd validate swe``: the shallow-water backend (issue 16) against
+analytic solutions, each independent of the solver:
+
+- Ritter (1892): a dam break on a dry bed;
+- Stoker (1957): a dam break on a wet bed (the middle state solved here by
+  root finding from the shock and rarefaction relations);
+- Thacker (1981): planar-surface oscillation in a parabolic bowl (its period
+  and the wet/dry fronts over 3 periods);
+- a lake at rest over a bumpy bed with islands and a building.
+
+The 1D cases run the 2D solver on a channel three cells wide with walls along
+it. L1 errors are relative to the mean exact depth over the domain.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+G = 9.81
+
+
+def _channel(x_cells: int, length: float, h0: np.ndarray, bed: Optional[np.ndarray] = None, params: Optional[dict] = None):
+    from floodcrowd._floodcrowd import ShallowWater
+
+    dx = length / x_cells
+    b = np.zeros((3, x_cells)) if bed is None else np.tile(bed, (3, 1))
+    w = ShallowWater(b, dx, (0.0, 0.0), json.dumps(params or {}))
+    w.set_state(np.tile(h0, (3, 1)))
+    return w, dx
+
+
+# ------------------------------------------------------------ dam breaks
+def ritter_depth(x: np.ndarray, x0: float, h0: float, t: float) -> np.ndarray:
+    """Ritter's dam break on a dry bed: depth [m] at x [m], time t [s]."""
+    c0 = math.sqrt(G * h0)
+    xi = (x - x0) / t
+    return np.where(xi <= -c0, h0, np.where(xi >= 2 * c0, 0.0, (2 * c0 - xi) ** 2 / (9 * G)))
+
+
+def stoker_depth(x: np.ndarray, x0: float, hl: float, hr: float, t: float) -> np.ndarray:
+    """Stoker's dam break on a wet bed (left rarefaction, right shock)."""
+    from scipy.optimize import brentq
+
+    cl = math.sqrt(G * hl)
+
+    def mismatch(hm: float) -> float:
+        # the middle velocity from the rarefaction and from the shock
+        u_rare = 2 * (cl - math.sqrt(G * hm))
+        u_shock = (hm - hr) * math.sqrt(G * (hm + hr) / (2 * hm * hr))
+        return u_rare - u_shock
+
+    hm = brentq(mismatch, hr * (1 + 1e-12), hl)
+    um = 2 * (cl - math.sqrt(G * hm))
+    cm = math.sqrt(G * hm)
+    s = hm * um / (hm - hr)  # shock speed
+    xi = (x - x0) / t
+    return np.select(
+        [xi <= -cl, xi <= um - cm, xi <= s],
+        [hl, (2 * cl - xi) ** 2 / (9 * G), hm],
+        default=hr,
+    )
+
+
+@dataclass
+class DamBreak:
+    name: str
+    cells: list
+    l1_rel: list  # per grid
+    order: list  # between consecutive grids
+    x: list = field(repr=False)
+    h: list = field(repr=False)
+    exact: list = field(repr=False)
+
+
+def _dam_break(name: str, hr: float, cells=(200, 400, 800), length: float = 100.0, t: float = 4.0) -> DamBreak:
+    hl, x0 = 1.0, 50.0
+    errs, last = [], None
+    for n in cells:
+        dx = length / n
+        x = (np.arange(n) + 0.5) * dx
+        w, _ = _channel(n, length, np.where(x < x0, hl, hr))
+        w.advance_to(t)
+        h = w.h[1]
+        exact = ritter_depth(x, x0, hl, t) if hr == 0 else stoker_depth(x, x0, hl, hr, t)
+        errs.append(float(np.mean(np.abs(h - exact)) / np.mean(exact)))
+        last = (x, h, exact)
+    order = [float(math.log(errs[k] / errs[k + 1], cells[k + 1] / cells[k])) for k in range(len(cells) - 1)]
+    x, h, exact = last
+    return DamBreak(name, list(cells), errs, order, x.tolist(), h.tolist(), exact.tolist())
+
+
+# ------------------------------------------------------------ Thacker
+@dataclass
+class Thacker:
+    cells: int
+    period: float  # exact [s]
+    period_measured: float
+    period_error: float  # relative
+    front_error_max: float  # largest front position error over 3 periods [m]
+    front_error_rel: float  # the same over the half-width a of the bowl
+    t: list = field(repr=False)
+    xc: list = field(repr=False)
+    xc_exact: list = field(repr=False)
+
+
+def thacker(cells: int = 800, a: float = 1.0, h0: float = 0.1, b: float = 0.1, periods: int = 3) -> Thacker:
+    """Planar surface in a parabolic bowl z = h0 (x²/a² − 1): u = B sin ωt,
+    η = −B²/(4g) cos 2ωt − (Bω/g) x cos ωt, ω = √(2 g h0)/a (derived from the
+    equations with a uniform velocity and a planar surface; Thacker 1981)."""
+    length = 4.0 * a
+    dx = length / cells
+    x = (np.arange(cells) + 0.5) * dx - 0.5 * length
+    z = h0 * (x**2 / a**2 - 1.0)
+    om = math.sqrt(2 * G * h0) / a
+
+    def eta(t):
+        return -(b**2) / (4 * G) * math.cos(2 * om * t) - (b * om / G) * x * math.cos(om * t)
+
+    w, _ = _channel(cells, length, np.maximum(eta(0.0) - z, 0.0), bed=z)
+    period = 2 * math.pi / om
+    ts, xc, xce, ferr = [], [], [], []
+    steps = 60 * periods
+    for k in range(1, steps + 1):
+        t = period * periods * k / steps
+        w.advance_to(t)
+        h = w.h[1]
+        ts.append(t)
+        xc.append(float(np.sum(x * h) / np.sum(h)))
+        he = np.maximum(eta(t) - z, 0.0)
+        xce.append(float(np.sum(x * he) / np.sum(he)))
+        # right front: the last wet cell from the middle outward
+        wet = np.nonzero(h > 1e-4)[0]
+        # exact front: root of h0 x²/a² + (Bω/g) cos(ωt) x − h0 − A(t) = 0
+        a_t = -(b**2) / (4 * G) * math.cos(2 * om * t)
+        qa, qb, qc = h0 / a**2, (b * om / G) * math.cos(om * t), -h0 - a_t
+        xr = (-qb + math.sqrt(qb * qb - 4 * qa * qc)) / (2 * qa)
+        ferr.append(abs((x[wet[-1]] + 0.5 * dx) - xr))
+    # the period from the upward zero crossings of the centre of mass
+    y = np.array(xc) - np.mean(xc)
+    tt = np.array(ts)
+    up = [tt[i] - y[i] * (tt[i + 1] - tt[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] < 0 <= y[i + 1]]
+    measured = float(np.mean(np.diff(up))) if len(up) >= 2 else float("nan")
+    return Thacker(cells, period, measured, abs(measured / period - 1), float(max(ferr)), float(max(ferr) / a), ts, xc, xce)
+
+
+# ------------------------------------------------------------ lake at rest
+def lake_at_rest(steps_time: float = 20.0) -> float:
+    """Largest speed [m/s] after ``steps_time`` s of a lake at rest (surface
+    0.8 m) over a bumpy bed with two islands and a building, second order."""
+    from floodcrowd._floodcrowd import ShallowWater
+
+    nx, ny, dx = 60, 40, 0.5
+    xs, ys = np.meshgrid((np.arange(nx)) * dx, (np.arange(ny)) * dx)
+    bed = 0.6 * np.exp(-((xs - 8) ** 2 + (ys - 10) ** 2) / 4) + 1.4 * np.exp(-((xs - 20) ** 2 + (ys - 6) ** 2) / 3) + 0.3 * np.sin(0.7 * xs) * np.cos(0.5 * ys)
+    w = ShallowWater(bed, dx, (0.0, 0.0), "{}")
+    blocked = np.zeros((ny, nx), dtype=bool)
+    blocked[20:30, 40:46] = True
+    w.set_blocked(blocked)
+    w.fill_to_level(0.8)
+    w.advance_to(steps_time)
+    h = w.h
+    wet = h > 1e-6
+    speed = np.hypot(w.hu[wet], w.hv[wet]) / h[wet]
+    return float(speed.max())
+
+
+# ------------------------------------------------------------ all together
+@dataclass
+class SweValidation:
+    ritter: DamBreak
+    stoker: DamBreak
+    thacker: Thacker
+    lake_at_rest_max_speed: float
+
+    def figures(self) -> dict:
+        return {
+            "ritter_l1_rel": self.ritter.l1_rel[-1],
+            "stoker_l1_rel": self.stoker.l1_rel[-1],
+            "thacker_period_error": self.thacker.period_error,
+            "lake_at_rest_max_speed": self.lake_at_rest_max_speed,
+            "ritter_l1_rel_per_grid": dict(zip(map(str, self.ritter.cells), self.ritter.l1_rel)),
+            "stoker_l1_rel_per_grid": dict(zip(map(str, self.stoker.cells), self.stoker.l1_rel)),
+            "ritter_order": self.ritter.order,
+            "stoker_order": self.stoker.order,
+            "thacker_front_error_rel": self.thacker.front_error_rel,
+            "thacker_cells": self.thacker.cells,
+        }
+
+    def plot(self, out: Path) -> list[Path]:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from floodcrowd.report import save_figure
+
+        paths = []
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+        for ax, d, title in ((axes[0], self.ritter, "Ritter (dry bed)"), (axes[1], self.stoker, "Stoker (wet bed, 0.1 m)")):
+            ax.plot(d.x, d.exact, "k-", lw=1.2, label="analytic")
+            ax.plot(d.x, d.h, "-", color="tab:blue", lw=1.0, label=f"floodcrowd swe, {d.cells[-1]} cells")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("depth [m] at t = 4 s")
+            ax.set_title(f"{title}: L1 {100 * d.l1_rel[-1]:.2f} %, order {d.order[-1]:.2f}")
+            ax.legend(fontsize=8)
+            ax.grid(alpha=0.3)
+        paths.append(save_figure(fig, out / "swe_dam_breaks.png", dpi=120))
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        th = self.thacker
+        ax.plot(th.t, th.xc_exact, "k-", lw=1.2, label="analytic")
+        ax.plot(th.t, th.xc, "--", color="tab:red", label=f"floodcrowd swe, {th.cells} cells")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("centre of the water [m]")
+        ax.set_title(f"Thacker's bowl: period error {100 * th.period_error:.3f} %, front within {100 * th.front_error_rel:.1f} % of a")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        paths.append(save_figure(fig, out / "swe_thacker.png", dpi=120))
+        return paths
+
+
+def validate_swe() -> SweValidation:
+    return SweValidation(_dam_break("ritter", 0.0), _dam_break("stoker", 0.1), thacker(), lake_at_rest())
+
+
+def as_json(v: SweValidation) -> str:
+    return json.dumps({**v.figures(), "thacker": {k: x for k, x in asdict(v.thacker).items() if not isinstance(x, list)}}, indent=2)
