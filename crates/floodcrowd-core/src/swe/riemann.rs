@@ -21,7 +21,7 @@ pub struct Side {
 /// Fluxes through one face in the face's frame (mass, normal momentum,
 /// tangential momentum) [m²/s, m³/s², m³/s²]: what leaves the left cell and
 /// what enters the right one differ by the hydrostatic corrections.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FaceFlux {
     /// Out of the left cell.
     pub left: [f64; 3],
@@ -70,6 +70,9 @@ pub fn hll(hl: f64, ul: f64, vl: f64, hr: f64, ur: f64, vr: f64, g: f64) -> [f64
 /// then HLL, then the corrections `g/2 (h² − h*²)` that keep a lake at rest at
 /// rest over any bed.
 pub fn face_flux(l: Side, r: Side, g: f64) -> FaceFlux {
+    if l.h <= 0.0 && r.h <= 0.0 {
+        return FaceFlux { left: [0.0; 3], right: [0.0; 3] }; // dry on both sides
+    }
     let zs = l.z.max(r.z);
     let hl = (l.h + l.z - zs).max(0.0);
     let hr = (r.h + r.z - zs).max(0.0);

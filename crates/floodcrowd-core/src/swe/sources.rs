@@ -18,7 +18,7 @@ pub fn manning(w: &mut ShallowWater, dt: f64) {
         let d = h[k];
         if d > dry {
             let speed = (*qu * *qu + *qv * *qv).sqrt() / d;
-            let f = 1.0 + dt * g * n * n * speed / d.powf(4.0 / 3.0);
+            let f = 1.0 + dt * g * n * n * speed / (d * d.cbrt()); // h^{4/3}
             *qu /= f;
             *qv /= f;
         }
