@@ -321,11 +321,21 @@ def cmd_sweep(args) -> int:
 def cmd_export(args) -> int:
     from floodcrowd.export import export_vtk
 
-    if not args.vtk:
-        print("error: choose a format: --vtk (ParaView)", file=sys.stderr)
+    if not (args.vtk or args.geotiff):
+        print("error: choose a format: --vtk (ParaView) or --geotiff (hazard maps for QGIS)", file=sys.stderr)
         return 2
-    out = export_vtk(args.run, args.output)
-    print(f"ParaView files: {out} (open water.pvd, agents.pvd and terrain.vtu)")
+    if args.vtk:
+        out = export_vtk(args.run, args.output)
+        print(f"ParaView files: {out} (open water.pvd, agents.pvd and terrain.vtu)")
+    if args.geotiff:
+        from floodcrowd.gis import export_hazard_geotiffs
+
+        try:
+            paths = export_hazard_geotiffs(args.run, Path(args.output) if args.output else None, args.epsg, tuple(args.offset))
+        except ValueError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
+        print("GeoTIFF hazard maps: " + ", ".join(map(str, paths)))
     return 0
 
 
@@ -488,7 +498,10 @@ def build_parser() -> argparse.ArgumentParser:
     ex = sub.add_parser("export", help="export a run for other tools (ParaView)")
     ex.add_argument("run", help="run directory")
     ex.add_argument("--vtk", action="store_true", help="VTK XML .vtu per frame plus .pvd collections (ParaView)")
-    ex.add_argument("-o", "--output", default=None, help="where to write (default RUN/vtk)")
+    ex.add_argument("--geotiff", action="store_true", help="the hazard maps (max depth, speed, hazard rating) as GeoTIFFs (QGIS)")
+    ex.add_argument("--epsg", type=int, default=None, help="--geotiff: the projected CRS of the run's coordinates (e.g. 32633)")
+    ex.add_argument("--offset", type=float, nargs=2, default=(0.0, 0.0), metavar=("X", "Y"), help="--geotiff: where the run's (0, 0) lies in that CRS [m]")
+    ex.add_argument("-o", "--output", default=None, help="where to write (default RUN/vtk, RUN/geotiff)")
     ex.set_defaults(func=cmd_export)
     vw = sub.add_parser("view", help="the web viewer of a run, served on 127.0.0.1")
     vw.add_argument("run", help="run directory")
