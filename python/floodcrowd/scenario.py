@@ -272,11 +272,15 @@ class _WaterSources(_Model):
 
 class Dist(_Model):
     """A seeded distribution of a per-agent value: ``normal`` (mean, sd,
-    truncated to [min, max]) or ``uniform`` (min, max)."""
+    truncated to [min, max]), ``uniform`` (min, max) or ``lognormal`` (median,
+    sigma of the logarithm, truncated to [min, max]: how evacuation studies
+    fit pre-movement times)."""
 
-    distribution: Literal["normal", "uniform"]
+    distribution: Literal["normal", "uniform", "lognormal"]
     mean: Optional[float] = None
     sd: Optional[float] = Field(default=None, ge=0)
+    median: Optional[float] = Field(default=None, gt=0)
+    sigma: Optional[float] = Field(default=None, ge=0, description="standard deviation of ln(value)")
     min: Optional[float] = None
     max: Optional[float] = None
 
@@ -286,6 +290,8 @@ class Dist(_Model):
             raise ValueError("a normal distribution needs 'mean' and 'sd'")
         if self.distribution == "uniform" and (self.min is None or self.max is None):
             raise ValueError("a uniform distribution needs 'min' and 'max'")
+        if self.distribution == "lognormal" and (self.median is None or self.sigma is None):
+            raise ValueError("a lognormal distribution needs 'median' and 'sigma'")
         if self.min is not None and self.max is not None and self.max < self.min:
             raise ValueError(f"max = {self.max} is below min = {self.min}")
         if self.distribution == "normal" and self.min is not None and self.max is not None and self.mean is not None and not self.min <= self.mean <= self.max:
@@ -297,13 +303,17 @@ class Dist(_Model):
         hi = np.inf if self.max is None else self.max
         if self.distribution == "uniform":
             return rng.uniform(lo, hi, n)
-        out = rng.normal(self.mean, self.sd, n)
-        # redraw values outside [min, max] (a truncated normal), a bounded number of times
+        if self.distribution == "lognormal":
+            draw = lambda k: self.median * np.exp(self.sigma * rng.normal(0.0, 1.0, k))  # noqa: E731
+        else:
+            draw = lambda k: rng.normal(self.mean, self.sd, k)  # noqa: E731
+        out = draw(n)
+        # redraw values outside [min, max] (a truncated distribution), a bounded number of times
         for _ in range(100):
             bad = (out < lo) | (out > hi)
             if not bad.any():
                 break
-            out[bad] = rng.normal(self.mean, self.sd, int(bad.sum()))
+            out[bad] = draw(int(bad.sum()))
         return np.clip(out, lo, hi)
 
 
@@ -348,10 +358,12 @@ class AgentGroup(_Model):
     age: Value = Field(default=_BODY["age"]["default"], description=_body_doc("age"))
     min_distance: float = Field(default=0.6, gt=0, description="between spawned agents [m]")
     wall_distance: float = Field(default=0.3, ge=0, description="from the spawn polygon's edges [m]")
+    warning_time: float = Field(default=0.0, ge=0, description="when the group is warned [s]")
+    premovement: Value = Field(default=0.0, description="delay between the warning and setting off [s]: a number or a distribution (e.g. lognormal)")
 
     _fin = field_validator("spawn", "positions", "goal", "goal_line")(lambda cls, v: _finite(v) if v is not None else v)
 
-    @field_validator("radius", "height", "mass", "speed", "age", mode="before")
+    @field_validator("radius", "height", "mass", "speed", "age", "premovement", mode="before")
     @classmethod
     def _dist(cls, v):
         # a table is a distribution: validate it as one, so that its own fault
@@ -667,6 +679,15 @@ class Scenario(_Model):
                 if bad.any():
                     raise _err(self._source, f"agents[{gi}].{k}", float(body[k][bad][0]), f"values in ({lo}, {hi}] (bound the distribution with min/max)")
             goals = g.goals(pos)
+            # drawn after the body values, so a delay leaves the bodies as they were
+            delay = values(g.premovement)
+            if (delay < 0).any() or not np.isfinite(delay).all():
+                raise _err(
+                    self._source,
+                    f"agents[{gi}].premovement",
+                    float(delay[(delay < 0) | ~np.isfinite(delay)][0]),
+                    "delays ≥ 0 [s] (bound the distribution with min = 0)",
+                )
             for k in range(n):
                 out.append(
                     {
@@ -677,6 +698,7 @@ class Scenario(_Model):
                         "arrival": g.arrival,
                         "seek_safety": g.seek_safety,
                         "known_zones": list(g.known_zones),
+                        "departure": float(g.warning_time + delay[k]),
                     }
                 )
         return out

@@ -54,6 +54,11 @@ pub struct AgentSpec {
     /// Safe zones this agent knows from the start (indices).
     #[serde(default)]
     pub known_zones: Vec<usize>,
+    /// When the agent sets off [s]: its warning time plus its pre-movement
+    /// delay (issue 16); before it, it stands where it is unless the water
+    /// reaches it first.
+    #[serde(default)]
+    pub departure: f64,
 }
 
 impl AgentSpec {
@@ -72,6 +77,7 @@ impl AgentSpec {
             arrival: Arrival::Safe,
             seek_safety: false,
             known_zones: vec![],
+            departure: 0.0,
         }
     }
 }
@@ -281,6 +287,9 @@ pub struct Agents {
     pub last_offpath_plan: Vec<f64>,
     /// The hazard it reacts to at the last step (0 none, 1 whirlpool, 2 level drop).
     pub reacting: Vec<u8>,
+    /// When it sets off [s] (warning plus pre-movement, issue 16); the water
+    /// at its feet (≥ `wet_depth`) sets it off earlier.
+    pub departure: Vec<f64>,
     /// The last whirlpool it perceived: (spiral centre (x, y) [m], radius of the
     /// area [m], time it was last perceived [s]).
     pub whirlpool_seen: Vec<Option<(DVec2, f64, f64)>>,
@@ -340,6 +349,7 @@ impl Agents {
         self.replans.push(0);
         self.last_offpath_plan.push(f64::NEG_INFINITY);
         self.reacting.push(0);
+        self.departure.push(spec.departure);
         self.whirlpool_seen.push(None);
         self.drop_seen.push(None);
     }

@@ -154,6 +154,9 @@ impl WorldConfig {
             if !(a.position[0].is_finite() && a.position[1].is_finite()) {
                 return Err(FloodcrowdError::invalid(format!("agents[{i}].position"), format!("{:?}", a.position), "finite (x, y) [m]"));
             }
+            if !(a.departure.is_finite() && a.departure >= 0.0) {
+                return Err(FloodcrowdError::invalid(format!("agents[{i}].departure"), a.departure, "a time ≥ 0 [s]"));
+            }
             if let Some(g) = a.goal {
                 if !(g[0].is_finite() && g[1].is_finite()) {
                     return Err(FloodcrowdError::invalid(format!("agents[{i}].goal"), format!("{g:?}"), "finite (x, y) [m]"));

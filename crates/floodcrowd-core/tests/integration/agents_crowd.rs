@@ -142,3 +142,38 @@ fn a_jam_forms_in_a_packed_crowd_and_releases_as_it_thins() {
     assert!(peak >= w.agent_model.density.density_stop && first >= 10, "peak {peak:.2}, {first} jammed");
     assert!(w.agents.jammed.iter().all(|&j| !j) && released >= first);
 }
+
+/// Warnings and pre-movement (issue 16): an agent stands until its departure
+/// time, then walks like one that left at once.
+#[test]
+fn an_agent_waits_for_its_departure_and_then_walks() {
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [40.0, 20.0, 3.0]}, "closed": []},
+        "water": {"spacing": 0.1},
+        "agents": [
+            {"position": [5.0, 5.0], "goal": [35.0, 5.0], "arrival": "exit"},
+            {"position": [5.0, 15.0], "goal": [35.0, 15.0], "arrival": "exit", "departure": 3.0},
+        ],
+        "navigation": {"outer": [[0.0, 0.0], [40.0, 0.0], [40.0, 20.0], [0.0, 20.0]]},
+        "agent_model": {"casual_force": 0.0},
+        "seed": 0,
+    });
+    let mut w = super::common::world(cfg);
+    w.advance_to(2.9, None).unwrap();
+    let moved = |w: &floodcrowd_core::sim::World, i: usize, x0: f64| w.agents.pos[i].x - x0;
+    assert!(moved(&w, 0, 5.0) > 2.0, "the warned agent walks: {}", moved(&w, 0, 5.0));
+    assert!(moved(&w, 1, 5.0).abs() < 1e-6, "the other one waits: {}", moved(&w, 1, 5.0));
+    let lead = moved(&w, 0, 5.0);
+    w.advance_to(5.9, None).unwrap();
+    // three seconds after setting off it has come as far as the first had in its first 2.9 s
+    assert!((moved(&w, 1, 5.0) - lead).abs() < 0.1 * lead, "{} after its 2.9 s against {lead}", moved(&w, 1, 5.0));
+    // a negative departure is refused with the field named
+    let bad = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [10.0, 10.0, 3.0]}, "closed": []},
+        "water": {"spacing": 0.1},
+        "agents": [{"position": [5.0, 5.0], "departure": -1.0}],
+        "seed": 0,
+    });
+    let e = floodcrowd_core::sim::World::new(serde_json::from_value(bad).unwrap()).err().expect("an error");
+    assert!(e.to_string().contains("agents[0].departure"), "{e}");
+}

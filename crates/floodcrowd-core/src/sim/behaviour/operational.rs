@@ -116,6 +116,17 @@ impl World {
                     .collect();
             dirs = scanned;
         }
+        // warnings and pre-movement (issue 16): before its departure an agent
+        // stands, unless the water at its feet (the flood itself as a cue) sets it off
+        for i in 0..n {
+            if self.time < self.agents.departure[i] {
+                if self.agents.depth[i] >= m.body.wet_depth {
+                    self.agents.departure[i] = self.time;
+                } else {
+                    dirs[i] = DVec2::ZERO;
+                }
+            }
+        }
         for i in 0..n {
             dirs[i] *= density_factor(self.agents.density[i], &m);
             let exploring = self.agents.seek_safety[i] && self.agents.target[i].is_none();
