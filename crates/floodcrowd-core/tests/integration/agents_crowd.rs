@@ -174,6 +174,6 @@ fn an_agent_waits_for_its_departure_and_then_walks() {
         "agents": [{"position": [5.0, 5.0], "departure": -1.0}],
         "seed": 0,
     });
-    let e = floodcrowd_core::sim::World::new(serde_json::from_value(bad).unwrap()).err().expect("an error");
+    let Err(e) = floodcrowd_core::sim::World::new(serde_json::from_value(bad).unwrap()) else { panic!("a negative departure builds") };
     assert!(e.to_string().contains("agents[0].departure"), "{e}");
 }
