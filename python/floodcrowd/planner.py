@@ -1,0 +1,87 @@
+"""Outputs flood-risk planners read (issue 16, item 6), from a run directory
+alone: evacuation curves N(t) per safe zone, shelter occupancy against
+capacity, losses of footing by cause, and each agent's time at or above each
+hazard class of FD2320 (Defra/EA 2006: HR ≥ 0.75 "danger for some", ≥ 1.25
+"danger for most", ≥ 2.0 "danger for all").
+
+An agent's zone is the safe zone its "safe" event lies in (the run's
+resolved scenario holds the polygons); a loss of footing's cause is the
+mechanism its first `unstable` or `swept` event names (Xia 2014's
+toppling or sliding, or another the core names)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import pandas as pd
+
+from floodcrowd._floodcrowd import points_in_ring
+
+#: FD2320 hazard classes: (label, lower bound of HR)
+HR_CLASSES = (("danger for some", 0.75), ("danger for most", 1.25), ("danger for all", 2.0))
+
+
+@dataclass
+class PlannerOutputs:
+    #: per zone: name, capacity, arrival times [s] (sorted)
+    zones: list
+    #: agents by the cause of their first loss of footing
+    losses_by_cause: dict
+    #: per agent (index = agent id): seconds at or above each HR class
+    time_in_class: pd.DataFrame
+    agents: int
+    duration: float
+
+    def occupancy(self, times: np.ndarray) -> dict:
+        """People in each zone at `times` [s] (they stay once safe)."""
+        return {z["name"]: np.searchsorted(z["arrivals"], times, side="right") for z in self.zones}
+
+    def summary(self) -> dict:
+        """Flat figures (for the report table and a sweep's study.parquet)."""
+        out = {f"safe_in_{z['name']}": len(z["arrivals"]) for z in self.zones}
+        for name, n in self.losses_by_cause.items():
+            out[f"lost_footing_{name}"] = n
+        for label, _ in HR_CLASSES:
+            col = self.time_in_class[label]
+            key = label.replace(" ", "_")
+            out[f"agents_{key}"] = int((col > 0).sum())
+            out[f"mean_time_{key}_s"] = float(col.mean()) if len(col) else 0.0
+        return out
+
+
+def _cause(text: str) -> str:
+    head = str(text).split(":", 1)[0].strip().lower()
+    return {"toppling": "toppled", "sliding": "swept (sliding)"}.get(head, head or "unknown")
+
+
+def planner_outputs(run) -> Optional[PlannerOutputs]:
+    """The planner outputs of a loaded run (`floodcrowd.runs.load_run`), or
+    None when it has no agents."""
+    traj, events = run.agents(), run.events()
+    if traj is None or not len(traj):
+        return None
+    duration = float(run.summary["simulated_time_s"]) if run.summary else float(run.scenario["run"]["duration"])
+    ids = np.sort(traj["id"].unique())
+    ev = events if events is not None else pd.DataFrame(columns=["time", "agent", "x", "y", "to", "cause"])
+    # arrivals per zone
+    safe = ev[ev["to"] == "safe"]
+    zones = []
+    pts = safe[["x", "y"]].to_numpy(dtype=float)
+    taken = np.zeros(len(safe), dtype=bool)
+    for k, z in enumerate(run.scenario.get("safe_zones", [])):
+        ring = np.asarray(z["polygon"], dtype=float)
+        inside = points_in_ring(ring, pts) & ~taken if len(pts) else np.zeros(0, dtype=bool)
+        taken |= inside
+        zones.append({"name": z.get("name") or f"zone {k}", "capacity": int(z.get("capacity", 0)), "arrivals": np.sort(safe["time"].to_numpy()[inside])})
+    # first loss of footing per agent, by cause
+    lost = ev[ev["to"].isin(["unstable", "swept"])].sort_values("time").drop_duplicates("agent")
+    losses = lost["cause"].map(_cause).value_counts().to_dict()
+    # time at or above each HR class: each frame stands for one frame interval
+    dt = 1.0 / float(run.scenario["run"]["output_rate"])
+    hz = traj[["id", "hazard"]]
+    tic = pd.DataFrame(index=pd.Index(ids, name="agent"))
+    for label, lo in HR_CLASSES:
+        tic[label] = (hz[hz["hazard"] >= lo].groupby("id").size() * dt).reindex(ids, fill_value=0.0).astype(float)
+    return PlannerOutputs(zones, {k: int(v) for k, v in losses.items()}, tic, len(ids), duration)
