@@ -142,6 +142,8 @@ def make_report(run_dir, out: Optional[Path] = None) -> Path:
         ax.set_title("Highest hazard rating met by agents, 1 m cells")
         figs.append(("Highest hazard rating met", save_figure(fig, out / "hazard_map.png")))
 
+    figs.extend(_planner_figures(run, out, plt))
+
     # water depth snapshots
     frames = list(_depth_snapshots(run, 3))
     if frames:
@@ -154,6 +156,51 @@ def make_report(run_dir, out: Optional[Path] = None) -> Path:
         figs.append(("Water depth", save_figure(fig, out / "water_depth.png")))
 
     return _html(run, figs, out)
+
+
+def _planner_figures(run: Run, out: Path, plt) -> list[tuple[str, Path]]:
+    """Issue 16's planner outputs: evacuation curves and occupancy per safe
+    zone against capacity, losses of footing by cause, time at or above each
+    FD2320 hazard class (``floodcrowd.planner``)."""
+    from floodcrowd.planner import HR_CLASSES, planner_outputs
+
+    p = planner_outputs(run)
+    if p is None:
+        return []
+    figs = []
+    if p.zones:
+        fig, ax = plt.subplots(figsize=(6.5, 3.8))
+        ts = np.linspace(0, p.duration, 400)
+        occ = p.occupancy(ts)
+        for k, z in enumerate(p.zones):
+            color = f"C{k % 10}"
+            ax.plot(ts, occ[z["name"]], color=color, label=f"{z['name']} ({len(z['arrivals'])} safe)")
+            if z["capacity"] < 1_000_000:
+                ax.axhline(z["capacity"], color=color, ls="--", lw=0.8)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("people safe there (dashed: capacity)")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        figs.append(("Evacuation curves and shelter occupancy", save_figure(fig, out / "shelters.png")))
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3.6))
+    causes = p.losses_by_cause
+    axs[0].bar(list(causes) or ["none"], list(causes.values()) or [0], color="#b2182b")
+    axs[0].set_ylabel("agents (first loss of footing)")
+    axs[0].set_title(f"Losses of footing by cause ({sum(causes.values())} of {p.agents})")
+    top = max(float(p.time_in_class.to_numpy().max()) if len(p.time_in_class) else 0.0, 1e-9)
+    bins = np.linspace(0.0, top, 16)
+    data = [p.time_in_class[label].to_numpy() for label, _ in HR_CLASSES]
+    axs[1].hist(
+        [t[t > 0] for t in data],
+        bins=bins,
+        color=["#fdae61", "#f46d43", "#a50026"],
+        label=[f"HR ≥ {lo} ({label}): {int((t > 0).sum())} agents" for (label, lo), t in zip(HR_CLASSES, data)],
+    )
+    axs[1].set_xlabel("time at or above the class [s]")
+    axs[1].set_ylabel("agents")
+    axs[1].legend(fontsize=7)
+    figs.append(("Losses of footing and time in each FD2320 class", save_figure(fig, out / "casualties.png")))
+    return figs
 
 
 def _depth_snapshots(run: Run, k: int):

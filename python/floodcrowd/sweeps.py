@@ -255,6 +255,13 @@ def run_member(member: dict, scenario_text: str, scenario_source: str, study_dir
         sim = Simulation(sc, threads)
         run_to_dir(sim, run_dir, progress=False)
         row.update(member_row(sim, time.perf_counter() - t0), status="complete")
+        # the planner outputs (issue 16): people per zone, losses by cause, time per FD2320 class
+        from floodcrowd.planner import planner_outputs
+        from floodcrowd.runs import load_run
+
+        plan = planner_outputs(load_run(run_dir))
+        if plan is not None:
+            row.update(plan.summary())
     except Exception as e:  # recorded, never raised: the other members go on
         row.update(error=f"{type(e).__name__}: {e}", wall_s=time.perf_counter() - t0)
     (run_dir / "member.json").write_text(json.dumps({"member": m.model_dump(), "row": row}, indent=2, default=str))
