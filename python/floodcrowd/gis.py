@@ -81,3 +81,45 @@ def export_hazard_geotiffs(run_dir, out: Optional[Path] = None, epsg: Optional[i
         write_geotiff(out / f"{name}.tif", hz[key], origin, cell, epsg)
         for name, key in (("max_depth_m", "max_depth"), ("max_speed_m_s", "max_speed"), ("max_hazard_rating", "max_hr"))
     ]
+
+
+# ------------------------------------------------------------------ GIS input
+def read_polygons(path: Path, layer: Optional[str], fields: list[str], crs: Optional[str], origin, where: str):
+    """Polygons of a GeoJSON / GeoPackage / Shapefile layer (pyogrio), in the
+    metric CRS ``crs`` (reprojected with pyproj; default the layer's own,
+    which must then be projected) with ``origin`` (x, y) [m] of that CRS as
+    the scenario's (0, 0). Returns ``[(exterior ring [(x, y)], {field: value})]``:
+    each part of a multipolygon on its own, holes (courtyards) left out.
+    Raises ``ValueError`` naming ``where`` (the key and its value) and the fault."""
+    import pyogrio
+    import shapely
+    from pyproj import CRS, Transformer
+
+    if not Path(path).exists():
+        raise ValueError(f"{where}: no such file")
+    try:
+        meta, _, geometry, values = pyogrio.raw.read(path, layer=layer, columns=fields)
+    except Exception as e:  # pyogrio's own message names the fault (unknown layer, not a vector file)
+        raise ValueError(f"{where}: cannot read it ({e})") from None
+    src_wkt = meta.get("crs")
+    if not src_wkt:
+        raise ValueError(f"{where}: the layer has no CRS; give it one (e.g. ogr2ogr -a_srs)")
+    src = CRS.from_user_input(src_wkt)
+    dst = CRS.from_user_input(crs) if crs else src
+    if not dst.is_projected:
+        raise ValueError(f"{where}: the layer is in {src.name} (degrees); set gis.crs to a metric CRS, e.g. the UTM zone's EPSG code")
+    to = Transformer.from_crs(src, dst, always_xy=True)
+    names = list(meta.get("fields", []))
+    geoms = shapely.from_wkb(geometry)
+    out = []
+    for k, g in enumerate(geoms):
+        if g is None or g.is_empty:
+            continue
+        g = shapely.transform(g, lambda xy: np.column_stack(to.transform(xy[:, 0], xy[:, 1])) - np.asarray(origin, dtype=float))
+        attrs = {n: values[names.index(n)][k] for n in fields if n in names}
+        for part in getattr(g, "geoms", [g]):
+            if part.geom_type != "Polygon":
+                raise ValueError(f"{where}: feature {k} is a {part.geom_type}, not a polygon")
+            ring = np.asarray(part.exterior.coords)[:-1, :2]
+            out.append(([(float(x), float(y)) for x, y in ring], attrs))
+    return out

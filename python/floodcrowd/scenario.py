@@ -540,6 +540,24 @@ class SafeZoneSpec(_Model):
     _fin = field_validator("polygon")(lambda cls, v: _finite(v))
 
 
+class GisSpec(_Model):
+    """``[gis]``: buildings and safe zones from GIS files (GeoJSON, GeoPackage,
+    Shapefile; issue 16), reprojected to the scenario's metric CRS, the point
+    ``origin`` of that CRS being the scenario's (0, 0). They are added to
+    ``[[buildings]]`` and ``[[safe_zones]]`` when the scenario is read."""
+
+    crs: Optional[str] = Field(default=None, description="the metric CRS of the scenario, e.g. 'EPSG:32633' (default: the layers' own, if projected)")
+    origin: Vec2 = Field(default=(0.0, 0.0), description="the point of that CRS that is the scenario's (0, 0) [m]")
+    buildings: Optional[str] = Field(default=None, description="polygon layer file of building footprints")
+    buildings_layer: Optional[str] = None
+    height_field: str = Field(default="height", description="attribute with each building's height [m]")
+    building_height: float = Field(default=10.0, gt=0, description="height of buildings without one [m]")
+    safe_zones: Optional[str] = Field(default=None, description="polygon layer file of safe zones (shelters)")
+    safe_zones_layer: Optional[str] = None
+    capacity_field: str = Field(default="capacity", description="attribute with each zone's capacity [people]")
+    name_field: str = "name"
+
+
 class NavigationSpec(_Model):
     """``[navigation]``: the walkable area (default: the domain's footprint minus the buildings)."""
 
@@ -562,6 +580,7 @@ class Scenario(_Model):
     safe_zones: list[SafeZoneSpec] = []
     hazard: HazardSpec = Field(default_factory=lambda: HazardSpec())
     control: Optional["ControlSpec"] = None
+    gis: Optional[GisSpec] = None
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
@@ -704,8 +723,11 @@ class Scenario(_Model):
         return out
 
     def resolved(self) -> dict:
-        """The scenario with every default filled in (written to the run directory)."""
-        return self.model_dump(mode="json")
+        """The scenario with every default filled in (written to the run
+        directory); the ``[gis]`` layers' buildings and zones are in
+        ``buildings`` and ``safe_zones`` already, so ``gis`` is left out (read
+        again, it would add them twice)."""
+        return self.model_dump(mode="json", exclude={"gis"})
 
 
 def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarray:
@@ -936,8 +958,48 @@ def _validate(data: dict, overrides: Optional[list[str]], source: Optional[Path]
     except ValidationError as e:
         raise validation_error(e, source, text) from None
     sc._source = source.resolve() if source else None
+    if sc.gis is not None:
+        _apply_gis(sc)
     check_geometry(sc, text)
     return sc
+
+
+def _apply_gis(sc: Scenario) -> None:
+    """Add the ``[gis]`` layers' buildings and safe zones to the scenario
+    (buildings stand on the ground at their lowest corner)."""
+    from floodcrowd._floodcrowd import ground_heights
+    from floodcrowd.gis import read_polygons
+
+    g = sc.gis
+    base = sc._source.parent if sc._source else Path.cwd()
+    hf = sc.heightfield()
+
+    def ground(ring) -> float:
+        if hf is None:
+            return float(sc.domain.min[2])
+        h = np.asarray(hf["heights"], dtype=np.float32).reshape(hf["ny"], hf["nx"])
+        return float(ground_heights((float(hf["origin"][0]), float(hf["origin"][1])), float(hf["cell"]), h, np.asarray(ring, dtype=float)).min())
+
+    try:
+        if g.buildings:
+            for ring, attrs in read_polygons(base / g.buildings, g.buildings_layer, [g.height_field], g.crs, g.origin, f"gis.buildings = '{g.buildings}'"):
+                height = attrs.get(g.height_field)
+                height = float(height) if height is not None and np.isfinite(float(height)) and float(height) > 0 else g.building_height
+                z0 = ground(ring)
+                sc.buildings.append(BuildingSpec(polygon=ring, z_min=z0 - 1.0, z_max=z0 + height))
+        if g.safe_zones:
+            for k, (ring, attrs) in enumerate(
+                read_polygons(base / g.safe_zones, g.safe_zones_layer, [g.capacity_field, g.name_field], g.crs, g.origin, f"gis.safe_zones = '{g.safe_zones}'")
+            ):
+                cap = attrs.get(g.capacity_field)
+                name = attrs.get(g.name_field)
+                sc.safe_zones.append(
+                    SafeZoneSpec(
+                        polygon=ring, capacity=int(cap) if cap is not None and int(cap) >= 1 else 1_000_000, name=str(name) if name else f"shelter {k}"
+                    )
+                )
+    except ValueError as e:
+        raise ScenarioError(f"{sc._source or '<scenario>'}: {e}", file=str(sc._source) if sc._source else None) from None
 
 
 # --------------------------------------------------------------------- geometry
