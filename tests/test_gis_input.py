@@ -67,9 +67,10 @@ def test_buildings_and_shelters_come_from_their_layers(tmp_path):
     sc = load_scenario(src)
     assert len(sc.buildings) == 2 and len(sc.safe_zones) == 1
     # back in local metres: the corners round-trip through lon/lat to within a millimetre
-    a = np.array(sc.buildings[0].polygon)
+    first, second = sorted(sc.buildings, key=lambda b: min(x for x, _ in b.polygon))
+    a = np.array(first.polygon)
     assert np.allclose(a.min(axis=0), [10, 20], atol=1e-3) and np.allclose(a.max(axis=0), [30, 28], atol=1e-3)
-    assert sc.buildings[0].z_max == pytest.approx(12.5) and sc.buildings[1].z_max == pytest.approx(6.0)  # no height: the default
+    assert first.z_max == pytest.approx(12.5) and second.z_max == pytest.approx(6.0)  # no height: the default
     z = sc.safe_zones[0]
     assert z.name == "school" and z.capacity == 30 and np.allclose(np.array(z.polygon).min(axis=0), [52, 20])
     # the run directory's resolved scenario holds them, without the [gis] table
@@ -77,6 +78,20 @@ def test_buildings_and_shelters_come_from_their_layers(tmp_path):
     assert "gis" not in r and len(r["buildings"]) == 2
     json.dumps(r)
     sc.check_world()  # the core builds the world with them (agents, navigation round the buildings)
+
+
+def test_terraced_houses_merge_and_the_domain_cuts(tmp_path):
+    # two houses sharing a wall (5 m and 9 m high) and one running past the domain's east edge
+    houses = [box(X0 + 12, Y0 + 10, X0 + 17, Y0 + 18), box(X0 + 17, Y0 + 10, X0 + 22, Y0 + 18), box(X0 + 50, Y0 + 10, X0 + 70, Y0 + 18)]
+    _write(tmp_path / "houses.gpkg", houses, {"height": np.array([5.0, 9.0, 7.0])}, "EPSG:32633")
+    src = tmp_path / "town.toml"
+    src.write_text(TOML.format(extra='buildings = "houses.gpkg"'))
+    sc = load_scenario(src)
+    assert len(sc.buildings) == 2
+    terrace, cut = sorted(sc.buildings, key=lambda b: min(x for x, _ in b.polygon))
+    assert Polygon(terrace.polygon).area == pytest.approx(80.0) and terrace.z_max == pytest.approx(9.0)
+    assert max(x for x, _ in cut.polygon) == pytest.approx(60.0) and Polygon(cut.polygon).area == pytest.approx(80.0)
+    sc.check_world()
 
 
 def test_gis_faults_are_named(tmp_path):
@@ -87,4 +102,11 @@ def test_gis_faults_are_named(tmp_path):
     _write(tmp_path / "ll.geojson", [box(15.0, 45.0, 15.001, 45.001)], {"height": np.array([5.0])}, "EPSG:4326")
     src.write_text(TOML.format(extra='buildings = "ll.geojson"').replace('crs = "EPSG:32633"', 'crs = "EPSG:4326"'))
     with pytest.raises(ScenarioError, match="metric CRS"):
+        load_scenario(src)
+    src.write_text(TOML.format(extra='buildings = "ll.geojson"').replace('crs = "EPSG:32633"', 'crs = "EPSG:2263"'))
+    with pytest.raises(ScenarioError, match="in metres"):
+        load_scenario(src)
+    _write(tmp_path / "closed.geojson", [box(X0 + 1, Y0 + 1, X0 + 5, Y0 + 5)], {"capacity": np.array([0])}, "EPSG:32633")
+    src.write_text(TOML.format(extra='safe_zones = "closed.geojson"'))
+    with pytest.raises(ScenarioError, match="capacity ≥ 1"):
         load_scenario(src)

@@ -108,6 +108,9 @@ def read_polygons(path: Path, layer: Optional[str], fields: list[str], crs: Opti
     dst = CRS.from_user_input(crs) if crs else src
     if not dst.is_projected:
         raise ValueError(f"{where}: the layer is in {src.name} (degrees); set gis.crs to a metric CRS, e.g. the UTM zone's EPSG code")
+    unit = dst.axis_info[0]
+    if abs(unit.unit_conversion_factor - 1.0) > 1e-12:
+        raise ValueError(f"{where}: {dst.name} is in {unit.unit_name}; set gis.crs to a CRS in metres")
     to = Transformer.from_crs(src, dst, always_xy=True)
     names = list(meta.get("fields", []))
     geoms = shapely.from_wkb(geometry)

@@ -980,23 +980,50 @@ def _apply_gis(sc: Scenario) -> None:
         h = np.asarray(hf["heights"], dtype=np.float32).reshape(hf["ny"], hf["nx"])
         return float(ground_heights((float(hf["origin"][0]), float(hf["origin"][1])), float(hf["cell"]), h, np.asarray(ring, dtype=float)).min())
 
+    import shapely
+    from shapely.geometry import Polygon, box
+
+    dom = box(sc.domain.min[0], sc.domain.min[1], sc.domain.max[0], sc.domain.max[1])
+
+    def number(v) -> Optional[float]:
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            return None
+        return x if np.isfinite(x) else None
+
     try:
         if g.buildings:
+            # footprints that touch or overlap (terraced houses) become one building, as
+            # tall as its tallest part; what lies outside the domain is cut off
+            parts = []
             for ring, attrs in read_polygons(base / g.buildings, g.buildings_layer, [g.height_field], g.crs, g.origin, f"gis.buildings = '{g.buildings}'"):
-                height = attrs.get(g.height_field)
-                height = float(height) if height is not None and np.isfinite(float(height)) and float(height) > 0 else g.building_height
+                h = number(attrs.get(g.height_field))
+                parts.append((Polygon(ring), h if h is not None and h > 0 else g.building_height))
+            merged = shapely.union_all([p for p, _ in parts]).intersection(dom) if parts else None
+            for m in getattr(merged, "geoms", [merged]) if merged is not None and not merged.is_empty else []:
+                if m.geom_type != "Polygon" or m.area <= 0:
+                    continue
+                height = max(h for p, h in parts if p.intersects(m))
+                ring = [(float(x), float(y)) for x, y in np.asarray(m.exterior.coords)[:-1, :2]]
                 z0 = ground(ring)
                 sc.buildings.append(BuildingSpec(polygon=ring, z_min=z0 - 1.0, z_max=z0 + height))
         if g.safe_zones:
-            for k, (ring, attrs) in enumerate(
-                read_polygons(base / g.safe_zones, g.safe_zones_layer, [g.capacity_field, g.name_field], g.crs, g.origin, f"gis.safe_zones = '{g.safe_zones}'")
-            ):
-                cap = attrs.get(g.capacity_field)
-                name = attrs.get(g.name_field)
-                sc.safe_zones.append(
-                    SafeZoneSpec(
-                        polygon=ring, capacity=int(cap) if cap is not None and int(cap) >= 1 else 1_000_000, name=str(name) if name else f"shelter {k}"
+            layer = read_polygons(
+                base / g.safe_zones, g.safe_zones_layer, [g.capacity_field, g.name_field], g.crs, g.origin, f"gis.safe_zones = '{g.safe_zones}'"
+            )
+            for k, (ring, attrs) in enumerate(layer):
+                cap, name = number(attrs.get(g.capacity_field)), attrs.get(g.name_field)
+                if cap is not None and cap < 1:
+                    raise ValueError(
+                        f"gis.safe_zones = '{g.safe_zones}': feature {k} has {g.capacity_field} = {cap}; a capacity ≥ 1 person (leave it empty for no limit)"
                     )
+                zone = Polygon(ring).intersection(dom)
+                if zone.is_empty or zone.geom_type != "Polygon":
+                    raise ValueError(f"gis.safe_zones = '{g.safe_zones}': feature {k} lies outside the domain (or is cut in pieces by its edge)")
+                ring = [(float(x), float(y)) for x, y in np.asarray(zone.exterior.coords)[:-1, :2]]
+                sc.safe_zones.append(
+                    SafeZoneSpec(polygon=ring, capacity=int(cap) if cap is not None else 1_000_000, name=str(name) if name else f"shelter {k}")
                 )
     except ValueError as e:
         raise ScenarioError(f"{sc._source or '<scenario>'}: {e}", file=str(sc._source) if sc._source else None) from None

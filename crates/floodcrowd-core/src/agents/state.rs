@@ -370,7 +370,7 @@ impl Agents {
         let s = self.pos[i].truncate();
         let found = match find_corridor(mesh, s, g, filter) {
             // standing in an impassable polygon: it may still leave it
-            Err(crate::nav::astar::PathError::StartImpassable) => mesh.locate(s).and_then(|p| {
+            Err(crate::nav::astar::PathError::StartImpassable) => mesh.start_polygon(s).and_then(|p| {
                 let mut f = filter.clone();
                 f.passable[p] = true;
                 find_corridor(mesh, s, g, &f).ok()

@@ -199,6 +199,13 @@ fn merge_convex(vertices: &[DVec2], triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, V
     (polys, tri_poly)
 }
 
+/// A `geo` polygon of an outer ring and holes [m].
+fn geo_polygon(outer: &[DVec2], holes: &[Vec<DVec2>]) -> geo::Polygon<f64> {
+    use geo::{Coord, LineString};
+    let ls = |r: &[DVec2]| LineString::new(r.iter().chain(r.first()).map(|p| Coord { x: p.x, y: p.y }).collect());
+    geo::Polygon::new(ls(outer), holes.iter().map(|h| ls(h)).collect())
+}
+
 /// The rings as f64 without a closing point, checked: simple rings, holes
 /// inside the outer ring, no two holes overlapping.
 fn validated(outer: &[Vec2], holes: &[Vec<Vec2>]) -> Result<(Vec<DVec2>, Vec<Vec<DVec2>>), NavMeshError> {
@@ -256,8 +263,6 @@ impl NavMesh {
     /// grows until every edge of the result keeps `radius` (measured).
     /// `radius = 0` is [`NavMesh::from_polygons`].
     pub fn eroded(outer: &[Vec2], holes: &[Vec<Vec2>], radius: f64) -> Result<NavMesh, NavMeshError> {
-        use geo::algorithm::buffer::{BufferStyle, LineJoin};
-        use geo::{Buffer, Coord, LineString, Polygon};
         if !radius.is_finite() || radius < 0.0 {
             return Err(NavMeshError::BadRadius(radius));
         }
@@ -267,9 +272,42 @@ impl NavMesh {
             rings.extend(hs);
             return Self::triangulate(&rings, true, 0.0);
         }
-        let ls = |r: &[DVec2]| LineString::new(r.iter().chain(r.first()).map(|p| Coord { x: p.x, y: p.y }).collect());
-        let area = Polygon::new(ls(&o), hs.iter().map(|h| ls(h)).collect());
-        let step = 30f64.to_radians();
+        let area = geo::MultiPolygon::new(vec![geo_polygon(&o, &hs)]);
+        Self::erode_area(&area, radius)
+    }
+
+    /// The mesh of `outer` minus the union of `holes` (building footprints,
+    /// which may touch or overlap each other and the outer ring: terraced
+    /// houses, a building on the domain's edge), with `geo`'s boolean
+    /// operations, eroded by `radius` [m] as [`NavMesh::eroded`] does (0: not
+    /// eroded). Each ring must still be simple.
+    pub fn from_area(outer: &[Vec2], holes: &[Vec<Vec2>], radius: f64) -> Result<NavMesh, NavMeshError> {
+        use geo::BooleanOps;
+        if !radius.is_finite() || radius < 0.0 {
+            return Err(NavMeshError::BadRadius(radius));
+        }
+        let o = ring_f64(outer);
+        let as32 = |r: &[DVec2]| r.iter().map(|p| p.as_vec2()).collect::<Vec<_>>();
+        if let Some(reason) = ring_problem(&as32(&o)) {
+            return Err(NavMeshError::BadRing { ring: "outer".into(), reason });
+        }
+        let mut blocks = Vec::with_capacity(holes.len());
+        for (i, h) in holes.iter().enumerate() {
+            let h = ring_f64(h);
+            if let Some(reason) = ring_problem(&as32(&h)) {
+                return Err(NavMeshError::BadRing { ring: format!("holes[{i}]"), reason });
+            }
+            blocks.push(geo_polygon(&h, &[]));
+        }
+        let area = geo_polygon(&o, &[]).difference(&geo::MultiPolygon::new(blocks));
+        Self::erode_area(&area, radius)
+    }
+
+    /// `area` eroded by `radius` [m] (0: as it is), triangulated; the clearance
+    /// of the result measured against `area`'s own boundary.
+    fn erode_area(area: &geo::MultiPolygon<f64>, radius: f64) -> Result<NavMesh, NavMeshError> {
+        use geo::algorithm::buffer::{BufferStyle, LineJoin};
+        use geo::{Buffer, LineString};
         let ring = |l: &LineString<f64>| {
             let mut v: Vec<DVec2> = l.coords().map(|c| DVec2::new(c.x, c.y)).collect();
             if v.len() > 1 && v.first() == v.last() {
@@ -277,32 +315,50 @@ impl NavMesh {
             }
             v
         };
+        let rings_of = |mp: &geo::MultiPolygon<f64>| {
+            let mut rings = Vec::new();
+            for p in mp {
+                rings.push(ring(p.exterior()));
+                rings.extend(p.interiors().iter().map(ring));
+            }
+            rings.retain(|r: &Vec<DVec2>| r.len() >= 3);
+            rings
+        };
+        let base = rings_of(area);
+        if base.is_empty() {
+            return Err(NavMeshError::Triangulation("no walkable area".into()));
+        }
+        if radius == 0.0 {
+            return Self::triangulate(&base, true, 0.0);
+        }
         let mut walls: Vec<(DVec2, DVec2)> = Vec::new();
-        for r in std::iter::once(&o).chain(hs.iter()) {
+        for r in &base {
             walls.extend((0..r.len()).map(|i| (r[i], r[(i + 1) % r.len()])));
         }
+        let step = 30f64.to_radians();
         let near = SegmentGrid::new(&walls, (4.0 * radius).max(1.0));
         // the offsetting may merge the chords of neighbouring corners into a longer
         // one that cuts into the circle: measure, and offset further until none does
         let mut offset = radius / (0.5 * step).cos();
         let mut rings = Vec::new();
-        for _ in 0..6 {
-            let eroded = area.buffer_with_style(BufferStyle::new(-offset).line_join(LineJoin::Round(step)));
-            rings.clear();
-            for p in &eroded {
-                rings.push(ring(p.exterior()));
-                rings.extend(p.interiors().iter().map(ring));
-            }
-            rings.retain(|r| r.len() >= 3);
+        let mut kept = false;
+        for _ in 0..12 {
+            rings = rings_of(&area.buffer_with_style(BufferStyle::new(-offset).line_join(LineJoin::Round(step))));
             let closest = rings
                 .iter()
                 .flat_map(|r| (0..r.len()).map(move |i| (r[i], r[(i + 1) % r.len()])))
                 .map(|(a, b)| near.distance(&walls, a, b, 2.0 * radius))
                 .fold(f64::INFINITY, f64::min);
             if closest >= radius * (1.0 - 1e-6) {
+                kept = true;
                 break;
             }
             offset += (radius - closest) * 1.05 + 1e-9;
+        }
+        if !kept {
+            return Err(NavMeshError::Triangulation(format!(
+                "the walkable area eroded by {radius} m still passes closer than that to a wall"
+            )));
         }
         if rings.is_empty() {
             return Err(NavMeshError::ErodedAway(radius));
@@ -561,6 +617,13 @@ impl NavMesh {
             .map(|(k, &(a, b))| (k, closest_on_segment(a, b, p)))
             .min_by(|x, y| (x.1 - p).length_squared().total_cmp(&(y.1 - p).length_squared()))?;
         ((q - p).length() <= max_dist).then_some((self.wall_poly[k] as usize, q))
+    }
+
+    /// The polygon a query from `p` starts in: where `p` lies, or on an
+    /// eroded mesh the one `p` snaps into (within the radius), as
+    /// [`crate::nav::find_corridor`] snaps it.
+    pub fn start_polygon(&self, p: DVec2) -> Option<usize> {
+        self.nearest(p, self.radius * (1.0 + 1e-6) + 1e-9).map(|(t, _)| t)
     }
 
     /// Smallest distance from segment `a-b` to any wall of the walkable area [m]

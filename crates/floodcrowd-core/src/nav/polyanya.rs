@@ -61,14 +61,15 @@ struct Search {
     /// Best path length to each root vertex this query, valid when `root_seen == query`.
     root_g: Vec<f64>,
     root_seen: Vec<u32>,
-    /// Polygons expanded in full view of a root this query: (query, root key).
-    full_seen: Vec<(u32, u32)>,
+    /// Polygons expanded in full view of a root this query: (query, root key,
+    /// the root's path length then [m]).
+    full_seen: Vec<(u32, u32, f64)>,
 }
 
 impl Search {
     fn begin(&mut self, nv: usize, np: usize) {
         if self.root_g.len() != nv || self.full_seen.len() != np || self.query == u32::MAX {
-            *self = Search { root_g: vec![0.0; nv], root_seen: vec![0; nv], full_seen: vec![(0, 0); np], ..Default::default() };
+            *self = Search { root_g: vec![0.0; nv], root_seen: vec![0; nv], full_seen: vec![(0, 0, 0.0); np], ..Default::default() };
         }
         self.query += 1;
         self.nodes.clear();
@@ -252,17 +253,15 @@ fn expand(view: &View, sr: &mut Search, k: u32, n: Node, goal: DVec2, gpoly: usi
         // nearer end, which is a new root if it is a wall corner
         let t = (n.root - e0).dot(e1 - e0) / (len * len).max(1e-300);
         if (-EPS / len..=1.0 + EPS / len).contains(&t) {
-            if sr.full_seen[p] == (sr.query, root_key) {
+            if !first_full_view(sr, p, root_key, n.g) {
                 return;
             }
-            sr.full_seen[p] = (sr.query, root_key);
             return expand_full(view, sr, k, n, n.root, n.root_v, n.g, entry, goal, gpoly);
         }
         let (v, pt) = if t < 0.0 { (v0, e0) } else { (v1, e1) };
         if view.corner(v) {
             let g2 = n.g + leg(view, &sr.nodes, k, pt);
-            if new_root(sr, v, g2) && sr.full_seen[p] != (sr.query, v as u32) {
-                sr.full_seen[p] = (sr.query, v as u32);
+            if new_root(sr, v, g2) && first_full_view(sr, p, v as u32, g2) {
                 expand_full(view, sr, k, n, pt, v as u32, g2, entry, goal, gpoly);
             }
         }
@@ -352,6 +351,17 @@ fn expand(view: &View, sr: &mut Search, k: u32, n: Node, goal: DVec2, gpoly: usi
             }
         }
     }
+}
+
+/// Is this the first full view of polygon `p` from root `key` this query, or
+/// one by a shorter path (`g` [m])? Records it.
+fn first_full_view(sr: &mut Search, p: usize, key: u32, g: f64) -> bool {
+    let (q, k, g0) = sr.full_seen[p];
+    if q == sr.query && k == key && g >= g0 - EPS {
+        return false;
+    }
+    sr.full_seen[p] = (sr.query, key, g);
+    true
 }
 
 /// Root-level pruning: is `g` [m] no longer than the best path to vertex `v` so far?

@@ -1003,7 +1003,12 @@ fn build_agents(
             (outer, holes)
         }
     };
-    let mesh = NavMesh::from_polygons(&outer, &holes).map_err(|e| FloodcrowdError::Geometry {
+    // an explicit [navigation] area is taken as given (its holes inside its outer ring,
+    // apart); the default one is the domain's footprint minus the buildings, which may
+    // touch each other or the domain's edge (terraced houses, GIS footprints)
+    let derived = config.navigation.is_none();
+    let build = |r: f64| if derived { NavMesh::from_area(&outer, &holes, r) } else { NavMesh::eroded(&outer, &holes, r) };
+    let mesh = build(0.0).map_err(|e| FloodcrowdError::Geometry {
         field: if config.navigation.is_some() { "navigation".into() } else { "buildings (as holes of the walkable area)".into() },
         reason: e.to_string(),
     })?;
@@ -1043,7 +1048,7 @@ fn build_agents(
         let k = match class_of.iter().find(|c| c.0 == r) {
             Some(&(_, k)) => k,
             None => {
-                let k = match NavMesh::eroded(&outer, &holes, r) {
+                let k = match build(r) {
                     Ok(m) => {
                         meshes.push(m);
                         meshes.len() as u32 - 1

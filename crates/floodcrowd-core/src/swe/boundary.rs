@@ -73,12 +73,20 @@ impl Default for Boundaries {
 
 /// The ghost state beyond a boundary face, in the face's frame, from the
 /// inside face state `(h, z, un, ut)` (`un` pointing out of the domain), at
-/// time `t` [s].
-pub fn ghost(bc: &SideBc, h: f64, z: f64, un: f64, ut: f64, t: f64) -> (f64, f64, f64, f64) {
+/// time `t` [s], gravity `g` [m/s²].
+pub fn ghost(bc: &SideBc, h: f64, z: f64, un: f64, ut: f64, t: f64, g: f64) -> (f64, f64, f64, f64) {
     match bc {
         SideBc::Wall => (h, z, -un, ut),
         SideBc::Outflow => (h, z, un, ut),
-        SideBc::Level { level } => ((level.at(t) - z).max(0.0), z, un, ut),
+        SideBc::Level { level } => {
+            // the surface held, the velocity from the outgoing Riemann invariant
+            // un + 2c (Toro 2001 §9.2.2), an inflow no faster than critical:
+            // both characteristics would enter, and only the level is given
+            let hg = (level.at(t) - z).max(0.0);
+            let (ci, cg) = ((g * h).sqrt(), (g * hg).sqrt());
+            let ug = (un + 2.0 * ci - 2.0 * cg).max(-cg);
+            (hg, z, ug, ut)
+        }
         // inflow faces take their flux from `inflow_flux`; as a ghost, still water
         SideBc::Inflow { .. } => (h, z, 0.0, ut),
     }

@@ -99,7 +99,7 @@ impl ShallowWater {
                 if let SideBc::Inflow { .. } = hi.0 {
                     return boundary::inflow_flux(hi.1, s.h, -1.0, g);
                 }
-                let (h, z, un, ut) = boundary::ghost(hi.0, s.h, s.z, s.un, s.ut, t);
+                let (h, z, un, ut) = boundary::ghost(hi.0, s.h, s.z, s.un, s.ut, t, g);
                 face_flux(s, Side { h, z, un, ut }, g)
             }
             (None, Some(r)) => {
@@ -107,7 +107,7 @@ impl ShallowWater {
                 if let SideBc::Inflow { .. } = lo.0 {
                     return boundary::inflow_flux(lo.1, s.h, 1.0, g);
                 }
-                let (h, z, un, ut) = boundary::ghost(lo.0, s.h, s.z, -s.un, s.ut, t);
+                let (h, z, un, ut) = boundary::ghost(lo.0, s.h, s.z, -s.un, s.ut, t, g);
                 face_flux(Side { h, z, un: -un, ut }, s, g)
             }
             (None, None) => NONE,

@@ -191,6 +191,30 @@ impl ShallowWater {
                 ((self.hu[k] / h).abs() + c) * inv + ((self.hv[k] / h).abs() + c) * inv
             })
             .reduce(|| 0.0, f64::max);
+        // a side held at a level: the wave it sends into its edge cells
+        let (nx, ny) = (self.nx, self.ny);
+        let b = &self.boundaries;
+        let level_rate = |bc: &SideBc, cells: &mut dyn Iterator<Item = usize>| -> f64 {
+            match bc {
+                SideBc::Level { level } => {
+                    let eta = level.at(self.time);
+                    cells
+                        .filter(|&k| !self.blocked[k])
+                        .map(|k| {
+                            let c = (g * (eta - self.bed[k]).max(0.0)).sqrt();
+                            let u = if self.h[k] > dry { (self.hu[k].abs() + self.hv[k].abs()) / self.h[k] } else { 0.0 };
+                            2.0 * (u + 2.0 * c) * inv
+                        })
+                        .fold(0.0, f64::max)
+                }
+                _ => 0.0,
+            }
+        };
+        let rate = rate
+            .max(level_rate(&b.west, &mut (0..ny).map(|j| j * nx)))
+            .max(level_rate(&b.east, &mut (0..ny).map(|j| j * nx + nx - 1)))
+            .max(level_rate(&b.south, &mut (0..nx)))
+            .max(level_rate(&b.north, &mut (0..nx).map(|i| (ny - 1) * nx + i)));
         let rate = self.inflow_unit_discharge(self.time).iter().fold(rate, |r, &q| {
             if q > 0.0 {
                 let hc = (q * q / g).cbrt();

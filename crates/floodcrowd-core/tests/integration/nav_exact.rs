@@ -264,3 +264,22 @@ fn costs_send_the_taut_path_round_the_other_side() {
     let south = 2.0 * ((7.0f64).powi(2) + 2.2f64.powi(2)).sqrt() + 4.0;
     assert!((c.cost - south).abs() < 1e-9, "{} vs {south}", c.cost);
 }
+
+#[test]
+fn buildings_may_touch_each_other_and_the_edge_of_the_area() {
+    // terraced houses sharing a wall, and one on the area's east edge
+    let sq = |x0: f32, y0: f32, x1: f32, y1: f32| vec![Vec2::new(x0, y0), Vec2::new(x1, y0), Vec2::new(x1, y1), Vec2::new(x0, y1)];
+    let outer = sq(0.0, 0.0, 30.0, 20.0);
+    let houses = [sq(5.0, 5.0, 10.0, 12.0), sq(10.0, 5.0, 15.0, 12.0), sq(25.0, 8.0, 30.0, 14.0)];
+    assert!(NavMesh::from_polygons(&outer, &houses).is_err(), "the strict builder refuses touching holes");
+    for r in [0.0, 0.25] {
+        let mesh = NavMesh::from_area(&outer, &houses, r).unwrap();
+        let f = QueryFilter::uniform(mesh.len());
+        // around the terrace, not through its shared wall
+        let c = find_corridor(&mesh, DVec2::new(2.0, 8.5), DVec2::new(20.0, 8.5), &f).unwrap();
+        let pts = smooth(Method::Funnel, &c, 0.0);
+        assert!(!c.partial && length(&pts) > 18.0 + 2.0, "r = {r}: {} m", length(&pts));
+        assert!(pts.iter().all(|p| !(5.0..15.0).contains(&p.x) || !(5.0..12.0).contains(&p.y)));
+        assert!(mesh.locate(DVec2::new(27.0, 11.0)).is_none(), "the edge house is not walkable");
+    }
+}

@@ -120,3 +120,20 @@ fn a_run_is_the_same_on_one_thread_and_on_two() {
     };
     assert!(run(1) == run(2));
 }
+
+#[test]
+fn a_level_side_floods_a_dry_channel_without_overshoot() {
+    // west side held at 1 m over a dry bed: the step follows the wave the side
+    // sends in, so no cell ever exceeds the level
+    let mut w = channel(100, 3, 1.0, true);
+    w.boundaries.west = SideBc::Level { level: Hydrograph(vec![(0.0, 1.0)]) };
+    w.advance_to(10.0);
+    let hmax = w.h.iter().cloned().fold(0.0, f64::max);
+    assert!(hmax <= 1.0 + 1e-9, "deepest {hmax} m under a 1 m level");
+    let b = w.budget;
+    assert!(b.clipped < 1e-9 * b.boundary_in.max(1.0), "{b:?}");
+    assert!((w.volume() - (b.boundary_in - b.boundary_out + b.clipped)).abs() < 1e-9 * b.boundary_in);
+    // a level held at the boundary passes at most the critical discharge of that depth, √g h^{3/2}
+    let q = w.hu[100] + 0.0;
+    assert!(q > 0.5 && q <= (9.81f64).sqrt() * 1.0 + 1e-6, "unit discharge {q} m²/s through the level side");
+}

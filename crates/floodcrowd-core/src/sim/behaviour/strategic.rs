@@ -29,8 +29,10 @@ impl World {
                 if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 {
                     continue;
                 }
-                let (mk, fi) = self.agent_route(i);
-                let mesh = &self.meshes[mk];
+                // on the area's own mesh: every path, planned on any mesh, lies in it
+                let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
+                let mesh = &self.meshes[0];
+                let fi = routes[0].for_agent(&self.agents, i, mesh.start_polygon(self.agents.pos[i].truncate()));
                 let path = &self.agents.path[i];
                 let k0 = self.agents.next[i].max(1);
                 let blocked = (k0..path.len())

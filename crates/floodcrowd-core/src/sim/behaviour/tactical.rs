@@ -15,7 +15,7 @@ impl World {
         let k = crate::sim::usable_mesh(&self.meshes, &self.agent_mesh, &self.agents, i);
         let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
         let mesh = &self.meshes[k];
-        (k, routes[k].for_agent(&self.agents, i, mesh.locate(self.agents.pos[i].truncate())))
+        (k, routes[k].for_agent(&self.agents, i, mesh.start_polygon(self.agents.pos[i].truncate())))
     }
 
     /// Plan agent `i`'s path to its goal on its mesh (tactical layer); when its
@@ -24,7 +24,7 @@ impl World {
         let (k, fi) = self.agent_route(i);
         if !self.agents.plan(i, &self.meshes[k], &fi, self.method) && k != 0 {
             let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
-            let fi = routes[0].for_agent(&self.agents, i, self.meshes[0].locate(self.agents.pos[i].truncate()));
+            let fi = routes[0].for_agent(&self.agents, i, self.meshes[0].start_polygon(self.agents.pos[i].truncate()));
             self.agents.plan(i, &self.meshes[0], &fi, self.method);
         }
     }
