@@ -48,7 +48,24 @@ def test_bad_grids_are_refused(tmp_path):
 def test_a_runs_hazard_maps_export_as_geotiffs(tmp_path):
     run = tmp_path / "run"
     cli = [sys.executable, "-m", "floodcrowd.cli"]
-    res = subprocess.run([*cli, "run", str(ROOT / "scenarios" / "dam_break.toml"), "-o", str(run), "--duration", "0.04", "-q"], capture_output=True, text=True)
+    res = subprocess.run(
+        [
+            *cli,
+            "run",
+            str(ROOT / "scenarios" / "dam_break.toml"),
+            "-o",
+            str(run),
+            "--duration",
+            "0.3",
+            "--set",
+            "hazard.interval=0.05",
+            "--set",
+            "hazard.cell=0.05",
+            "-q",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0, res.stderr
     res = subprocess.run([*cli, "export", str(run), "--geotiff", "--epsg", "32633", "--offset", "400000", "5600000"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
@@ -61,6 +78,15 @@ def test_a_runs_hazard_maps_export_as_geotiffs(tmp_path):
         assert np.allclose(r.read(1)[::-1], depth.astype(np.float32))
     for name in ("max_speed_m_s.tif", "max_hazard_rating.tif"):
         assert (run / "geotiff" / name).stat().st_size > 0
+    # arrival time: the column's cells at the first refresh, the surge's later and in order along x
+    with rasterio.open(run / "geotiff" / "arrival_time_s.tif") as r:
+        t = r.read(1)[::-1]
+        assert r.crs.to_epsg() == 32633
+    row = t[t.shape[0] // 2]
+    wet = np.isfinite(row)
+    assert wet[0] and row[0] == np.nanmin(t)  # under the column from the start
+    assert np.all(np.diff(row[wet]) >= 0)  # the surge reaches cells farther out later
+    assert np.nanmax(t) <= 0.3 + 1e-9 and (~wet).any()  # not all the floor within 0.3 s
     # a run without water says so
     dry = tmp_path / "dry"
     subprocess.run([*cli, "run", str(ROOT / "scenarios" / "bottleneck.toml"), "-o", str(dry), "--duration", "0.1", "-q"], capture_output=True, text=True)
