@@ -290,6 +290,8 @@ pub struct Agents {
     /// When it sets off [s] (warning plus pre-movement, issue 16); the water
     /// at its feet (≥ `wet_depth`) sets it off earlier.
     pub departure: Vec<f64>,
+    /// The navigation mesh (the world's index) its current path was planned on.
+    pub path_mesh: Vec<u32>,
     /// The last whirlpool it perceived: (spiral centre (x, y) [m], radius of the
     /// area [m], time it was last perceived [s]).
     pub whirlpool_seen: Vec<Option<(DVec2, f64, f64)>>,
@@ -350,6 +352,7 @@ impl Agents {
         self.last_offpath_plan.push(f64::NEG_INFINITY);
         self.reacting.push(0);
         self.departure.push(spec.departure);
+        self.path_mesh.push(0);
         self.whirlpool_seen.push(None);
         self.drop_seen.push(None);
     }

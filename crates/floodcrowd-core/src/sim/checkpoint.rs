@@ -21,7 +21,7 @@ use crate::sph::WaterParticles;
 use serde::{Deserialize, Serialize};
 
 /// Format version: a checkpoint of another version is refused.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
 
 #[derive(Serialize, Deserialize)]
 struct Snapshot {

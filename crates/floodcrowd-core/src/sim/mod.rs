@@ -1064,8 +1064,10 @@ fn build_agents(
     let filters: Vec<QueryFilter> = meshes.iter().map(|m| QueryFilter::uniform(m.len())).collect();
     for i in 0..agents.len() {
         let k = usable_mesh(&meshes, &agent_mesh, &agents, i);
+        agents.path_mesh[i] = k as u32;
         if !agents.plan(i, &meshes[k], &filters[k], method) && k != 0 {
             agents.plan(i, &meshes[0], &filters[0], method);
+            agents.path_mesh[i] = 0;
         }
     }
     Ok((agents, meshes, agent_mesh, walls))

@@ -70,8 +70,17 @@ impl World {
             if let Some(k) = self.agents.target[i] {
                 let others = heading_to[k] - 1;
                 let room = self.safe_zones[k].occupants + others < self.safe_zones[k].capacity;
-                let reachable =
-                    room && matches!(crate::nav::find_corridor(mesh, self.agents.pos[i].truncate(), points[k], &fi), Ok(c) if !c.partial);
+                // still reachable on the mesh its path was planned on (a body that had to
+                // fall back to the area's own mesh keeps its target when back on its own)
+                let pm = self.agents.path_mesh[i] as usize;
+                let keep_f = if pm == mk {
+                    None
+                } else {
+                    let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
+                    Some(routes[pm].for_agent(&self.agents, i, self.meshes[pm].start_polygon(self.agents.pos[i].truncate())))
+                };
+                let reachable = room
+                    && matches!(crate::nav::find_corridor(&self.meshes[pm], self.agents.pos[i].truncate(), points[k], keep_f.as_ref().unwrap_or(&fi)), Ok(c) if !c.partial);
                 if room && reachable {
                     continue;
                 }

@@ -22,10 +22,12 @@ impl World {
     /// class mesh has no way there, on the walkable area itself.
     pub(in crate::sim) fn replan(&mut self, i: usize) {
         let (k, fi) = self.agent_route(i);
+        self.agents.path_mesh[i] = k as u32;
         if !self.agents.plan(i, &self.meshes[k], &fi, self.method) && k != 0 {
             let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
             let fi = routes[0].for_agent(&self.agents, i, self.meshes[0].start_polygon(self.agents.pos[i].truncate()));
             self.agents.plan(i, &self.meshes[0], &fi, self.method);
+            self.agents.path_mesh[i] = 0;
         }
     }
 
