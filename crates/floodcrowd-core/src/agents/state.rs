@@ -382,7 +382,7 @@ impl Agents {
         };
         match found {
             Some(c) => {
-                let pts = smooth(method, &c, (self.radius[i] - mesh.radius).max(0.0));
+                let pts = smooth(method, &c, mesh.portal_shrink(self.radius[i]));
                 self.path[i] = pts;
                 self.next[i] = 1.min(self.path[i].len().saturating_sub(1));
                 true

@@ -124,9 +124,8 @@ fn locate_both(mesh: &NavMesh, start: DVec2, goal: DVec2) -> Result<(usize, usiz
 /// more than the radius is moved to the closest point of the mesh (a body
 /// standing closer to a wall than its radius); farther off is an error.
 pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFilter) -> Result<Corridor, PathError> {
-    let snap = mesh.radius * (1.0 + 1e-6) + 1e-9;
-    let (s, start) = mesh.nearest(start, snap).ok_or(PathError::StartOutside(start.x, start.y))?;
-    let (g, goal) = mesh.nearest(goal, snap).ok_or(PathError::GoalOutside(goal.x, goal.y))?;
+    let (s, start) = mesh.snapped(start).ok_or(PathError::StartOutside(start.x, start.y))?;
+    let (g, goal) = mesh.snapped(goal).ok_or(PathError::GoalOutside(goal.x, goal.y))?;
     if !filter.passable[s] {
         return Err(PathError::StartImpassable);
     }

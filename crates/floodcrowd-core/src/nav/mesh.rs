@@ -623,7 +623,20 @@ impl NavMesh {
     /// eroded mesh the one `p` snaps into (within the radius), as
     /// [`crate::nav::find_corridor`] snaps it.
     pub fn start_polygon(&self, p: DVec2) -> Option<usize> {
-        self.nearest(p, self.radius * (1.0 + 1e-6) + 1e-9).map(|(t, _)| t)
+        self.snapped(p).map(|(t, _)| t)
+    }
+
+    /// `p` on the mesh and its polygon: `p` itself, or on an eroded mesh the
+    /// closest point of the mesh when `p` is off it by no more than the radius
+    /// (a body standing closer to a wall than its radius).
+    pub fn snapped(&self, p: DVec2) -> Option<(usize, DVec2)> {
+        self.nearest(p, self.radius * (1.0 + 1e-6) + 1e-9)
+    }
+
+    /// How far a path method still shrinks each portal for a body of `radius`
+    /// [m] on this mesh: what the radius exceeds the erosion by.
+    pub fn portal_shrink(&self, radius: f64) -> f64 {
+        (radius - self.radius).max(0.0)
     }
 
     /// Smallest distance from segment `a-b` to any wall of the walkable area [m]

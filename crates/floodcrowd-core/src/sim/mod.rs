@@ -1090,7 +1090,7 @@ pub fn body_class_radius(radius: f64, bin: f64) -> f64 {
 pub(crate) fn usable_mesh(meshes: &[NavMesh], agent_mesh: &[u32], agents: &Agents, i: usize) -> usize {
     let k = agent_mesh[i] as usize;
     let m = &meshes[k];
-    if k == 0 || m.nearest(agents.pos[i].truncate(), m.radius * (1.0 + 1e-6) + 1e-9).is_some() {
+    if k == 0 || m.snapped(agents.pos[i].truncate()).is_some() {
         k
     } else {
         0
