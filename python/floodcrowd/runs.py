@@ -19,6 +19,14 @@ Layout (the run directory is the contract: report, export, view and --resume rea
       water/frame_00000.npz    one file per output frame: positions [(N,3) f32],
                                speed [(N,) f16] [m/s], ids [(N,) u32], time [s]
       water/index.json         frame number -> time [s], particle count
+      flood/grid.npz           [water] model = "swe": the shallow-water grid: origin
+                               (x, y) [m], cell [m], bed [(ny,nx) f32] [m], blocked
+                               [(ny,nx) bool] (buildings)
+      flood/frame_00000.npz    one file per output frame (instead of water/): depth
+                               [(ny,nx) f32] [m], u, v [(ny,nx) f16] [m/s], time [s]
+                               (the flood's own clock, at most one of its steps
+                               ahead of the people's)
+      flood/index.json         frame number -> time [s], wet cells, volume [m³]
       agents.parts/, events.parts/
                                while the run goes on: one Parquet file per block of
                                `run.block_frames` frames (and the events of that
@@ -87,13 +95,16 @@ class RunRecorder:
         self.dir = Path(run_dir)
         self.sim = sim
         water = sim.scenario.water
-        self.has_water = water is not None and bool(water.blocks or water.emitters or water.inlets)
+        self.is_swe = sim.scenario.is_swe
+        self.has_water = self.is_swe or (water is not None and bool(water.blocks or water.emitters or water.inlets))
         from floodcrowd.quality import Audit, bounds
 
-        self.audit = Audit(bounds(sim.scenario, sim.config)) if self.has_water else None
+        # the particle audit (spray, speed, surface) has no meaning on the shallow water
+        self.audit = Audit(bounds(sim.scenario, sim.config)) if self.has_water and not self.is_swe else None
+        self.water_dir = self.dir / ("flood" if self.is_swe else "water")
         self.dir.mkdir(parents=True, exist_ok=True)
         if self.has_water:
-            (self.dir / "water").mkdir(exist_ok=True)
+            self.water_dir.mkdir(exist_ok=True)
         self.index: list[dict] = []
         self.agent_rows: list[dict] = []  # the frames of the block being filled
         self.block_frames = int(sim.scenario.run.block_frames)
@@ -117,6 +128,7 @@ class RunRecorder:
             "scenario_file": str(sim.scenario._source) if sim.scenario._source else None,
             "seed": sim.scenario.run.seed,
             "threads": sim.world.threads,
+            "water_model": "swe" if self.is_swe else "sph",
             "solver": sim.scenario.water_or_default.solver,
             "eos": sim.scenario.water_or_default.eos,
             "water_params": json.loads(sim.world.water_params_json()),
@@ -220,12 +232,13 @@ class RunRecorder:
                 f.unlink()
         self.hazard_time = ck.get("hazard_time")
         if self.has_water:
-            self.index = [e for e in json.loads((self.dir / "water" / "index.json").read_text()) if e["frame"] <= k]
-            for f in (self.dir / "water").glob("frame_*.npz"):
+            self.index = [e for e in json.loads((self.water_dir / "index.json").read_text()) if e["frame"] <= k]
+            for f in self.water_dir.glob("frame_*.npz"):
                 if int(f.stem.split("_")[1]) > k:
                     f.unlink()
-            _write_json(self.dir / "water" / "index.json", self.index)
-            self.audit.set_state(ck["audit"])
+            _write_json(self.water_dir / "index.json", self.index)
+            if self.audit is not None:
+                self.audit.set_state(ck["audit"])
         if (self.dir / "checkpoint_hazard.npz").exists():
             with np.load(self.dir / "checkpoint_hazard.npz") as z:
                 self.hazard = {n: z[n] for n in z.files}
@@ -249,6 +262,9 @@ class RunRecorder:
         _write_json(self.dir / "metadata.json", self.meta)
 
     def _water_frame(self, w, k: int) -> None:
+        if self.is_swe:
+            self._flood_frame(w, k)
+            return
         vel = w.velocities()
         np.savez(
             self.dir / "water" / f"frame_{k:05d}.npz",
@@ -262,12 +278,27 @@ class RunRecorder:
         _write_json(self.dir / "water" / "index.json", self.index)
         self._hazard(w)
 
-    def _hazard(self, w) -> None:
+    def _flood_frame(self, w, k: int) -> None:
+        """One frame of the shallow-water flood (flood/, see the module docs)."""
+        st = w.swe_state()
+        if not (self.water_dir / "grid.npz").exists():
+            np.savez_compressed(
+                self.water_dir / "grid.npz", origin=np.array(st["origin"]), cell=np.float64(st["cell"]), bed=st["bed"], blocked=st["blocked"]
+            )
+        tmp = self.water_dir / f"frame_{k:05d}.tmp.npz"
+        np.savez_compressed(tmp, depth=st["depth"], u=st["u"].astype(np.float16), v=st["v"].astype(np.float16), time=np.float64(st["time"]))
+        os.replace(tmp, self.water_dir / f"frame_{k:05d}.npz")
+        wet = int((st["depth"] >= float(self.sim.scenario.agent_model.wet_depth)).sum())
+        self.index.append({"frame": k, "time": st["time"], "wet_cells": wet, "volume_m3": st["budget"]["volume"]})
+        _write_json(self.water_dir / "index.json", self.index)
+        self._hazard(w, float(st["cell"]))
+
+    def _hazard(self, w, cell: Optional[float] = None) -> None:
         """Fold one frame into the per-cell maxima of depth, speed and HR (the
         core's flood map: the agents' depth definition, the scenario's land use)."""
         if self.hazard is None:
             dom = self.sim.scenario.domain
-            cell = 2.0 * float(self.sim.scenario.water_or_default.spacing)
+            cell = cell if cell is not None else 2.0 * float(self.sim.scenario.water_or_default.spacing)
             m = w.flood_map(cell)
             z = np.zeros(m["depth"].shape)
             self.hazard = {"origin": np.array(dom.min[:2]), "cell": cell, "max_depth": z.copy(), "max_speed": z.copy(), "max_hr": z.copy()}
@@ -579,6 +610,25 @@ class Run:
             return None
         with np.load(p) as z:
             return {k: z[k] for k in z.files}
+
+    def flood_grid(self) -> Optional[dict]:
+        """The shallow-water grid of a ``model = "swe"`` run (origin [m], cell
+        [m], bed [(ny,nx)] [m], blocked [(ny,nx) bool]), or None."""
+        p = self.dir / "flood" / "grid.npz"
+        if not p.exists():
+            return None
+        with np.load(p) as z:
+            return {k: z[k] for k in z.files}
+
+    def flood_frames(self):
+        """Iterate ``(time [s], depth [(ny,nx) f32] [m], u, v [(ny,nx) f16] [m/s])``
+        over the frames of a ``model = "swe"`` run."""
+        p = self.dir / "flood" / "index.json"
+        if not p.exists():
+            return
+        for e in json.loads(p.read_text()):
+            with np.load(self.dir / "flood" / f"frame_{e['frame']:05d}.npz") as z:
+                yield float(z["time"]), z["depth"], z["u"], z["v"]
 
     def water_frames(self):
         """Iterate ``(time [s], positions [(N,3) f32], speed [(N,) f16], ids)``."""

@@ -259,15 +259,80 @@ class SinkSpec(_Model):
 
 
 class _WaterSources(_Model):
-    """The lists of ``[water]`` (blocks, emitters, sinks, inlets, outlets); its
-    parameters are declared in the core (``WaterParams``) and added by
-    :func:`_declared_model`."""
+    """The lists of ``[water]`` (blocks, emitters, sinks, inlets, outlets) and
+    its model; its parameters are declared in the core (``WaterParams``) and
+    added by :func:`_declared_model`."""
 
+    model: Literal["sph", "swe"] = Field(
+        default="sph",
+        description="'sph': 3D SPH, two-way with the bodies (the street); 'swe': the 2D shallow-water flood of [swe], one-way (the town)",
+    )
     blocks: list[BlockSpec] = []
     emitters: list[EmitterSpec] = []
     sinks: list[SinkSpec] = []
     inlets: list[InletSpec] = []
     outlets: list[OutletSpec] = []
+
+
+Series = list[tuple[float, float]]
+
+
+class SideSpec(_Model):
+    """``[swe.west]``, ``[swe.east]``, ``[swe.south]``, ``[swe.north]``: one side
+    of the shallow-water grid: ``wall`` (reflecting), ``outflow`` (free),
+    ``inflow`` (``discharge`` [[t [s], Q [m³/s]], …] spread over the side's open
+    cells) or ``level`` (``level`` [[t [s], surface [m]], …])."""
+
+    kind: Literal["wall", "outflow", "inflow", "level"] = "wall"
+    discharge: Optional[Series] = Field(default=None, description="inflow: [[time [s], discharge [m³/s]], …], linear between")
+    level: Optional[Series] = Field(default=None, description="level: [[time [s], water surface [m]], …], linear between")
+
+    _fin = field_validator("discharge", "level")(lambda cls, v: _finite(v))
+
+    @model_validator(mode="after")
+    def _needs(self):
+        need = {"inflow": "discharge", "level": "level"}.get(self.kind)
+        for f in ("discharge", "level"):
+            if f == need and not getattr(self, f):
+                raise ValueError(f"a side of kind '{self.kind}' needs '{f}' = [[time [s], value], …]")
+            if f != need and getattr(self, f) is not None:
+                raise ValueError(f"'{f}' belongs to a side of kind '{'inflow' if f == 'discharge' else 'level'}', not '{self.kind}'")
+        series = getattr(self, need) if need else None
+        if series:
+            if any(b[0] <= a[0] for a, b in zip(series, series[1:])):
+                raise ValueError(f"'{need}' must be in increasing time")
+            if need == "discharge" and any(q < 0 for _, q in series):
+                raise ValueError("'discharge' must be ≥ 0 [m³/s] (an inflow)")
+        return self
+
+    def core(self) -> dict:
+        """The side as the core's ``SideBc``."""
+        out: dict = {"kind": self.kind}
+        if self.kind in ("inflow", "level"):
+            key = "discharge" if self.kind == "inflow" else "level"
+            out[key] = [list(p) for p in getattr(self, key)]
+        return out
+
+
+class _SweSources(_Model):
+    """The sides and the rain of ``[swe]``; its parameters are declared in the
+    core (``SweParams``) and added by :func:`_declared_model`."""
+
+    west: SideSpec = SideSpec()
+    east: SideSpec = SideSpec()
+    south: SideSpec = SideSpec()
+    north: SideSpec = SideSpec()
+    rain: Series = Field(default=[], description="rainfall [[time [s], intensity [mm/h]], …] over the open cells")
+
+    _fin = field_validator("rain")(lambda cls, v: _finite(v))
+
+    @model_validator(mode="after")
+    def _rain(self):
+        if any(r < 0 for _, r in self.rain):
+            raise ValueError("'rain' must be ≥ 0 [mm/h]")
+        if any(b[0] <= a[0] for a, b in zip(self.rain, self.rain[1:])):
+            raise ValueError("'rain' must be in increasing time")
+        return self
 
 
 class Dist(_Model):
@@ -466,6 +531,15 @@ AgentModelSpec = _declared_model(
     response; see docs/agents.md).""",
 )
 
+SweSpec = _declared_model(
+    "swe",
+    "SweSpec",
+    """``[swe]``: the 2D shallow-water flood of ``[water] model = "swe"`` (issue 16):
+    the solver's parameters, declared in the core (``SweParams``), the four
+    sides and the rain.""",
+    base=_SweSources,
+)
+
 HazardSpec = _declared_model(
     "hazard", "HazardSpec", """``[hazard]``: map cell and detector thresholds (SPEC §S7 names), declared in the core (``HazardParams``)."""
 )
@@ -556,6 +630,13 @@ class GisSpec(_Model):
     safe_zones_layer: Optional[str] = None
     capacity_field: str = Field(default="capacity", description="attribute with each zone's capacity [people]")
     name_field: str = "name"
+    spawns: Optional[str] = Field(default=None, description="polygon layer file of spawn areas: one [[agents]] group per feature")
+    spawns_layer: Optional[str] = None
+    people_field: str = Field(default="people", description="attribute with the number of people of each spawn area")
+    group: dict = Field(
+        default={},
+        description="the [[agents]] keys every spawn area's group takes (body values, warning_time, premovement, known_zones, …; not spawn or count)",
+    )
 
 
 class NavigationSpec(_Model):
@@ -581,6 +662,26 @@ class Scenario(_Model):
     hazard: HazardSpec = Field(default_factory=lambda: HazardSpec())
     control: Optional["ControlSpec"] = None
     gis: Optional[GisSpec] = None
+    swe: Optional[SweSpec] = None
+
+    @model_validator(mode="after")
+    def _water_model(self):
+        model = self.water.model if self.water is not None else "sph"
+        if self.swe is not None and model != "swe":
+            raise ValueError("[swe] describes a shallow-water flood: set [water] model = \"swe\" to use it (or remove [swe])")
+        if model == "swe":
+            for name in ("emitters", "sinks", "inlets", "outlets"):
+                if getattr(self.water, name):
+                    raise ValueError(
+                        f"water.{name}: not used by water.model = \"swe\"; the shallow-water flood enters and leaves "
+                        "through the [swe] sides (inflow, level, outflow) and the rain"
+                    )
+        return self
+
+    @property
+    def is_swe(self) -> bool:
+        """True when the water is the shallow-water flood."""
+        return self.water is not None and self.water.model == "swe"
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
@@ -646,6 +747,9 @@ class Scenario(_Model):
                 if geo is None:
                     raise _err(self._source, "terrain.cell", None, "a node spacing [m]: the GeoTIFF has no pixel-scale/tie-point tags")
                 origin, cell = geo
+                if self.gis is not None:
+                    # a GeoTIFF DEM in the scenario's CRS, placed as the [gis] layers are
+                    origin = (origin[0] - self.gis.origin[0], origin[1] - self.gis.origin[1])
         ny, nx = h.shape
         return {"origin": list(origin), "cell": cell, "nx": nx, "ny": ny, "heights": h.astype(float).ravel().tolist()}
 
@@ -654,6 +758,14 @@ class Scenario(_Model):
         w = self.water_or_default
         # the declared keys as they are (the core's WaterParams reads the same flat table)
         water = {k: (list(v) if isinstance(v, tuple) else v) for k, v in w.model_dump(exclude=set(_WaterSources.model_fields)).items()}
+        swe = None
+        if self.is_swe:
+            sw = self.swe if self.swe is not None else SweSpec()
+            swe = {
+                "params": sw.model_dump(mode="json", exclude=set(_SweSources.model_fields)),
+                "boundaries": {side: getattr(sw, side).core() for side in ("west", "east", "south", "north")},
+                "rain": [list(p) for p in sw.rain],
+            }
         return {
             "domain": {"bounds": {"min": list(self.domain.min), "max": list(self.domain.max)}, "closed": list(self.domain.closed)},
             "terrain": self.heightfield(),
@@ -673,6 +785,7 @@ class Scenario(_Model):
             "seed": self.run.seed,
             "safe_zones": [{"polygon": [list(p) for p in z.polygon], "capacity": z.capacity, "name": z.name} for z in self.safe_zones],
             "hazard": self.hazard.model_dump(mode="json"),
+            "swe": swe,
         }
 
     def expand_agents(self) -> list[dict]:
@@ -953,6 +1066,10 @@ def _validate(data: dict, overrides: Optional[list[str]], source: Optional[Path]
         data = copy.deepcopy(data)
         for o in overrides:
             apply_override(data, o, source)
+    w = data.get("water") if isinstance(data, dict) else None
+    if isinstance(w, dict) and w.get("model") == "swe" and "spacing" not in w:
+        # the particle spacing is not used by the shallow-water flood
+        data = {**data, "water": {**w, "spacing": 0.1}}
     try:
         sc = Scenario.model_validate(data)
     except ValidationError as e:
@@ -1025,6 +1142,25 @@ def _apply_gis(sc: Scenario) -> None:
                 sc.safe_zones.append(
                     SafeZoneSpec(polygon=ring, capacity=int(cap) if cap is not None else 1_000_000, name=str(name) if name else f"shelter {k}")
                 )
+        if g.spawns:
+            bad = {"spawn", "count", "positions"} & set(g.group)
+            if bad:
+                raise ValueError(f"gis.group: '{sorted(bad)[0]}' comes from each feature of gis.spawns = '{g.spawns}', not from gis.group")
+            layer = read_polygons(base / g.spawns, g.spawns_layer, [g.people_field], g.crs, g.origin, f"gis.spawns = '{g.spawns}'")
+            for k, (ring, attrs) in enumerate(layer):
+                people = number(attrs.get(g.people_field))
+                if people is None or people < 1 or people != int(people):
+                    raise ValueError(f"gis.spawns = '{g.spawns}': feature {k} has {g.people_field} = {attrs.get(g.people_field)}; a whole number ≥ 1 of people")
+                area = Polygon(ring).intersection(dom)
+                if area.is_empty or area.geom_type != "Polygon":
+                    raise ValueError(f"gis.spawns = '{g.spawns}': feature {k} lies outside the domain (or is cut in pieces by its edge)")
+                spawn = [(float(x), float(y)) for x, y in np.asarray(area.exterior.coords)[:-1, :2]]
+                try:
+                    sc.agents.append(AgentGroup.model_validate({**g.group, "spawn": spawn, "count": int(people)}))
+                except ValidationError as e:
+                    first = e.errors()[0]
+                    where = ".".join(str(x) for x in first["loc"])
+                    raise ValueError(f"gis.group.{where}: {first['msg']} (got {first.get('input')!r})") from None
     except ValueError as e:
         raise ScenarioError(f"{sc._source or '<scenario>'}: {e}", file=str(sc._source) if sc._source else None) from None
 
@@ -1107,7 +1243,8 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
 
         feet = [np.asarray(b.polygon, dtype=float) for b in sc.buildings]
         for gi, g in enumerate(sc.agents):
-            pts = g.positions if g.positions is not None else g.spawn
+            # a spawn area may reach into buildings (its people start between them)
+            pts = g.positions if g.positions is not None else []
             for k, q in enumerate(pts):
                 for bi, foot in enumerate(feet):
                     if points_in_ring(foot, np.asarray([q], dtype=float))[0]:

@@ -118,6 +118,17 @@ impl ParamValue for Option<f32> {
     }
 }
 
+impl ParamValue for Option<f64> {
+    const KIND: &'static str = "float";
+    const OPTIONAL: bool = true;
+    fn number(&self) -> Option<f64> {
+        *self
+    }
+    fn toml(&self) -> String {
+        self.map(|v| v.toml()).unwrap_or_default()
+    }
+}
+
 impl ParamValue for glam::Vec3 {
     const KIND: &'static str = "vec3";
     fn finite(&self) -> bool {

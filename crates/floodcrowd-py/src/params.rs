@@ -9,9 +9,9 @@ use pyo3::prelude::*;
 /// parameter tables are made from it.
 #[pyfunction]
 fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDict>>> {
-    use floodcrowd_core::{agents::AgentModel, hazard::HazardParams, sph::WaterParams};
+    use floodcrowd_core::{agents::AgentModel, hazard::HazardParams, sph::WaterParams, swe::SweParams};
     let mut out = Vec::new();
-    for p in WaterParams::schema().into_iter().chain(AgentModel::schema()).chain(HazardParams::schema()) {
+    for p in WaterParams::schema().into_iter().chain(AgentModel::schema()).chain(HazardParams::schema()).chain(SweParams::schema()) {
         let d = pyo3::types::PyDict::new(py);
         d.set_item("table", p.table)?;
         d.set_item("group", p.group)?;

@@ -144,6 +144,36 @@ impl PyWorld {
         Ok(d)
     }
 
+    /// The shallow-water flood of a `[water] model = "swe"` world (None for
+    /// SPH): dict of time [s] (the flood's own clock, at most one of its steps
+    /// ahead of the world's), origin (x, y) [m], cell [m], steps, and
+    /// `[(ny, nx) f32]` grids depth [m], u and v [m/s], bed [m], plus blocked
+    /// `[(ny, nx) bool]` and budget (boundary_in, boundary_out, rain, clipped) [m³].
+    fn swe_state<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(w) = &self.inner.swe else { return Ok(None) };
+        let dry = w.params.dry_depth;
+        let f32s = |v: Vec<f32>| PyArray1::from_vec(py, v).reshape([w.ny, w.nx]);
+        let vel = |q: &[f64]| -> Vec<f32> { (0..w.h.len()).map(|k| if w.h[k] > dry { (q[k] / w.h[k]) as f32 } else { 0.0 }).collect() };
+        let d = PyDict::new(py);
+        d.set_item("time", w.time)?;
+        d.set_item("origin", (w.origin[0], w.origin[1]))?;
+        d.set_item("cell", w.cell)?;
+        d.set_item("steps", w.steps)?;
+        d.set_item("depth", f32s(w.h.iter().map(|&h| h as f32).collect())?)?;
+        d.set_item("u", f32s(vel(&w.hu))?)?;
+        d.set_item("v", f32s(vel(&w.hv))?)?;
+        d.set_item("bed", f32s(w.bed.iter().map(|&b| b as f32).collect())?)?;
+        d.set_item("blocked", PyArray1::from_slice(py, &w.blocked).reshape([w.ny, w.nx])?)?;
+        let b = PyDict::new(py);
+        b.set_item("boundary_in", w.budget.boundary_in)?;
+        b.set_item("boundary_out", w.budget.boundary_out)?;
+        b.set_item("rain", w.budget.rain)?;
+        b.set_item("clipped", w.budget.clipped)?;
+        b.set_item("volume", w.volume())?;
+        d.set_item("budget", b)?;
+        Ok(Some(d))
+    }
+
     /// Hazard rating HR at each agent [-], `[(A,) f64]`.
     fn agent_hazards<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         f64_array(py, &self.inner.agents.hazard)

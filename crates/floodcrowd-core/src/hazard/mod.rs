@@ -145,6 +145,31 @@ impl HazardField {
         (i < self.nx && j < self.ny).then_some(j * self.nx + i)
     }
 
+    /// The flagged cell (`flags[c]`) nearest to `p` whose centre lies within
+    /// `r` [m] of it (the lowest index among equals), looking only at the cells
+    /// of the window round `p`.
+    pub fn nearest_flagged(&self, flags: &[bool], p: Vec2, r: f32) -> Option<usize> {
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        let q = (p - self.origin) / self.cell;
+        let reach = (r / self.cell).ceil() as i64 + 1;
+        let (i0, i1) = ((q.x.floor() as i64 - reach).max(0), (q.x.floor() as i64 + reach).min(nx - 1));
+        let (j0, j1) = ((q.y.floor() as i64 - reach).max(0), (q.y.floor() as i64 + reach).min(ny - 1));
+        let mut best: Option<(usize, f32)> = None;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let c = (j * nx + i) as usize;
+                if !flags[c] {
+                    continue;
+                }
+                let d2 = (self.center(c) - p).length_squared();
+                if d2 <= r * r && best.is_none_or(|(_, b)| d2 < b) {
+                    best = Some((c, d2));
+                }
+            }
+        }
+        best.map(|(c, _)| c)
+    }
+
     /// Compute the fields and flags for particles `pos`, `vel` [m, m/s] of spacing
     /// `spacing` [m], counting those with `keep[k]` (not spray, see
     /// [`column::water_mask`]), over the box `[lo, hi]` (x–y), with the given
@@ -172,6 +197,18 @@ impl HazardField {
         // a cell takes part in the detectors only when its water covers it: at least
         // half a layer (a few particles are not a water column)
         let wet: Vec<bool> = f.depth.iter().map(|&x| x >= 0.5 * spacing).collect();
+        f.detect(&wet, sinks, p)
+    }
+
+    /// The detectors over fields already on the grid (`origin`, `cell`, `nx`,
+    /// `ny`, `count`, `depth`, `velocity` and `surface` set): divergence,
+    /// vorticity, the level-drop and whirlpool flags; only the `wet` cells take
+    /// part. The particles' columns ([`HazardField::compute`]) and the
+    /// shallow-water grid (`sim`) both end here.
+    pub fn detect(mut self, wet: &[bool], sinks: &[Vec2], p: &HazardParams) -> HazardField {
+        let (nx, ny, cell) = (self.nx, self.ny, self.cell);
+        let nc = nx * ny;
+        let f = &mut self;
         // central differences of the depth-averaged velocity over wet neighbours
         // (one-sided at the water's edge, 0 with none)
         let uh = |c: usize| f.velocity[c].truncate();
@@ -292,7 +329,7 @@ impl HazardField {
         f.whirlpool = f.whirlpool_point.iter().map(|&k| k != u32::MAX).collect();
         f.drop = drop;
         f.points = points;
-        f
+        self
     }
 }
 

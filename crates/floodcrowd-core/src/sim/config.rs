@@ -31,6 +31,73 @@ pub struct NavigationConfig {
     pub holes: Vec<Vec<[f64; 2]>>,
 }
 
+/// The shallow-water flood of a world (`[water] model = "swe"`, issue 16):
+/// the solver's parameters, the four sides and the rain. The grid covers the
+/// domain's footprint; its bed is the terrain at the cell centres, the
+/// buildings are blocked cells, the water at the start is `params.level` and
+/// the world's water blocks.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweConfig {
+    /// Solver parameters (`[swe]`).
+    #[serde(default)]
+    pub params: crate::swe::SweParams,
+    /// West, east, south and north sides.
+    #[serde(default)]
+    pub boundaries: crate::swe::Boundaries,
+    /// Rainfall [mm/h] over time [s].
+    #[serde(default)]
+    pub rain: crate::swe::Hydrograph,
+}
+
+impl SweConfig {
+    fn validate(&self, c: &WorldConfig) -> Result<()> {
+        self.params.check()?;
+        for (name, v) in [("emitters", c.emitters.len()), ("sinks", c.sinks.len()), ("inlets", c.inlets.len()), ("outlets", c.outlets.len())] {
+            if v > 0 {
+                return Err(FloodcrowdError::invalid(
+                    format!("water.{name}"),
+                    format!("{v} given"),
+                    "none with water.model = \"swe\": the shallow-water flood enters and leaves through the [swe] sides \
+                     (inflow, level, outflow) and the rain",
+                ));
+            }
+        }
+        if self.params.cell.is_none() && c.terrain.is_none() {
+            return Err(FloodcrowdError::invalid(
+                "swe.cell",
+                "none",
+                "a cell edge > 0 [m]: on flat ground there is no terrain raster to take it from",
+            ));
+        }
+        let b = &self.boundaries;
+        for (side, bc) in [("west", &b.west), ("east", &b.east), ("south", &b.south), ("north", &b.north)] {
+            let (what, h, positive) = match bc {
+                crate::swe::SideBc::Inflow { discharge } => ("discharge", discharge, true),
+                crate::swe::SideBc::Level { level } => ("level", level, false),
+                _ => continue,
+            };
+            check_series(&format!("swe.{side}.{what}"), h, positive)?;
+        }
+        check_series("swe.rain", &self.rain, true)
+    }
+}
+
+/// A time series: times finite and increasing, values finite (and ≥ 0 where `positive`).
+fn check_series(field: &str, h: &crate::swe::Hydrograph, positive: bool) -> Result<()> {
+    if h.0.iter().any(|(t, v)| !t.is_finite() || !v.is_finite() || (positive && *v < 0.0)) {
+        return Err(FloodcrowdError::invalid(
+            field,
+            format!("{:?}", h.0),
+            if positive { "[time [s], value ≥ 0] pairs of finite numbers" } else { "[time [s], value] pairs of finite numbers" },
+        ));
+    }
+    if h.0.windows(2).any(|w| w[1].0 <= w[0].0) {
+        return Err(FloodcrowdError::invalid(field, format!("{:?}", h.0), "pairs in increasing time"));
+    }
+    Ok(())
+}
+
 /// Everything needed to build a [`super::World`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -76,6 +143,9 @@ pub struct WorldConfig {
     /// domain's footprint minus the building footprints.
     #[serde(default)]
     pub navigation: Option<NavigationConfig>,
+    /// The shallow-water flood (`[water] model = "swe"`); without it the water is SPH.
+    #[serde(default)]
+    pub swe: Option<SweConfig>,
     /// Seed of the run's random streams (the casual force).
     #[serde(default)]
     pub seed: u64,
@@ -132,6 +202,9 @@ impl WorldConfig {
         }
         self.agent_model.validate()?;
         self.hazard.validate()?;
+        if let Some(s) = &self.swe {
+            s.validate(self)?;
+        }
         for (i, z) in self.safe_zones.iter().enumerate() {
             if z.polygon.len() < 3 || z.polygon.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
                 return Err(FloodcrowdError::invalid(

@@ -12,9 +12,11 @@ mod behaviour;
 pub mod checkpoint;
 mod config;
 pub mod coupling;
+mod flood;
 mod timers;
 
-pub use config::{NavigationConfig, PrismConfig, WorldConfig};
+pub use config::{NavigationConfig, PrismConfig, SweConfig, WorldConfig};
+pub use flood::swe_fields as swe_hazard_fields;
 pub use timers::StageTimers;
 
 use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, AgentIndex, StepInputs};
@@ -93,6 +95,8 @@ pub struct World {
     pub budget: WaterBudget,
     /// Accumulated wall time per stage.
     pub timers: StageTimers,
+    /// The shallow-water flood (`[water] model = "swe"`), instead of the particles.
+    pub swe: Option<crate::swe::ShallowWater>,
     /// The people.
     pub agents: Agents,
     /// Parameters shared by all agents.
@@ -178,8 +182,11 @@ impl World {
         );
         let threads = pool.current_num_threads();
 
-        // estimate memory before allocating anything large
-        let (n_fluid_est, bytes) = estimated_memory(config.blocks.iter().map(|b| (b.min, b.max)), d);
+        // estimate memory before allocating anything large (the shallow-water
+        // grid's own estimate is in `flood::build`)
+        let swe_mode = config.swe.is_some();
+        let (n_fluid_est, bytes) =
+            if swe_mode { (0.0, 0.0) } else { estimated_memory(config.blocks.iter().map(|b| (b.min, b.max)), d) };
         if bytes > config.max_memory_bytes as f64 {
             return Err(FloodcrowdError::TooLarge {
                 reason: format!(
@@ -193,7 +200,12 @@ impl World {
         }
 
         let clearance = params.rest_distance();
+        let swe = pool.install(|| flood::build(&config, &solids))?;
         let (boundary, water, emitters, inlets) = pool.install(|| -> Result<_> {
+            if swe_mode {
+                // the flood is the shallow-water grid: no particles, no boundary samples
+                return Ok((Boundary::from_samples(Vec::new(), h, params.rest_density), WaterParticles::default(), Vec::new(), Vec::new()));
+            }
             let samples = crate::sph::boundary::sample_solids(&solids, d * params.boundary_spacing_factor);
             let boundary = if params.solver == SolverKind::Dfsph {
                 Boundary::from_samples_with::<crate::sph::kernel::CubicSpline>(samples, h, params.rest_density)
@@ -251,6 +263,7 @@ impl World {
         coupling::remove_water_in_bodies(&agents, &mut water, h, d);
         let n0 = water.len() as u64;
         Ok(World {
+            swe,
             agents,
             agent_model: model,
             meshes,
@@ -352,6 +365,13 @@ impl World {
     }
 
     fn step_inner(&mut self, max_dt: Option<f32>) -> Result<f32> {
+        if self.swe.is_some() {
+            let dt = self.swe_step(max_dt)?;
+            self.time += dt as f64;
+            self.step_count += 1;
+            self.last_dt = dt;
+            return Ok(dt);
+        }
         let water_world = !self.water.is_empty() || !self.emitters.is_empty() || !self.inlets.is_empty();
         let dt = if water_world {
             self.water_step(max_dt)?
@@ -932,11 +952,25 @@ impl World {
         let b = self.solids.domain.bounds;
         let nx = (((b.max.x - b.min.x) / cell).ceil() as usize).max(1);
         let ny = (((b.max.y - b.min.y) / cell).ceil() as usize).max(1);
-        let w = &self.water;
-        let keep = self.pool.install(|| crate::hazard::column::water_mask(&w.pos, self.params.h(), SPRAY_NEIGHBOURS));
-        let (depth, vel, _) =
-            crate::hazard::column::cell_columns(&w.pos, &w.vel, &keep, self.params.spacing, b.min.truncate(), cell, nx, ny);
-        let speed: Vec<f32> = vel.iter().map(|v| v.truncate().length()).collect();
+        let (depth, speed): (Vec<f32>, Vec<f32>) = match &self.swe {
+            // the flood's depth and speed at the map's cell centres (bilinear)
+            Some(w) => (0..nx * ny)
+                .into_par_iter()
+                .map(|k| {
+                    let x = b.min.x as f64 + ((k % nx) as f64 + 0.5) * cell as f64;
+                    let y = b.min.y as f64 + ((k / nx) as f64 + 0.5) * cell as f64;
+                    let (d, u, v) = w.sample(x, y);
+                    (d as f32, u.hypot(v) as f32)
+                })
+                .unzip(),
+            None => {
+                let w = &self.water;
+                let keep = self.pool.install(|| crate::hazard::column::water_mask(&w.pos, self.params.h(), SPRAY_NEIGHBOURS));
+                let (depth, vel, _) =
+                    crate::hazard::column::cell_columns(&w.pos, &w.vel, &keep, self.params.spacing, b.min.truncate(), cell, nx, ny);
+                (depth, vel.iter().map(|v| v.truncate().length()).collect())
+            }
+        };
         let wet = self.agent_model.body.wet_depth;
         let hr = depth
             .iter()

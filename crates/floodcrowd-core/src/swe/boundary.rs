@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 /// A time series `(t [s], value)` read by linear interpolation, held constant
 /// before its first and after its last point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Hydrograph(pub Vec<(f64, f64)>);
 
 impl Hydrograph {
@@ -54,6 +54,7 @@ pub enum SideBc {
 
 /// The four sides (west x−, east x+, south y−, north y+).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct Boundaries {
     /// x = x_min.
     pub west: SideBc,

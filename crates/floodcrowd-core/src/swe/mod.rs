@@ -131,6 +131,20 @@ impl ShallowWater {
         }
     }
 
+    /// Largest flow speed of the wet cells [m/s].
+    pub fn max_speed(&self) -> f64 {
+        let dry = self.params.dry_depth;
+        (0..self.h.len())
+            .into_par_iter()
+            .map(|k| if self.h[k] > dry { self.hu[k].hypot(self.hv[k]) / self.h[k] } else { 0.0 })
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// Centre of cell `k` (row-major) [m].
+    pub fn centre(&self, k: usize) -> [f64; 2] {
+        [self.origin[0] + ((k % self.nx) as f64 + 0.5) * self.cell, self.origin[1] + ((k / self.nx) as f64 + 0.5) * self.cell]
+    }
+
     /// Water volume on the grid [m³].
     pub fn volume(&self) -> f64 {
         self.h.iter().sum::<f64>() * self.cell * self.cell

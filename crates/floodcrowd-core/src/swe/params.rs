@@ -15,5 +15,9 @@ crate::declare_params! {
         dry_depth: f64 = 1e-6, unit "m", gt 0.0, le 0.1;
         /// Acceleration of gravity
         gravity: f64 = 9.81, unit "m/s²", gt 0.0;
+        /// Cell edge of the grid over the domain (default: the terrain's node spacing; needed on flat ground)
+        cell: Option<f64> = None, unit "m", gt 0.0;
+        /// Still water up to this surface elevation at the start, wherever the bed is lower (besides [[water.blocks]])
+        level: Option<f64> = None, unit "m";
     }
 }

@@ -46,7 +46,8 @@ impl World {
         }
         // hazard strategies (perceived within the reaction distance)
         if let Some(hz) = &self.hazard {
-            let r2 = (m.hazard_response.reaction_distance * m.hazard_response.reaction_distance) as f32;
+            let reach = m.hazard_response.reaction_distance as f32;
+            let r2 = reach * reach;
             for i in 0..n {
                 self.agents.reacting[i] = 0;
                 if !self.agents.state[i].is_upright() {
@@ -55,11 +56,7 @@ impl World {
                 let x = self.agents.pos[i].truncate();
                 let xf = glam::Vec2::new(x.x as f32, x.y as f32);
                 // the nearest flagged cell within the reaction distance
-                let nearest = |flags: &[bool]| {
-                    (0..flags.len())
-                        .filter(|&c| flags[c] && (hz.center(c) - xf).length_squared() <= r2)
-                        .min_by(|&a, &b| (hz.center(a) - xf).length_squared().total_cmp(&(hz.center(b) - xf).length_squared()))
-                };
+                let nearest = |flags: &[bool]| hz.nearest_flagged(flags, xf, reach);
                 if m.hazard_response.drop_strategy {
                     // a level drop perceived now, or remembered for `hazard_memory` while
                     // within the reaction distance of it: the fall of the bed stays when

@@ -1,0 +1,268 @@
+//! The shallow-water side of a world (`[water] model = "swe"`, issue 16): the
+//! grid built from the scene, the step, what each person senses of the flood
+//! and the hazard fields from the grid. The coupling is one-way: people feel
+//! the flood (depth, flow, loads), the flood does not feel them.
+//!
+//! - **Grid**: square cells of `swe.cell` (default: the terrain's node
+//!   spacing) over the domain's footprint from its south-west corner; the bed
+//!   is the ground at each cell centre; a cell whose centre lies in a
+//!   building's footprint is blocked (a wall on its faces). Water at the start:
+//!   still water up to `swe.level`, and each `[[water.blocks]]` box fills the
+//!   cells under it up to its top with its velocity (so the SPH scenes run on
+//!   the shallow water unchanged).
+//! - **Time**: the people step at `agent_model.dt`; before each of their steps
+//!   the flood is advanced by its own CFL steps until it is at or past the end
+//!   of that step (so the flood leads the people by less than one of its
+//!   steps, and its step is never cut short by theirs).
+//! - **Sensing**: depth and depth-averaged velocity at the body's axis,
+//!   bilinear between cell centres ([`ShallowWater::sample`]); they go through
+//!   the same reaction-time filter as the SPH sensing. The load is the
+//!   `physical` one (Archimedes with the Xia body law plus quadratic drag)
+//!   whichever `agent_model.buoyancy`: the paper's eq. 11 needs particles.
+//! - **Hazard fields**: on the flood's own grid, refreshed every
+//!   `hazard.interval`: depth, velocity, surface `bed + h`, and as the
+//!   vertical velocity of the depth-averaged column the kinematic
+//!   `w = u · ∇(b + h/2)` (the mean of the bed's `u·∇b` and the surface's
+//!   `u·∇(b + h)` in steady flow), so the level-drop test (`−w > fall_limit`)
+//!   and the whirlpool's downward trend read a fall of the bed or a funnel of
+//!   the surface; a cell takes part when `h ≥ agent_model.wet_depth`.
+
+use super::{coupling, World, WorldConfig};
+use crate::agents::body;
+use crate::error::{BlowUpKind, FloodcrowdError, Result};
+use crate::geom::Solids;
+use crate::hazard::HazardField;
+use crate::swe::{ShallowWater, SideBc};
+use glam::{DVec3, Vec2, Vec3};
+use rayon::prelude::*;
+
+/// Memory per shallow-water cell [bytes] for the estimate before a world is
+/// built (state, bed, Runge–Kutta stages, primitives, hazard fields: about 250).
+pub const BYTES_PER_CELL: f64 = 250.0;
+
+/// The flood's grid for `config` (None when its water is SPH).
+pub(super) fn build(config: &WorldConfig, solids: &Solids) -> Result<Option<ShallowWater>> {
+    let Some(sc) = &config.swe else { return Ok(None) };
+    let b = solids.domain.bounds;
+    let cell = match (sc.params.cell, &config.terrain) {
+        (Some(c), _) => c,
+        (None, Some(t)) => t.cell as f64,
+        (None, None) => return Err(FloodcrowdError::invalid("swe.cell", "none", "a cell edge > 0 [m] (flat ground has no raster)")),
+    };
+    let (lx, ly) = ((b.max.x - b.min.x) as f64, (b.max.y - b.min.y) as f64);
+    let nx = ((lx / cell) - 1e-9).ceil().max(1.0) as usize;
+    let ny = ((ly / cell) - 1e-9).ceil().max(1.0) as usize;
+    let bytes = (nx * ny) as f64 * BYTES_PER_CELL;
+    if bytes > config.max_memory_bytes as f64 {
+        return Err(FloodcrowdError::TooLarge {
+            reason: format!(
+                "{nx} × {ny} shallow-water cells of {cell} m would need about {:.1} GiB, above the limit of {:.1} GiB; use a larger swe.cell",
+                bytes / 2f64.powi(30),
+                config.max_memory_bytes as f64 / 2f64.powi(30)
+            ),
+        });
+    }
+    let origin = [b.min.x as f64, b.min.y as f64];
+    let centre = |i: usize, j: usize| Vec2::new((origin[0] + (i as f64 + 0.5) * cell) as f32, (origin[1] + (j as f64 + 0.5) * cell) as f32);
+    let bed: Vec<f64> = (0..nx * ny)
+        .into_par_iter()
+        .map(|k| {
+            let c = centre(k % nx, k / nx);
+            solids.ground_height(c.x, c.y) as f64
+        })
+        .collect();
+    let mut w = ShallowWater::new(sc.params.clone(), nx, ny, cell, origin, bed)?;
+    w.boundaries = sc.boundaries.clone();
+    w.rain = sc.rain.clone();
+    // buildings: the cells whose centre a footprint holds
+    let index = |x: f32, y: f32| {
+        let i = (((x as f64 - origin[0]) / cell).floor().max(0.0) as usize).min(nx - 1);
+        let j = (((y as f64 - origin[1]) / cell).floor().max(0.0) as usize).min(ny - 1);
+        (i, j)
+    };
+    for p in &solids.prisms {
+        let (lo, hi) = p.footprint.vertices.iter().fold((Vec2::splat(f32::MAX), Vec2::splat(f32::MIN)), |(a, c), v| (a.min(*v), c.max(*v)));
+        let ((i0, j0), (i1, j1)) = (index(lo.x, lo.y), index(hi.x, hi.y));
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let k = j * nx + i;
+                if p.footprint.contains(centre(i, j)) && p.z_max as f64 > w.bed[k] {
+                    w.blocked[k] = true;
+                }
+            }
+        }
+    }
+    if let Some(level) = sc.params.level {
+        w.fill_to_level(level);
+    }
+    for blk in &config.blocks {
+        for j in 0..ny {
+            for i in 0..nx {
+                let (c, k) = (centre(i, j), j * nx + i);
+                if w.blocked[k] || c.x < blk.min.x || c.x > blk.max.x || c.y < blk.min.y || c.y > blk.max.y {
+                    continue;
+                }
+                let depth = blk.max.z as f64 - w.bed[k];
+                if depth > w.h[k] {
+                    let u = blk.velocity_at(c.extend(0.5 * (blk.min.z + blk.max.z)));
+                    w.h[k] = depth;
+                    w.hu[k] = depth * u.x as f64;
+                    w.hv[k] = depth * u.y as f64;
+                }
+            }
+        }
+    }
+    Ok(Some(w))
+}
+
+impl World {
+    /// One step of a shallow-water world: the flood to (at least) the end of
+    /// the people's step, the hazard fields on their schedule, what each
+    /// person senses and the loads, the people's step; returns dt [s].
+    pub(super) fn swe_step(&mut self, max_dt: Option<f32>) -> Result<f32> {
+        let mut dt = self.agent_model.social.dt as f32;
+        if let Some(m) = max_dt {
+            if m > 0.0 {
+                dt = dt.min(m);
+            }
+        }
+        let mut t = super::timers::StageTimers::start();
+        let t_end = self.time + dt as f64;
+        let swe = self.swe.as_mut().expect("a shallow-water world");
+        while swe.time < t_end - 1e-9 {
+            let step = swe.step(swe.params.max_dt);
+            if !(step > 0.0) || swe.h.iter().any(|h| !h.is_finite()) {
+                let k = swe.h.iter().position(|h| !h.is_finite()).unwrap_or(0);
+                let (i, j) = (k % swe.nx, k / swe.nx);
+                let c = Vec3::new(
+                    (swe.origin[0] + (i as f64 + 0.5) * swe.cell) as f32,
+                    (swe.origin[1] + (j as f64 + 0.5) * swe.cell) as f32,
+                    swe.bed[k] as f32,
+                );
+                return Err(FloodcrowdError::BlowUp {
+                    kind: BlowUpKind::NonFinite,
+                    step: self.step_count,
+                    time: swe.time,
+                    particle: k as u32,
+                    position: c,
+                    velocity: Vec3::ZERO,
+                    detail: format!("shallow-water cell ({i}, {j}) has a non-finite depth (step {step:.3e} s)"),
+                });
+            }
+        }
+        t.lap(&mut self.timers, "swe");
+        self.swe_hazard(&mut t);
+        let loads = if self.agents.is_empty() { None } else { Some(self.swe_loads()) };
+        t.lap(&mut self.timers, "coupling");
+        self.agent_step(dt as f64, loads);
+        t.lap(&mut self.timers, "agents");
+        self.last_max_speed = self.swe.as_ref().map_or(0.0, |w| w.max_speed() as f32);
+        Ok(dt)
+    }
+
+    /// Depth and flow at every body from the grid, and the loads they give
+    /// (buoyancy, drag; SPEC §S4 `physical`).
+    fn swe_loads(&mut self) -> coupling::Loads {
+        let w = self.swe.as_ref().expect("a shallow-water world");
+        let a = &self.agents;
+        let (rho, g, cd) = (self.params.rest_density as f64, w.params.gravity, self.agent_model.body.drag_coefficient);
+        let per: Vec<(f64, DVec3, DVec3, f64)> = (0..a.len())
+            .into_par_iter()
+            .map(|i| {
+                if !a.state[i].is_active() {
+                    return (a.sensed_depth[i], a.sensed_flow[i], DVec3::ZERO, 0.0);
+                }
+                let p = a.pos[i];
+                let (d, u, v) = w.sample(p.x, p.y);
+                let flow = DVec3::new(u, v, 0.0);
+                let lift = body::buoyancy(a.height[i], a.mass[i], d, rho) * (g / body::G);
+                let drag = body::drag(a.radius[i], a.height[i], d, flow, a.vel[i], rho, cd);
+                (d, flow, drag + DVec3::Z * lift, lift)
+            })
+            .collect();
+        let mut loads = coupling::Loads { force: Vec::with_capacity(per.len()), lift: Vec::with_capacity(per.len()) };
+        for (i, (d, flow, f, lift)) in per.into_iter().enumerate() {
+            self.agents.sensed_depth[i] = d;
+            self.agents.sensed_flow[i] = flow;
+            loads.force.push(f);
+            loads.lift.push(lift);
+        }
+        loads
+    }
+
+    /// The hazard fields from the grid, every `hazard.interval` (module docs).
+    fn swe_hazard(&mut self, t: &mut crate::sim::timers::Lap) {
+        if self.time < self.next_hazard - 1e-9 {
+            return;
+        }
+        let w = self.swe.as_ref().expect("a shallow-water world");
+        let mut hz = swe_fields(w, self.agent_model.body.wet_depth);
+        let wet: Vec<bool> = hz.depth.iter().map(|&d| d as f64 >= self.agent_model.body.wet_depth).collect();
+        hz = hz.detect(&wet, &[], &self.hazard_params);
+        // water leaving through an outflow or level side is not a hazard of the scene
+        let b = &w.boundaries;
+        let open = |bc: &SideBc| !matches!(bc, SideBc::Wall);
+        let (ow, oe, os, on) = (open(&b.west), open(&b.east), open(&b.south), open(&b.north));
+        for c in 0..hz.nx * hz.ny {
+            let (i, j) = (c % hz.nx, c / hz.nx);
+            if (i == 0 && ow) || (i + 1 == hz.nx && oe) || (j == 0 && os) || (j + 1 == hz.ny && on) {
+                hz.drop[c] = false;
+                hz.whirlpool[c] = false;
+                hz.whirlpool_point[c] = u32::MAX;
+            }
+        }
+        hz.time = self.time;
+        self.hazard = Some(hz);
+        self.next_hazard = self.time + self.hazard_params.interval as f64;
+        t.lap(&mut self.timers, "hazard");
+    }
+}
+
+/// The grid's depth, velocity (with the kinematic vertical velocity of the
+/// module docs) and surface as hazard fields (detectors not yet run); cells
+/// shallower than `wet` [m] are dry (surface NaN, count 0).
+pub fn swe_fields(w: &ShallowWater, wet: f64) -> HazardField {
+    let (nx, ny) = (w.nx, w.ny);
+    let dry = w.params.dry_depth;
+    let vel = |k: usize| if w.h[k] > dry && !w.blocked[k] { (w.hu[k] / w.h[k], w.hv[k] / w.h[k]) } else { (0.0, 0.0) };
+    // b + h/2 differenced over open neighbours (one-sided at walls and edges)
+    let mid = |k: usize| w.bed[k] + 0.5 * w.h[k];
+    let grad = |i: usize, j: usize| -> (f64, f64) {
+        let ok = |a: usize, b: usize| !w.blocked[b * nx + a] && w.h[b * nx + a] > dry;
+        let k = j * nx + i;
+        let d = |a: Option<usize>, b: Option<usize>, pa: &dyn Fn(usize) -> usize| match (a, b) {
+            (Some(a), Some(b)) => (mid(pa(a)) - mid(pa(b))) / (2.0 * w.cell),
+            (Some(a), None) => (mid(pa(a)) - mid(k)) / w.cell,
+            (None, Some(b)) => (mid(k) - mid(pa(b))) / w.cell,
+            (None, None) => 0.0,
+        };
+        let xp = (i + 1 < nx && ok(i + 1, j)).then_some(i + 1);
+        let xm = (i > 0 && ok(i - 1, j)).then(|| i - 1);
+        let yp = (j + 1 < ny && ok(i, j + 1)).then_some(j + 1);
+        let ym = (j > 0 && ok(i, j - 1)).then(|| j - 1);
+        (d(xp, xm, &|a| j * nx + a), d(yp, ym, &|b| b * nx + i))
+    };
+    let cols: Vec<(f32, Vec3, f32, u32)> = (0..nx * ny)
+        .into_par_iter()
+        .map(|k| {
+            let h = if w.blocked[k] { 0.0 } else { w.h[k] };
+            if h < wet || h <= dry {
+                return (h as f32, Vec3::ZERO, f32::NAN, 0);
+            }
+            let (u, v) = vel(k);
+            let (gx, gy) = grad(k % nx, k / nx);
+            ((h) as f32, Vec3::new(u as f32, v as f32, (u * gx + v * gy) as f32), (w.bed[k] + h) as f32, 1)
+        })
+        .collect();
+    HazardField {
+        origin: Vec2::new(w.origin[0] as f32, w.origin[1] as f32),
+        cell: w.cell as f32,
+        nx,
+        ny,
+        count: cols.iter().map(|c| c.3).collect(),
+        depth: cols.iter().map(|c| c.0).collect(),
+        velocity: cols.iter().map(|c| c.1).collect(),
+        surface: cols.iter().map(|c| c.2).collect(),
+        ..Default::default()
+    }
+}

@@ -1,0 +1,152 @@
+//! People on the shallow-water flood (issue 16): what a body senses of an
+//! exact steady flow, the Xia verdicts it gives, the detectors on the grid,
+//! determinism and checkpoints of a shallow-water world.
+use floodcrowd_core::agents::AgentState;
+use floodcrowd_core::sim::{World, WorldConfig};
+use serde_json::{json, Value};
+
+/// A flat 60 m × 10 m channel of uniform flow `depth` [m] at `speed` [m/s]
+/// along x (inflow of exactly that discharge in the west, free outflow in the
+/// east: an exact steady state of the scheme), with `agents`.
+fn channel(depth: f64, speed: f64, agents: Value) -> World {
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [60.0, 10.0, 5.0]}, "closed": ["y-", "y+", "z-", "z+"]},
+        "water": {"spacing": 0.1},
+        "blocks": [{"min": [0.0, 0.0, 0.0], "max": [60.0, 10.0, depth], "velocity": [speed, 0.0, 0.0]}],
+        "agents": agents,
+        "swe": {
+            "params": {"cell": 0.5},
+            "boundaries": {"west": {"kind": "inflow", "discharge": [[0.0, depth * speed * 10.0]]}, "east": {"kind": "outflow"}},
+        },
+    });
+    let cfg: WorldConfig = serde_json::from_value(cfg).expect("a valid configuration");
+    World::new(cfg).expect("the world builds")
+}
+
+fn adult(x: f64, y: f64) -> Value {
+    // REFERENCES §1.1: a 1.71 m, 68.7 kg adult in 0.4 m of water topples from 1.63 m/s (Xia et al. 2014)
+    json!({"position": [x, y], "height": 1.71, "mass": 68.7, "departure": 1.0e6})
+}
+
+#[test]
+fn a_body_in_uniform_flow_senses_that_flow_and_keeps_its_footing_below_the_xia_threshold_only() {
+    // 0.6 m deep (subcritical both): the adult topples from 1.12 m/s (REFERENCES §1.1)
+    for (speed, upright) in [(0.8, true), (1.6, false)] {
+        let mut w = channel(0.6, speed, json!([adult(20.0, 5.0), adult(20.0, 3.0)]));
+        w.advance_to(4.0, None).unwrap();
+        let s = w.swe.as_ref().unwrap();
+        // the flow stays the uniform state (an exact steady solution, to round-off)
+        let (hmin, hmax) = s.h.iter().fold((f64::MAX, f64::MIN), |(a, b), &h| (a.min(h), b.max(h)));
+        let umax = (0..s.h.len()).map(|k| (s.hu[k] / s.h[k] - speed).abs()).fold(0.0, f64::max);
+        eprintln!("u = {speed} m/s: depth {hmin:.12}..{hmax:.12} m, |u − U| ≤ {umax:.2e} m/s; states {:?}", w.agents.state);
+        // (the block's top is an f32: 0.6 m to 3e-8 m)
+        assert!((hmin - 0.6).abs() < 1e-7 && (hmax - 0.6).abs() < 1e-7);
+        assert!(umax < 1e-7);
+        for i in 0..2 {
+            assert!((w.agents.sensed_depth[i] - 0.6).abs() < 1e-7, "{}", w.agents.sensed_depth[i]);
+            assert!((w.agents.sensed_flow[i].x - speed).abs() < 1e-7 && w.agents.sensed_flow[i].y.abs() < 1e-7);
+            // the filtered sensing converges to what is sensed
+            assert!((w.agents.depth[i] - 0.6).abs() < 1e-3, "{}", w.agents.depth[i]);
+            assert_eq!(w.agents.state[i].is_upright(), upright, "u = {speed} m/s: {:?}", w.agents.state[i]);
+        }
+        if !upright {
+            assert!(w.agents.state.iter().all(|s| matches!(s, AgentState::Unstable | AgentState::Swept)));
+        }
+    }
+}
+
+#[test]
+fn still_water_gives_archimedes_and_no_drag() {
+    let mut w = channel(0.6, 0.0, json!([adult(30.0, 5.0)]));
+    w.advance_to(1.0, None).unwrap();
+    let f = w.agents.water_force[0];
+    // Xia et al. 2014 body volume: V(d)/V = a1 (d/H)² + b1 (d/H) for d ≤ H (REFERENCES §1.1)
+    let (h, m, d) = (1.71, 68.7, 0.6);
+    let vb = 1.015e-3 * m - 4.927e-3; // V_p = a2 m + b2 (REFERENCES §1.1)
+    let r = d / h;
+    let frac = 0.633 * r * r + 0.367 * r;
+    let lift = 1000.0 * 9.81 * vb * frac;
+    eprintln!("still water 0.6 m: load {f:?} N, Archimedes {lift:.2} N");
+    // no drag but that of the body's own drift (it stands: below 0.01 N)
+    assert!(f.x.abs() < 0.01 && f.y.abs() < 0.01, "no drag in still water: {f:?}");
+    assert!((f.z - lift).abs() < 0.02 * lift, "{} vs {lift}", f.z);
+}
+
+#[test]
+fn flow_over_a_step_is_flagged_as_a_level_drop_at_the_step_only() {
+    // the hazard fields from the grid: uniform discharge 1 m²/s over a bed that
+    // drops 0.6 m at x = 30 m; a steady flow, put on the grid directly
+    use floodcrowd_core::swe::{ShallowWater, SweParams};
+    let (nx, ny, cell) = (120, 10, 0.5);
+    let bed: Vec<f64> = (0..nx * ny).map(|k| if (k % nx) as f64 * cell < 30.0 { 0.0 } else { -0.6 }).collect();
+    let mut s = ShallowWater::new(SweParams::default(), nx, ny, cell, [0.0, 0.0], bed).unwrap();
+    // depth 0.8 m before the step, 1.1 m after it (the surface falls 0.3 m + a margin)
+    for k in 0..nx * ny {
+        s.h[k] = if s.bed[k] < 0.0 { 1.1 } else { 0.8 };
+        s.hu[k] = 1.0;
+    }
+    let f = floodcrowd_core::sim::swe_hazard_fields(&s, 0.05);
+    let wet: Vec<bool> = f.depth.iter().map(|&d| d >= 0.05).collect();
+    let p = floodcrowd_core::hazard::HazardParams { fall_limit: 0.5, drop_limit: 0.25, ..Default::default() };
+    let f = f.detect(&wet, &[], &p);
+    let flagged: Vec<f32> = (0..nx * ny).filter(|&c| f.drop[c]).map(|c| f.center(c).x).collect();
+    eprintln!("drop flagged in {} cells at x {:?}", flagged.len(), flagged.iter().fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x))));
+    assert!(flagged.len() >= ny, "the step's row is flagged");
+    assert!(flagged.iter().all(|&x| (29.0..31.0).contains(&x)), "only at the step");
+    // the same depth over a flat bed: nothing
+    let mut flat = s.clone();
+    (flat.bed, flat.h, flat.hu) = (vec![0.0; nx * ny], vec![0.8; nx * ny], vec![0.8; nx * ny]);
+    let g = floodcrowd_core::sim::swe_hazard_fields(&flat, 0.05).detect(&vec![true; nx * ny], &[], &p);
+    assert!(g.drop.iter().all(|&x| !x) && g.whirlpool.iter().all(|&x| !x));
+}
+
+/// A dam break down a street with people, for determinism and checkpoints.
+fn dam_break_street(threads: usize) -> World {
+    let people: Vec<Value> = (0..12)
+        .map(|k| json!({"position": [22.0 + 2.0 * (k % 6) as f64, 4.0 + 2.0 * (k / 6) as f64], "goal": [58.0, 5.0]}))
+        .collect();
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [60.0, 10.0, 5.0]}, "closed": ["x-", "y-", "y+", "z-", "z+"]},
+        "water": {"spacing": 0.1},
+        "blocks": [{"min": [0.0, 0.0, 0.0], "max": [12.0, 10.0, 1.5]}],
+        "agents": people,
+        "buildings": [{"polygon": [[30.0, 0.0], [34.0, 0.0], [34.0, 3.0], [30.0, 3.0]], "z_min": -1.0, "z_max": 4.0}],
+        "swe": {"params": {"cell": 0.5, "manning": 0.03}, "boundaries": {"east": {"kind": "outflow"}}},
+        "threads": threads,
+        "seed": 3,
+    });
+    World::new(serde_json::from_value(cfg).unwrap()).unwrap()
+}
+
+#[test]
+fn a_shallow_water_world_is_deterministic_and_resumes_from_a_checkpoint_bit_for_bit() {
+    let run = |threads: usize| {
+        let mut w = dam_break_street(threads);
+        w.advance_to(6.0, None).unwrap();
+        (w.agents.pos.clone(), w.swe.as_ref().unwrap().h.clone(), w.agents.state.clone())
+    };
+    let (a, b) = (run(1), run(1));
+    assert_eq!(a, b, "the same seed and threads: the same run");
+    let c = run(2);
+    assert_eq!(a.1, c.1, "the flood is the same on any thread count");
+    // the building's cells stay dry, and the flood reached the people
+    let w = dam_break_street(1);
+    let s = w.swe.as_ref().unwrap();
+    assert!(s.blocked.iter().filter(|&&b| b).count() == 8 * 6, "{} blocked cells", s.blocked.iter().filter(|&&b| b).count());
+    assert!(a.2.iter().any(|s| !matches!(s, AgentState::Walking)), "the flood reaches the street: {:?}", a.2);
+    // to 3 s, on to 6 s; and the same with a checkpoint at 3 s restored in a
+    // fresh world (as `floodcrowd run --resume` does at a frame's time)
+    let mut w = dam_break_street(1);
+    w.advance_to(3.0, None).unwrap();
+    let ck = w.checkpoint();
+    w.advance_to(6.0, None).unwrap();
+    let a = (w.agents.pos.clone(), w.swe.as_ref().unwrap().h.clone());
+    let mut r = dam_break_street(1);
+    r.restore(&ck).unwrap();
+    r.advance_to(6.0, None).unwrap();
+    let rh = r.swe.as_ref().unwrap().h.clone();
+    let first = rh.iter().zip(&a.1).position(|(x, y)| x != y);
+    eprintln!("resumed: first differing cell {first:?}, time {} vs {}", r.swe.as_ref().unwrap().time, r.time);
+    assert!(first.is_none(), "the flood after the checkpoint");
+    assert_eq!(r.agents.pos, a.0, "the people after the checkpoint");
+}
