@@ -282,9 +282,7 @@ class RunRecorder:
         """One frame of the shallow-water flood (flood/, see the module docs)."""
         st = w.swe_state()
         if not (self.water_dir / "grid.npz").exists():
-            np.savez_compressed(
-                self.water_dir / "grid.npz", origin=np.array(st["origin"]), cell=np.float64(st["cell"]), bed=st["bed"], blocked=st["blocked"]
-            )
+            np.savez_compressed(self.water_dir / "grid.npz", origin=np.array(st["origin"]), cell=np.float64(st["cell"]), bed=st["bed"], blocked=st["blocked"])
         tmp = self.water_dir / f"frame_{k:05d}.tmp.npz"
         np.savez_compressed(tmp, depth=st["depth"], u=st["u"].astype(np.float16), v=st["v"].astype(np.float16), time=np.float64(st["time"]))
         os.replace(tmp, self.water_dir / f"frame_{k:05d}.npz")

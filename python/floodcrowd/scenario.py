@@ -664,20 +664,6 @@ class Scenario(_Model):
     gis: Optional[GisSpec] = None
     swe: Optional[SweSpec] = None
 
-    @model_validator(mode="after")
-    def _water_model(self):
-        model = self.water.model if self.water is not None else "sph"
-        if self.swe is not None and model != "swe":
-            raise ValueError("[swe] describes a shallow-water flood: set [water] model = \"swe\" to use it (or remove [swe])")
-        if model == "swe":
-            for name in ("emitters", "sinks", "inlets", "outlets"):
-                if getattr(self.water, name):
-                    raise ValueError(
-                        f"water.{name}: not used by water.model = \"swe\"; the shallow-water flood enters and leaves "
-                        "through the [swe] sides (inflow, level, outflow) and the rain"
-                    )
-        return self
-
     @property
     def is_swe(self) -> bool:
         """True when the water is the shallow-water flood."""
@@ -1169,6 +1155,19 @@ def _apply_gis(sc: Scenario) -> None:
 def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
     """Sanity checks that need the whole scenario (each a clear error)."""
     src = sc._source
+    model = sc.water.model if sc.water is not None else "sph"
+    if sc.swe is not None and model != "swe":
+        raise _err(src, "water.model", model, '"swe" with a [swe] table (a shallow-water flood), or no [swe] table', _line_of(text, ("swe",)))
+    if model == "swe":
+        for name in ("emitters", "sinks", "inlets", "outlets"):
+            if getattr(sc.water, name):
+                raise _err(
+                    src,
+                    f"water.{name}",
+                    f"{len(getattr(sc.water, name))} given",
+                    'none with water.model = "swe": the shallow-water flood enters and leaves through the [swe] sides (inflow, level, outflow) and the rain',
+                    _line_of(text, ("water", name)),
+                )
     lo, hi = np.array(sc.domain.min), np.array(sc.domain.max)
     for i, b in enumerate(sc.buildings):
         from floodcrowd._geometry import ring_problem

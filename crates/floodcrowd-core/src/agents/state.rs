@@ -292,6 +292,8 @@ pub struct Agents {
     pub departure: Vec<f64>,
     /// The navigation mesh (the world's index) its current path was planned on.
     pub path_mesh: Vec<u32>,
+    /// Whether its current path reaches its goal (not a partial path towards it).
+    pub path_complete: Vec<bool>,
     /// The last whirlpool it perceived: (spiral centre (x, y) [m], radius of the
     /// area [m], time it was last perceived [s]).
     pub whirlpool_seen: Vec<Option<(DVec2, f64, f64)>>,
@@ -353,6 +355,7 @@ impl Agents {
         self.reacting.push(0);
         self.departure.push(spec.departure);
         self.path_mesh.push(0);
+        self.path_complete.push(false);
         self.whirlpool_seen.push(None);
         self.drop_seen.push(None);
     }
@@ -369,6 +372,7 @@ impl Agents {
         }
         self.path[i].clear();
         self.next[i] = 0;
+        self.path_complete[i] = false;
         let Some(g) = self.goal[i] else { return true };
         let s = self.pos[i].truncate();
         let found = match find_corridor(mesh, s, g, filter) {
@@ -382,6 +386,7 @@ impl Agents {
         };
         match found {
             Some(c) => {
+                self.path_complete[i] = !c.partial;
                 let pts = smooth(method, &c, mesh.portal_shrink(self.radius[i]));
                 self.path[i] = pts;
                 self.next[i] = 1.min(self.path[i].len().saturating_sub(1));

@@ -131,7 +131,7 @@ impl World {
         let swe = self.swe.as_mut().expect("a shallow-water world");
         while swe.time < t_end - 1e-9 {
             let step = swe.step(swe.params.max_dt);
-            if !(step > 0.0) || swe.h.iter().any(|h| !h.is_finite()) {
+            if step.is_nan() || step <= 0.0 || swe.h.iter().any(|h| !h.is_finite()) {
                 let k = swe.h.iter().position(|h| !h.is_finite()).unwrap_or(0);
                 let (i, j) = (k % swe.nx, k / swe.nx);
                 let c = Vec3::new(

@@ -428,7 +428,8 @@ impl World {
             .max(m.density.density_radius)
             .max(m.density.scan_distance + 2.0 * r_max);
         let index = AgentIndex::build(&self.agents, reach);
-        self.strategic(dt, &index);
+        let set_off = self.set_off(dt);
+        self.strategic(dt, &index, &set_off);
         let dirs = self.operational(dt, &index);
         let model = &self.agent_model;
         crowd_forces(&self.agents, &index, &self.walls, model, &dirs, dt, &mut self.crowd_buf);
@@ -1163,6 +1164,7 @@ mod tests {
             base: QueryFilter::uniform(3),
             water: vec![vec![(0.1, 0.2), (0.4, 1.2)], vec![(0.03, 3.0)], vec![(0.4, 2.0)]],
             wet_depth: 0.05,
+            closed: Default::default(),
         };
         assert_eq!(f.for_agent(&a, 0, None).passable, vec![true, true, false]);
         assert_eq!(f.for_agent(&a, 1, None).passable, vec![false, true, false]);

@@ -8,6 +8,27 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 impl World {
+    /// Warnings and pre-movement (issue 16): the agents that set off in this
+    /// step of `dt` [s]: their departure time comes, or the water at their feet
+    /// (≥ `wet_depth`, the flood itself as a cue) sets them off now.
+    pub(in crate::sim) fn set_off(&mut self, dt: f64) -> Vec<usize> {
+        let wet = self.agent_model.body.wet_depth;
+        let a = &mut self.agents;
+        let mut out = Vec::new();
+        for i in 0..a.len() {
+            if !a.state[i].is_upright() || a.departure[i] <= 0.0 {
+                continue;
+            }
+            if self.time < a.departure[i] && a.depth[i] >= wet {
+                a.departure[i] = self.time;
+            }
+            if a.departure[i] <= self.time && self.time - dt < a.departure[i] {
+                out.push(i);
+            }
+        }
+        out
+    }
+
     /// Operational layer (SPEC §S5.5, §S7): desired directions after the density
     /// slowdown, the local scan and the hazard strategies.
     pub(in crate::sim) fn operational(&mut self, _dt: f64, index: &AgentIndex) -> Vec<DVec2> {
@@ -113,15 +134,10 @@ impl World {
                     .collect();
             dirs = scanned;
         }
-        // warnings and pre-movement (issue 16): before its departure an agent
-        // stands, unless the water at its feet (the flood itself as a cue) sets it off
+        // warnings and pre-movement (issue 16): before its departure an agent stands
         for i in 0..n {
             if self.time < self.agents.departure[i] {
-                if self.agents.depth[i] >= m.body.wet_depth {
-                    self.agents.departure[i] = self.time;
-                } else {
-                    dirs[i] = DVec2::ZERO;
-                }
+                dirs[i] = DVec2::ZERO;
             }
         }
         for i in 0..n {

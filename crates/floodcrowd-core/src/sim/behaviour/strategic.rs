@@ -7,36 +7,69 @@ use crate::sim::World;
 use glam::DVec2;
 use rayon::prelude::*;
 
+/// Does the rest of agent `i`'s path, from where it stands, keep to polygons
+/// of `mesh` that `filter` leaves open? Checked at points inside each leg
+/// (fractions 1/8, 3/8, 5/8, 7/8): the legs' ends are the corridor's corners,
+/// mesh vertices, which `locate` may put in any polygon round them. From where
+/// it stands, not from the leg's start: checked from the start, the water an
+/// agent had just waded out of (open while it stood in it) made its path
+/// "blocked" at every interval after; with both, the town's people were
+/// replanned 7 times a minute each, to the same paths.
+fn way_ahead_passable(agents: &crate::agents::Agents, i: usize, mesh: &crate::nav::NavMesh, filter: &crate::nav::QueryFilter) -> bool {
+    let (path, next) = (&agents.path[i], agents.next[i]);
+    if path.len() < 2 || next >= path.len() {
+        return true;
+    }
+    let mut a = agents.pos[i].truncate();
+    for &b in &path[next.max(1)..] {
+        for s in [0.125, 0.375, 0.625, 0.875] {
+            if mesh.locate(a.lerp(b, s)).is_some_and(|p| !filter.passable[p]) {
+                return false;
+            }
+        }
+        a = b;
+    }
+    true
+}
+
 impl World {
     /// Strategic layer (SPEC §S5.4), every `target_interval`: agents that seek
     /// safety look around, share what they know, and (re)choose a target by the
     /// paper's three rules; the tactical layer plans the path to it.
-    pub(in crate::sim) fn strategic(&mut self, dt: f64, index: &AgentIndex) {
+    ///
+    /// One still waiting to set off (warning and pre-movement) takes no part;
+    /// those setting off in this step (`set_off`) choose and plan now, whether
+    /// the interval is due or not.
+    pub(in crate::sim) fn strategic(&mut self, dt: f64, index: &AgentIndex, set_off: &[usize]) {
         use crate::agents::behaviour::{choose_target, look_around, share_knowledge, zone_point};
         if self.meshes.is_empty() {
             return;
         }
         let period = self.agent_model.perception.target_interval;
         let due = (self.time / period).floor() != ((self.time + dt) / period).floor() || self.step_count == 0;
-        if !due {
+        if !due && set_off.is_empty() {
             return;
         }
+        let mut chosen: Vec<usize> = Vec::new(); // those a new choice planned below
         let n = self.agents.len();
         // tactical: a path that now crosses an impassable polygon is replanned
         // (the route filters of this interval: eq. 14 costs, impassable polygons)
-        if self.agent_model.routing.hazard_routing && self.hazard.is_some() {
+        if due && self.agent_model.routing.hazard_routing && self.hazard.is_some() {
             for i in 0..n {
-                if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 {
+                // one still waiting to set off is planned again when it does
+                if !self.agents.state[i].is_upright() || self.agents.path[i].len() < 2 || self.time < self.agents.departure[i] {
                     continue;
                 }
-                // on the area's own mesh: every path, planned on any mesh, lies in it
+                // on the mesh the path was planned on, with that mesh's filter: the plan's
+                // own terms (checked on the area's mesh instead, a path along a dry
+                // strip of a large polygon that is flooded elsewhere was "blocked" at
+                // every interval and replanned to the same path: 7 replans per person
+                // per minute in the town)
                 let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
-                let mesh = &self.meshes[0];
-                let fi = routes[0].for_agent(&self.agents, i, mesh.start_polygon(self.agents.pos[i].truncate()));
-                let path = &self.agents.path[i];
-                let k0 = self.agents.next[i].max(1);
-                let blocked = (k0..path.len())
-                    .any(|k| (0..=4).any(|s| mesh.locate(path[k - 1].lerp(path[k], s as f64 / 4.0)).is_some_and(|p| !fi.passable[p])));
+                let pm = self.agents.path_mesh[i] as usize;
+                let mesh = &self.meshes[pm];
+                let fi = routes[pm].for_agent(&self.agents, i, mesh.start_polygon(self.agents.pos[i].truncate()));
+                let blocked = !way_ahead_passable(&self.agents, i, mesh, &fi);
                 if blocked {
                     self.replan(i);
                 }
@@ -46,10 +79,22 @@ impl World {
         let solids = &self.solids;
         let ground = |x: f64, y: f64| solids.ground_height(x as f32, y as f32) as f64;
         if self.safe_zones.is_empty() || !self.agents.seek_safety.iter().any(|&s| s) {
+            self.plan_set_off(set_off, &chosen);
             return;
         }
-        let look: Vec<usize> = (0..n).filter(|&i| self.agents.seek_safety[i] && self.agents.state[i].is_upright()).collect();
-        let seen: Vec<u64> = look.par_iter().map(|&i| look_around(&self.agents, i, &self.safe_zones, &self.walls, &ground, m)).collect();
+        let now = self.time;
+        let waiting = |i: usize| now < self.agents.departure[i];
+        let look: Vec<usize> = if due {
+            (0..n).filter(|&i| self.agents.seek_safety[i] && self.agents.state[i].is_upright() && !waiting(i)).collect()
+        } else {
+            set_off.iter().copied().filter(|&i| self.agents.seek_safety[i]).collect()
+        };
+        // one who knows every zone already (told of them all) learns nothing by looking
+        let all = if self.safe_zones.len() >= 64 { u64::MAX } else { (1u64 << self.safe_zones.len()) - 1 };
+        let seen: Vec<u64> = look
+            .par_iter()
+            .map(|&i| if self.agents.known[i] & all == all { 0 } else { look_around(&self.agents, i, &self.safe_zones, &self.walls, &ground, m) })
+            .collect();
         for (k, &i) in look.iter().enumerate() {
             self.agents.known[i] |= seen[k];
         }
@@ -79,8 +124,16 @@ impl World {
                     let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
                     Some(routes[pm].for_agent(&self.agents, i, self.meshes[pm].start_polygon(self.agents.pos[i].truncate())))
                 };
+                let keep = keep_f.as_ref().unwrap_or(&fi);
+                // reachable: the complete path it walks crosses no impassable polygon
+                // (checked at the points of each leg the blocked paths are above), or
+                // else a complete corridor exists
+                let walking_there = self.agents.path_complete[i]
+                    && self.agents.goal[i] == Some(points[k])
+                    && way_ahead_passable(&self.agents, i, &self.meshes[pm], keep);
                 let reachable = room
-                    && matches!(crate::nav::find_corridor(&self.meshes[pm], self.agents.pos[i].truncate(), points[k], keep_f.as_ref().unwrap_or(&fi)), Ok(c) if !c.partial);
+                    && (walking_there
+                        || matches!(crate::nav::find_corridor(&self.meshes[pm], self.agents.pos[i].truncate(), points[k], keep), Ok(c) if !c.partial));
                 if room && reachable {
                     continue;
                 }
@@ -95,6 +148,18 @@ impl World {
                 }
                 self.agents.target[i] = t;
                 self.agents.goal[i] = t.map(|k| points[k]);
+                self.replan(i);
+                chosen.push(i);
+            }
+        }
+        self.plan_set_off(set_off, &chosen);
+    }
+
+    /// Those setting off that no choice above planned anew: plan from where
+    /// they stand (the flood may have closed the way planned while they waited).
+    fn plan_set_off(&mut self, set_off: &[usize], chosen: &[usize]) {
+        for &i in set_off {
+            if !chosen.contains(&i) && self.agents.goal[i].is_some() {
                 self.replan(i);
             }
         }

@@ -38,7 +38,12 @@ impl World {
     pub(in crate::sim) fn route_filter(&self, mesh: &NavMesh) -> RouteFilter {
         let m = &self.agent_model;
         if !m.routing.hazard_routing {
-            return RouteFilter { base: QueryFilter::uniform(mesh.len()), water: Vec::new(), wet_depth: m.body.wet_depth };
+            return RouteFilter {
+                base: QueryFilter::uniform(mesh.len()),
+                water: Vec::new(),
+                wet_depth: m.body.wet_depth,
+                closed: BodyCache::default(),
+            };
         }
         let base = if m.routing.route_alpha > 0.0 || m.routing.route_beta > 0.0 {
             let people: Vec<DVec2> =
@@ -106,7 +111,7 @@ impl World {
                 })
                 .collect(),
         };
-        RouteFilter { base, water, wet_depth: m.body.wet_depth }
+        RouteFilter { base, water, wet_depth: m.body.wet_depth, closed: BodyCache::default() }
     }
 }
 
@@ -120,6 +125,23 @@ pub(crate) struct RouteFilter {
     pub(crate) base: QueryFilter,
     pub(crate) water: Vec<Vec<(f64, f64)>>,
     pub(crate) wet_depth: f64,
+    /// The polygons closed for each body (height, mass bits) met so far in
+    /// this interval: the Xia onsets are the same for every body of a size.
+    #[serde(skip)]
+    pub(crate) closed: BodyCache,
+}
+
+/// A cache that starts empty when cloned (each filter fills its own).
+#[derive(Debug, Default)]
+pub(crate) struct BodyCache(std::sync::Mutex<ClosedByBody>);
+
+/// Per body (height, mass bits), the polygons its Xia onsets close.
+type ClosedByBody = std::collections::HashMap<(u64, u64), std::sync::Arc<Vec<bool>>>;
+
+impl Clone for BodyCache {
+    fn clone(&self) -> Self {
+        BodyCache::default()
+    }
 }
 
 impl RouteFilter {
@@ -133,15 +155,29 @@ impl RouteFilter {
         if self.water.is_empty() {
             return f;
         }
-        let xia = crate::agents::stability::xia2014::XiaCoefficients::default();
         let (hgt, mass) = (agents.height[i], agents.mass[i]);
-        for (p, cells) in self.water.iter().enumerate() {
-            if cells.iter().any(|&(d, u)| {
-                d >= self.wet_depth && {
-                    let inc = xia.incipient(hgt, mass, d);
-                    u >= inc.sliding.min(inc.toppling)
-                }
-            }) {
+        let key = (hgt.to_bits(), mass.to_bits());
+        let cached = self.closed.0.lock().expect("route cache").get(&key).cloned();
+        let closed = cached.unwrap_or_else(|| {
+            let xia = crate::agents::stability::xia2014::XiaCoefficients::default();
+            let c: Vec<bool> = self
+                .water
+                .iter()
+                .map(|cells| {
+                    cells.iter().any(|&(d, u)| {
+                        d >= self.wet_depth && {
+                            let inc = xia.incipient(hgt, mass, d);
+                            u >= inc.sliding.min(inc.toppling)
+                        }
+                    })
+                })
+                .collect();
+            let c = std::sync::Arc::new(c);
+            self.closed.0.lock().expect("route cache").insert(key, c.clone());
+            c
+        });
+        for (p, &shut) in closed.iter().enumerate() {
+            if shut {
                 f.passable[p] = false;
             }
         }

@@ -1,0 +1,174 @@
+"""People on the shallow-water flood (issue 16) from the scenario file: the
+`[water] model = "swe"` keys and their errors, a run directory of a
+shallow-water run (flood/ frames, hazard maxima, the volume it keeps), and
+the shipped town read from its GIS files."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from floodcrowd import load_scenario
+from floodcrowd.errors import ScenarioError
+from floodcrowd.runs import load_run, run_to_dir
+from floodcrowd.simulation import Simulation
+
+STREET = """
+[run]
+duration = {duration}
+output_rate = 1.0
+seed = 1
+
+[domain]
+min = [0.0, 0.0, 0.0]
+max = [80.0, 12.0, 6.0]
+
+[water]
+model = "swe"
+
+[[water.blocks]]
+min = [0.0, 0.0, 0.0]
+max = [16.0, 12.0, 1.6]
+
+[swe]
+cell = 0.5
+{swe}
+
+[[buildings]]
+polygon = [[40.0, 0.0], [46.0, 0.0], [46.0, 4.0], [40.0, 4.0]]
+z_max = 4.0
+
+[[agents]]
+count = 12
+spawn = [[24.0, 2.0], [36.0, 2.0], [36.0, 10.0], [24.0, 10.0]]
+goal = [76.0, 8.0]
+{extra}
+"""
+
+
+def street(tmp_path, duration=6.0, swe="", extra=""):
+    p = tmp_path / "street.toml"
+    p.write_text(STREET.format(duration=duration, swe=swe, extra=extra))
+    return p
+
+
+@pytest.mark.parametrize(
+    "text, field",
+    [
+        ("[swe]\ncell = 1.0\n", "water.model"),  # [swe] without the model
+        (
+            '[water]\nmodel = "swe"\n[[water.emitters]]\ncenter = [1.0, 1.0, 0.5]\ndirection = [1.0, 0.0, 0.0]\nwidth = 1.0\nheight = 0.5\nspeed = 1.0\n',
+            "water.emitters",
+        ),
+        ('[water]\nmodel = "swe"\n[swe]\ncell = 1.0\nwest = { kind = "inflow" }\n', "discharge"),
+        ('[water]\nmodel = "swe"\n[swe]\ncell = 1.0\nwest = { kind = "level", level = [[10.0, 1.0], [5.0, 2.0]] }\n', "increasing time"),
+        ('[water]\nmodel = "swe"\n[swe]\ncell = -1.0\n', "swe.cell"),
+        ('[water]\nmodel = "swe"\n[swe]\nrain = [[0.0, -5.0]]\n', "rain"),
+    ],
+)
+def test_bad_shallow_water_keys_name_the_field(text, field):
+    base = "[run]\nduration = 1.0\n[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [10.0, 10.0, 2.0]\n"
+    with pytest.raises(ScenarioError) as e:
+        load_scenario({**__import__("tomllib").loads(base + text)})
+    assert field in str(e.value), str(e.value)
+
+
+def test_flat_ground_needs_a_cell(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text('[run]\nduration = 1.0\n[domain]\nmin = [0.0, 0.0, 0.0]\nmax = [10.0, 10.0, 2.0]\n[water]\nmodel = "swe"\n')
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(p).check_world()
+    assert "swe.cell" in str(e.value) and str(p) in str(e.value)
+
+
+def test_a_shallow_water_run_writes_its_flood_and_keeps_its_volume(tmp_path):
+    sc = load_scenario(street(tmp_path))
+    sim = Simulation(sc, threads=1)
+    v0 = sim.world.swe_state()["budget"]["volume"]
+    assert v0 == pytest.approx(16.0 * 12.0 * np.float32(1.6), rel=1e-6)  # the block, to the f32 of its top
+    out = tmp_path / "run"
+    summary = run_to_dir(sim, out, progress=False)
+    assert summary["status"] == "complete"
+    st = sim.world.swe_state()
+    # a closed box: the volume stays, to round-off
+    assert st["budget"]["volume"] == pytest.approx(v0, rel=1e-12)
+    run = load_run(out)
+    grid = run.flood_grid()
+    assert grid["bed"].shape == (24, 160) and grid["blocked"].sum() == 12 * 8  # the building's 6 m x 4 m
+    frames = list(run.flood_frames())
+    assert len(frames) == 7 and frames[0][1].shape == (24, 160)
+    assert all(f[1][grid["blocked"]].max() == 0.0 for f in frames), "no water in a building"
+    # the surge front moves down the street, and reaches the people
+    fronts = [np.nonzero((f[1] > 0.01).any(axis=0))[0].max() * 0.5 for f in frames]
+    assert all(b >= a for a, b in zip(fronts, fronts[1:])) and fronts[-1] > 30.0, fronts
+    df = run.agents()
+    assert df[df["frame"] == 6]["depth"].max() > 0.1
+    hz = run.hazard()
+    assert hz["max_depth"].max() == pytest.approx(1.6, abs=0.01) and float(hz["cell"]) == 0.5
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["water_model"] == "swe" and "swe" in meta["stage_timings_s"]
+    assert not (out / "water").exists(), "no particle frames"
+
+
+def test_a_shallow_water_run_resumes_to_the_same_trajectories(tmp_path):
+    from floodcrowd.runs import resume_run
+
+    p = street(tmp_path, duration=4.0, extra="").read_text().replace("output_rate = 1.0", "output_rate = 1.0\nblock_frames = 2\ncheckpoint_interval = 1.0")
+    src = tmp_path / "r.toml"
+    src.write_text(p)
+    full = tmp_path / "full"
+    run_to_dir(Simulation(load_scenario(src), threads=1), full, progress=False)
+    part = tmp_path / "part"
+    sim = Simulation(load_scenario(src), threads=1)
+    run_to_dir(sim, part, progress=False, until=2.5)
+    # as a SIGTERM at 2.5 s leaves it (tests/test_interrupt.py kills real runs)
+    meta = json.loads((part / "metadata.json").read_text())
+    (part / "metadata.json").write_text(json.dumps({**meta, "status": "interrupted"}))
+    resume_run(part, progress=False)
+    a, b = load_run(full).agents(), load_run(part).agents()
+    assert len(a) == len(b)
+    np.testing.assert_array_equal(a[["x", "y"]].to_numpy(), b[["x", "y"]].to_numpy())
+    fa, fb = list(load_run(full).flood_frames()), list(load_run(part).flood_frames())
+    np.testing.assert_array_equal(fa[-1][1], fb[-1][1])
+
+
+def test_the_town_is_read_from_its_gis_files():
+    from floodcrowd import town
+    from floodcrowd._floodcrowd import ground_heights
+    from floodcrowd.scenario import scenario_path
+
+    sc = load_scenario(scenario_path("town"))
+    assert sc.is_swe and len(sc.buildings) == len(town.buildings())
+    assert [(z.name, z.capacity) for z in sc.safe_zones] == [(n, c) for n, _, c in town.SHELTERS]
+    # the shelters came in WGS 84 and are back on their boxes [m] to a few cm
+    for z, (_, b, _) in zip(sc.safe_zones, town.SHELTERS):
+        xy = np.asarray(z.polygon)
+        assert np.allclose([xy[:, 0].min(), xy[:, 1].min(), xy[:, 0].max(), xy[:, 1].max()], b, atol=0.05)
+    assert sum(g.count for g in sc.agents) == 2000 and len(sc.agents) == len(town.DISTRICTS)
+    assert all(g.seek_safety and g.warning_time == 120.0 for g in sc.agents)
+    # the DEM placed by the [gis] origin: the ground is the generator's own
+    hf = sc.heightfield()
+    h = np.asarray(hf["heights"], dtype=np.float32).reshape(hf["ny"], hf["nx"])
+    pts = np.array([[500.0, 500.0], [123.0, 877.0], [250.0, 250.0]])
+    got = ground_heights(tuple(hf["origin"]), float(hf["cell"]), h, pts)
+    np.testing.assert_allclose(got[:1], town.ground(500.0, 500.0), atol=1e-4)
+    assert abs(got[1] - town.ground(123.0, 877.0)) < 0.05  # between nodes: bilinear
+    cfg = sc.world_config(threads=1)
+    assert cfg["swe"]["boundaries"]["west"]["kind"] == "level" and cfg["swe"]["params"]["cell"] == 5.0
+
+
+def test_gis_spawn_areas_take_the_group_keys_but_not_their_own(tmp_path):
+    import shutil
+
+    from floodcrowd.scenario import scenario_path
+
+    src = scenario_path("town")
+    shutil.copytree(src.parent / "town", tmp_path / "town")
+    bad = tmp_path / "town.toml"
+    bad.write_text(src.read_text().replace("min_distance = 1.0", "min_distance = 1.0\ncount = 5"))
+    with pytest.raises(ScenarioError, match="gis.group: 'count' comes from each feature"):
+        load_scenario(bad)
+    bad.write_text(src.read_text().replace("min_distance = 1.0", "min_distance = -1.0"))
+    with pytest.raises(ScenarioError, match="gis.group.min_distance"):
+        load_scenario(bad)
