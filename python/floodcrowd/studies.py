@@ -28,10 +28,18 @@ def worst_overlap(p: np.ndarray, r: np.ndarray) -> float:
     ``r [(N,)]`` [m], as a fraction of the smaller radius (negative: none touch)."""
     if len(p) < 2:
         return float("-inf")
-    d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)
-    ov = (r[:, None] + r[None, :] - d) / np.minimum(r[:, None], r[None, :])
-    np.fill_diagonal(ov, -np.inf)
-    return float(ov.max())
+    from scipy.spatial import cKDTree
+
+    # only pairs closer than the two largest radii can touch (a town's 2,000
+    # people: a dense N x N matrix per frame was most of a study's time)
+    pairs = cKDTree(p).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    if len(pairs) == 0:
+        # none touch: the closest pair's (negative) overlap
+        d, j = cKDTree(p).query(p, k=2)
+        return float(np.max((r + r[j[:, 1]] - d[:, 1]) / np.minimum(r, r[j[:, 1]])))
+    a, b = pairs[:, 0], pairs[:, 1]
+    d = np.linalg.norm(p[a] - p[b], axis=1)
+    return float(np.max((r[a] + r[b] - d) / np.minimum(r[a], r[b])))
 
 
 @dataclass
@@ -235,14 +243,21 @@ def write_crossing_csv(results: list[CrossingResult], path: Path) -> Path:
 
 
 def study(
-    scenario, seed: Optional[int] = None, duration: Optional[float] = None, rate: float = 5.0, threads: Optional[int] = None, overrides: Sequence[str] = ()
+    scenario,
+    seed: Optional[int] = None,
+    duration: Optional[float] = None,
+    rate: Optional[float] = None,
+    threads: Optional[int] = None,
+    overrides: Sequence[str] = (),
 ) -> list[dict]:
     """Run a scenario and its ``[control]`` (the same seed, one behaviour switched
     off) and return one dict of figures per run: fraction safe (and its series),
     mean time to safety, replans, agents that reacted to a hazard, the largest
     overlap of two bodies [fraction of R], steps inside a building, and whether
-    any safe zone ended over capacity. ``overrides`` (``KEY=VALUE``, as
-    ``--set``) apply to both runs."""
+    any safe zone ended over capacity, measured ``rate`` times per simulated
+    second [1/s] (default: 5, or the scenario's own output rate where lower:
+    the town's every 5 s). ``overrides`` (``KEY=VALUE``, as ``--set``) apply
+    to both runs."""
     import time
 
     from floodcrowd._floodcrowd import points_in_ring  # the core's point-in-polygon
@@ -255,6 +270,7 @@ def study(
     sc0 = load_scenario(path, overrides=base)
     if sc0.control is None:
         raise ValueError(f"{path}: no [control] table: nothing to compare with")
+    rate = rate if rate is not None else min(5.0, float(sc0.run.output_rate))
     out = []
     ctl = sc0.control
     # the hazard region: fixed by [control], or the whirlpool area the detector
