@@ -172,3 +172,26 @@ def test_gis_spawn_areas_take_the_group_keys_but_not_their_own(tmp_path):
     bad.write_text(src.read_text().replace("min_distance = 1.0", "min_distance = -1.0"))
     with pytest.raises(ScenarioError, match="gis.group.min_distance"):
         load_scenario(bad)
+
+
+def test_the_towns_hazard_maps_are_georeferenced_where_its_gis_files_are(tmp_path):
+    rasterio = pytest.importorskip("rasterio")
+    from floodcrowd import town
+    from floodcrowd.gis import export_hazard_geotiffs
+    from floodcrowd.scenario import scenario_path
+
+    # the town's flood alone, for its first minute (no people)
+    sc = load_scenario(scenario_path("town"), ['gis.spawns=""', "run.duration=60.0", "hazard.interval=10.0"])
+    assert not sc.agents
+    out = tmp_path / "town"
+    run_to_dir(Simulation(sc, threads=2), out, progress=False)
+    paths = export_hazard_geotiffs(out)
+    assert {p.name for p in paths} == {"max_depth_m.tif", "max_speed_m_s.tif", "max_hazard_rating.tif", "arrival_time_s.tif"}
+    with rasterio.open(out / "geotiff" / "max_depth_m.tif") as r:
+        assert r.crs.to_epsg() == 32633
+        # the top-left corner: the domain's north-west corner in UTM 33N
+        assert (r.transform.c, r.transform.f, r.transform.a) == pytest.approx((town.ORIGIN[0], town.ORIGIN[1] + 1000.0, 5.0))
+        depth = r.read(1)[::-1]  # row 0 south
+    # the water came in from the west, along the river (the channel near y = 250 m at x = 0)
+    j = int(town.river_y(2.5) // 5.0)
+    assert depth[j, 0] > 1.0 and depth[-1, 0] == 0.0

@@ -84,13 +84,22 @@ def export_hazard_geotiffs(run_dir, out: Optional[Path] = None, epsg: Optional[i
     """The run's hazard maps (per-cell maxima over the frames: depth [m],
     speed [m/s], hazard rating; and the water's arrival time [s] on the
     hazard grid) as GeoTIFFs in ``out`` (default ``RUN/geotiff``). The run's
-    coordinates are local: ``offset`` (x, y) [m] places them in the CRS ``epsg``."""
+    coordinates are local: ``offset`` (x, y) [m] places them in the CRS ``epsg``
+    (default: a scenario with ``[gis]``'s own CRS and origin, recorded in
+    ``metadata.json → georeference``)."""
     from floodcrowd.runs import load_run
 
     run = load_run(run_dir)
     hz = run.hazard()
     if hz is None:
         raise ValueError(f"{run_dir}: the run has no water, so no hazard maps")
+    geo = run.metadata.get("georeference")
+    if geo and epsg is None and tuple(offset) == (0.0, 0.0):
+        # a scenario read from GIS files: its CRS and origin, as the run recorded them
+        from pyproj import CRS
+
+        epsg = CRS.from_user_input(geo["crs"]).to_epsg() if geo.get("crs") else None
+        offset = (float(geo["origin"][0]), float(geo["origin"][1]))
     out = Path(out) if out is not None else Path(run_dir) / "geotiff"
     origin = (float(hz["origin"][0]) + offset[0], float(hz["origin"][1]) + offset[1])
     cell = float(hz["cell"])

@@ -143,6 +143,7 @@ def make_report(run_dir, out: Optional[Path] = None) -> Path:
         figs.append(("Highest hazard rating met", save_figure(fig, out / "hazard_map.png")))
 
     figs.extend(_planner_figures(run, out, plt))
+    figs.extend(_flood_maps(run, out, plt))
 
     # water depth snapshots
     frames = list(_depth_snapshots(run, 3))
@@ -203,8 +204,50 @@ def _planner_figures(run: Run, out: Path, plt) -> list[tuple[str, Path]]:
     return figs
 
 
+def _flood_maps(run: Run, out: Path, plt) -> list[tuple[str, Path]]:
+    """The hazard maps a planner reads (issue 16.6): per-cell maxima of depth,
+    speed and FD2320 hazard rating over the run, and when the water came
+    (the maps `floodcrowd export --geotiff` writes)."""
+    from floodcrowd.gis import arrival_time
+
+    hz = run.hazard()
+    if hz is None:
+        return []
+    ny, nx = hz["max_depth"].shape
+    o, c = hz["origin"], float(hz["cell"])
+    ext = (float(o[0]), float(o[0]) + nx * c, float(o[1]), float(o[1]) + ny * c)
+    arr = arrival_time(run)
+    panels = [("max depth [m]", hz["max_depth"], "Blues", ext), ("max speed [m/s]", hz["max_speed"], "viridis", ext), ("max hazard rating HR [-]", hz["max_hr"], "inferno_r", ext)]
+    if arr is not None:
+        grid, (ax0, ay0), ac = arr
+        aext = (ax0, ax0 + grid.shape[1] * ac, ay0, ay0 + grid.shape[0] * ac)
+        panels.append(("arrival of the water [s]", np.ma.masked_invalid(grid), "magma", aext))
+    fig, axs = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 4.2), squeeze=False, layout="constrained")
+    for ax, (label, grid, cmap, e) in zip(axs[0], panels):
+        _base_map(ax, run, colorbar=False)
+        g = grid if np.ma.isMaskedArray(grid) else np.ma.masked_less_equal(grid, 0.0)
+        im = ax.imshow(g, origin="lower", extent=e, cmap=cmap)
+        fig.colorbar(im, ax=ax, shrink=0.7, label=label)
+        ax.set_title(label.split(" [")[0])
+    return [("Hazard maps (GeoTIFF: floodcrowd export --geotiff)", save_figure(fig, out / "flood_maps.png"))]
+
+
 def _depth_snapshots(run: Run, k: int):
     """Up to ``k`` frames spread over the run: (time [s], extent, depth grid [m])."""
+    if run.flood_grid() is not None:
+        # the shallow-water flood: its own frames
+        g = run.flood_grid()
+        index = json.loads((run.dir / "flood" / "index.json").read_text())
+        if not index:
+            return
+        ny, nx = g["bed"].shape
+        o, c = g["origin"], float(g["cell"])
+        ext = (float(o[0]), float(o[0]) + nx * c, float(o[1]), float(o[1]) + ny * c)
+        picks = sorted({index[int(i)]["frame"] for i in np.linspace(0, len(index) - 1, k)})
+        for f in picks:
+            with np.load(run.dir / "flood" / f"frame_{f:05d}.npz") as z:
+                yield float(z["time"]), ext, np.asarray(z["depth"], dtype=float)
+        return
     idx_path = run.dir / "water" / "index.json"
     if not idx_path.exists():
         return
