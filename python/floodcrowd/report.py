@@ -217,7 +217,11 @@ def _flood_maps(run: Run, out: Path, plt) -> list[tuple[str, Path]]:
     o, c = hz["origin"], float(hz["cell"])
     ext = (float(o[0]), float(o[0]) + nx * c, float(o[1]), float(o[1]) + ny * c)
     arr = arrival_time(run)
-    panels = [("max depth [m]", hz["max_depth"], "Blues", ext), ("max speed [m/s]", hz["max_speed"], "viridis", ext), ("max hazard rating HR [-]", hz["max_hr"], "inferno_r", ext)]
+    panels = [
+        ("max depth [m]", hz["max_depth"], "Blues", ext),
+        ("max speed [m/s]", hz["max_speed"], "viridis", ext),
+        ("max hazard rating HR [-]", hz["max_hr"], "inferno_r", ext),
+    ]
     if arr is not None:
         grid, (ax0, ay0), ac = arr
         aext = (ax0, ax0 + grid.shape[1] * ac, ay0, ay0 + grid.shape[0] * ac)

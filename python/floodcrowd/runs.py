@@ -130,9 +130,7 @@ class RunRecorder:
             "threads": sim.world.threads,
             "water_model": "swe" if self.is_swe else "sph",
             # a scenario read from GIS files: where its (0, 0) is, in which CRS (the exports use it)
-            "georeference": None
-            if sim.scenario.gis is None
-            else {"crs": sim.scenario.gis.crs, "origin": list(sim.scenario.gis.origin)},
+            "georeference": None if sim.scenario.gis is None else {"crs": sim.scenario.gis.crs, "origin": list(sim.scenario.gis.origin)},
             "solver": sim.scenario.water_or_default.solver,
             "eos": sim.scenario.water_or_default.eos,
             "water_params": json.loads(sim.world.water_params_json()),
