@@ -47,3 +47,39 @@ def test_viewer_draws_counts_and_scrubs(tmp_path):
     assert res.returncode == 0, (out, res.stderr[-2000:])
     assert out["agents_shown"] == "3" and out["changed"] and out["colours"][0] > 20
     assert (art / "viewer_frame0.png").stat().st_size > 5000
+
+
+def test_viewer_draws_the_shallow_water_flood(tmp_path):
+    """A `model = "swe"` run: the flood grid and its frames over the API, and the
+    surface drawn (the picture changes as the surge runs down the street)."""
+    import urllib.request
+
+    import numpy as np
+    from test_swe_world import street
+
+    why = _missing()
+    assert not why, f"the browser test needs its tools: {why}"
+    run_dir = tmp_path / "swe"
+    sc = floodcrowd.load_scenario(street(tmp_path, duration=4.0))
+    run_to_dir(floodcrowd.Simulation(sc, threads=1), run_dir, progress=False)
+    ready = threading.Event()
+    th = threading.Thread(target=serve, args=(run_dir,), kwargs={"port": 0, "open_browser": False, "ready": ready}, daemon=True)
+    th.start()
+    assert ready.wait(30)
+    srv = ready.server
+    art = ROOT / "runs" / "test-artifacts" / "swe"
+    art.mkdir(parents=True, exist_ok=True)
+    try:
+        info = json.loads(urllib.request.urlopen(srv.url + "api/run").read())
+        fl = info["flood"]
+        assert (fl["nx"], fl["ny"], fl["cell"]) == (160, 24, 0.5) and sum(b is None for b in fl["bed"]) == 12 * 8
+        raw = urllib.request.urlopen(srv.url + f"api/flood/{info['frames'][-1]['k']}").read()
+        cells = np.frombuffer(raw, dtype="<f4").reshape(-1, 2)
+        last = list(floodcrowd.load_run(run_dir).flood_frames())[-1]
+        np.testing.assert_array_equal(cells[:, 0], last[1].ravel())
+        res = subprocess.run(["node", "tests/browser.mjs", srv.url, str(art), "12"], cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
+    finally:
+        srv.shutdown()
+    out = json.loads(res.stdout.strip().splitlines()[-1]) if res.stdout.strip() else {}
+    assert res.returncode == 0, (out, res.stderr[-2000:])
+    assert out["changed"] and out["colours"][1] > 20

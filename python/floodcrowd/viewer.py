@@ -9,7 +9,10 @@ Endpoints (all read-only, all from the run directory):
 - ``/api/water/K``: frame K's water as little-endian float32 ``(x, y, z, speed)``
   per particle [m, m/s];
 - ``/api/agents/K``: frame K's agents as float32 ``(x, y, z, state)`` per agent
-  id (NaN position for an agent not in the frame: exited).
+  id (NaN position for an agent not in the frame: exited);
+- ``/api/flood/K``: a shallow-water run's frame K as float32 ``(depth [m],
+  speed [m/s])`` per cell, row-major from the south-west (the grid, its bed
+  and blocked cells, are in ``/api/run`` → ``flood``).
 """
 
 from __future__ import annotations
@@ -38,10 +41,12 @@ class RunData:
         r = self.run
         idx = r.dir / "water" / "index.json"
         self.water_index = json.loads(idx.read_text()) if idx.exists() else []
+        fidx = r.dir / "flood" / "index.json"
+        self.flood_index = json.loads(fidx.read_text()) if fidx.exists() else []
         traj = r.agents()
         self.n_agents = int(traj["id"].max()) + 1 if traj is not None and len(traj) else 0
         self.agent_frames: dict[int, np.ndarray] = {}
-        times: dict[int, float] = {e["frame"]: e["time"] for e in self.water_index}
+        times: dict[int, float] = {e["frame"]: e["time"] for e in self.water_index + self.flood_index}
         if traj is not None and len(traj):
             codes = traj["state"].cat.codes.to_numpy() if hasattr(traj["state"], "cat") else traj["state"].to_numpy()
             traj = traj.assign(code=codes)
@@ -79,6 +84,7 @@ class RunData:
             "n_agents": self.n_agents,
             "states": list(STATES),
             "has_water": bool(self.water_index),
+            "flood": self._flood_grid(),
             "spacing": wp.get("spacing"),
             **self._bodies(),
         }
@@ -89,6 +95,32 @@ class RunData:
         if b is None:
             return {"radius": [], "height": []}
         return {"radius": b["radius"].round(4).tolist(), "height": b["height"].round(4).tolist()}
+
+    def _flood_grid(self) -> Optional[dict]:
+        """The shallow-water grid (cell centres from origin + cell/2), or None."""
+        g = self.run.flood_grid()
+        if g is None:
+            return None
+        ny, nx = g["bed"].shape
+        bed = np.where(g["blocked"], np.nan, g["bed"])
+        return {
+            "x0": float(g["origin"][0]),
+            "y0": float(g["origin"][1]),
+            "cell": float(g["cell"]),
+            "nx": nx,
+            "ny": ny,
+            "bed": [None if not np.isfinite(v) else round(float(v), 3) for v in bed.ravel()],
+            "wet_depth": float(self.run.scenario.get("agent_model", {}).get("wet_depth", 0.05)),
+        }
+
+    def flood(self, k: int) -> bytes:
+        f = self.run.dir / "flood" / f"frame_{k:05d}.npz"
+        if not f.exists():
+            return b""
+        with np.load(f) as z:
+            d = z["depth"].astype(np.float32).ravel()
+            s = np.hypot(z["u"].astype(np.float32), z["v"].astype(np.float32)).ravel()
+        return np.column_stack([d, s]).astype("<f4").tobytes()
 
     def water(self, k: int) -> bytes:
         f = self.run.dir / "water" / f"frame_{k:05d}.npz"
@@ -126,6 +158,8 @@ class Handler(http.server.SimpleHTTPRequestHandler):
                 return self._send(json.dumps(self.data.info()).encode(), "application/json")
             if path.startswith("/api/water/"):
                 return self._send(self.data.water(int(path.rsplit("/", 1)[1])), "application/octet-stream")
+            if path.startswith("/api/flood/"):
+                return self._send(self.data.flood(int(path.rsplit("/", 1)[1])), "application/octet-stream")
             if path.startswith("/api/agents/"):
                 return self._send(self.data.agents(int(path.rsplit("/", 1)[1])), "application/octet-stream")
         except ValueError:

@@ -15,6 +15,8 @@ export interface RunInfo {
   n_agents: number;
   states: string[];
   has_water: boolean;
+  /** The shallow-water grid of a `model = "swe"` run: cell centres at x0 + (i + ½) cell; bed [m] (null: a building). */
+  flood: { x0: number; y0: number; cell: number; nx: number; ny: number; bed: (number | null)[]; wet_depth: number } | null;
   spacing: number | null;
   /** Each agent's body radius [m] and height [m], as the run used them (by id). */
   radius: number[];
@@ -27,8 +29,8 @@ export async function fetchInfo(): Promise<RunInfo> {
   return r.json();
 }
 
-/** Frame `k` as float32 quadruples: water (x, y, z, speed) or agents (x, y, z, state). */
-export async function fetchFrame(kind: "water" | "agents", k: number): Promise<Float32Array> {
+/** Frame `k` as float32 quadruples: water (x, y, z, speed) or agents (x, y, z, state); flood: (depth, speed) pairs per cell. */
+export async function fetchFrame(kind: "water" | "agents" | "flood", k: number): Promise<Float32Array> {
   const r = await fetch(`api/${kind}/${k}`);
   if (!r.ok) throw new Error(`api/${kind}/${k}: ${r.status}`);
   return new Float32Array(await r.arrayBuffer());

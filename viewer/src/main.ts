@@ -1,4 +1,5 @@
-// floodcrowd web viewer: terrain, water particles coloured by speed, agents as
+// floodcrowd web viewer: terrain, water particles coloured by speed (or the
+// shallow-water flood as a surface over the terrain), agents as
 // capsules coloured by state, safe zones, navmesh and paths (toggles), a
 // timeline with play/pause and speed, a legend and live counts per frame.
 
@@ -48,7 +49,9 @@ async function main() {
 
   const [x0, y0] = info.domain.min, [x1, y1] = info.domain.max;
   const cx = (x0 + x1) / 2, cy = (y0 + y1) / 2, span = Math.max(x1 - x0, y1 - y0);
-  const camera = new THREE.PerspectiveCamera(45, window.innerWidth / window.innerHeight, 0.05, span * 20);
+  // the near plane grows with the scene: at 0.05 m a 1 km town's depth buffer
+  // cannot tell a surface 1 m below the ground from the ground
+  const camera = new THREE.PerspectiveCamera(45, window.innerWidth / window.innerHeight, Math.max(0.05, span * 5e-4), span * 20);
   camera.up.set(0, 0, 1);
   camera.position.set(cx, cy - span * 0.9, floor + span * 0.7);
   const controls = new OrbitControls(camera, renderer.domElement);
@@ -133,6 +136,34 @@ async function main() {
   water.frustumCulled = false;
   scene.add(water);
 
+  // the shallow-water flood: a surface through the cell centres at bed + depth,
+  // coloured by speed; dry cells and buildings sink below the ground
+  const fl = info.flood;
+  const fgeo = new THREE.BufferGeometry();
+  let fpos = new Float32Array(0), fcol = new Float32Array(0);
+  if (fl) {
+    fpos = new Float32Array(fl.nx * fl.ny * 3);
+    fcol = new Float32Array(fl.nx * fl.ny * 3);
+    for (let j = 0; j < fl.ny; j++)
+      for (let i = 0; i < fl.nx; i++) {
+        const o = (j * fl.nx + i) * 3;
+        fpos[o] = fl.x0 + (i + 0.5) * fl.cell; fpos[o + 1] = fl.y0 + (j + 0.5) * fl.cell; fpos[o + 2] = floor - 1;
+      }
+    const idx: number[] = [];
+    for (let j = 0; j < fl.ny - 1; j++)
+      for (let i = 0; i < fl.nx - 1; i++) {
+        const a = j * fl.nx + i;
+        idx.push(a, a + 1, a + fl.nx + 1, a, a + fl.nx + 1, a + fl.nx);
+      }
+    fgeo.setAttribute("position", new THREE.BufferAttribute(fpos, 3));
+    fgeo.setAttribute("color", new THREE.BufferAttribute(fcol, 3));
+    fgeo.setIndex(idx);
+  }
+  const flood = new THREE.Mesh(fgeo, new THREE.MeshLambertMaterial({ vertexColors: true, transparent: true, opacity: 0.8, side: THREE.DoubleSide }));
+  flood.frustumCulled = false;
+  flood.visible = !!fl;
+  scene.add(flood);
+
   // agents: instanced capsules, z-up
   const n = info.n_agents;
   // one capsule of the mean body, scaled per agent to its own radius and height
@@ -166,10 +197,26 @@ async function main() {
     loading = true;
     const tShow = performance.now();
     const f = info.frames[i];
-    const [w, a] = await Promise.all([
+    const [w, a, fd] = await Promise.all([
       info.has_water ? fetchFrame("water", f.k) : Promise.resolve(new Float32Array(0)),
       n ? fetchFrame("agents", f.k) : Promise.resolve(new Float32Array(0)),
+      fl ? fetchFrame("flood", f.k) : Promise.resolve(new Float32Array(0)),
     ]);
+    let wet = 0;
+    if (fl && fd.length === 2 * fl.nx * fl.ny) {
+      for (let k = 0; k < fl.nx * fl.ny; k++) {
+        const b = fl.bed[k], d = fd[2 * k];
+        const isWet = b !== null && d >= fl.wet_depth;
+        if (isWet) wet++;
+        // a thin film or a building: well below the ground, out of sight
+        fpos[3 * k + 2] = isWet ? (b as number) + d : (b ?? floor) - Math.max(1.0, fl.cell);
+        const li = 3 * Math.min(255, Math.max(0, (fd[2 * k + 1] * (255 / SPEED_MAX)) | 0));
+        fcol[3 * k] = LUT[li]; fcol[3 * k + 1] = LUT[li + 1]; fcol[3 * k + 2] = LUT[li + 2];
+      }
+      fgeo.attributes.position.needsUpdate = true;
+      fgeo.attributes.color.needsUpdate = true;
+      fgeo.computeVertexNormals();
+    }
     const np = w.length / 4;
     if (np > cap) {
       cap = 1 << Math.ceil(Math.log2(np));
@@ -204,7 +251,7 @@ async function main() {
     $("count-safe").textContent = String(counts[4]);
     $("count-unstable").textContent = String(counts[2]);
     $("count-swept").textContent = String(counts[3]);
-    $("count-water").textContent = String(np);
+    $("count-water").textContent = fl ? `${wet} wet cells` : String(np);
     $("frame-label").textContent = `frame ${i} · t = ${f.time.toFixed(2)} s`;
     document.body.dataset.frame = String(i);
     document.body.dataset.loadMs = (performance.now() - tShow).toFixed(1);
@@ -214,7 +261,12 @@ async function main() {
     loading = false;
   }
 
-  $<HTMLInputElement>("toggle-water").onchange = (e) => { water.visible = (e.target as HTMLInputElement).checked; requestRender(); };
+  $<HTMLInputElement>("toggle-water").onchange = (e) => {
+    const on = (e.target as HTMLInputElement).checked;
+    water.visible = on;
+    flood.visible = on && !!fl;
+    requestRender();
+  };
   $<HTMLInputElement>("toggle-navmesh").onchange = (e) => { navGroup.visible = (e.target as HTMLInputElement).checked; requestRender(); };
   $<HTMLInputElement>("toggle-paths").onchange = (e) => { pathGroup.visible = (e.target as HTMLInputElement).checked; requestRender(); };
   scrub.oninput = () => void show(Number(scrub.value));
