@@ -114,6 +114,35 @@ impl ShallowWater {
         }
     }
 
+    /// Can the block of rows `j0..j1` be skipped: every cell of it and of the
+    /// rows on either side dry, and no side of the grid it touches bringing
+    /// water in (an inflow with discharge, a level above the bed of its edge cells)?
+    fn quiet_block(&self, prim: &[[f64; 4]], j0: usize, j1: usize, q: [f64; 4], t: f64) -> bool {
+        let (nx, ny) = (self.nx, self.ny);
+        let (lo, hi) = (j0.saturating_sub(1), (j1 + 1).min(ny));
+        if prim[lo * nx..hi * nx].iter().any(|p| p[0] > 0.0) {
+            return false;
+        }
+        let quiet = |bc: &SideBc, q: f64, cells: &mut dyn Iterator<Item = usize>| match bc {
+            SideBc::Wall | SideBc::Outflow => true,
+            SideBc::Inflow { .. } => q <= 0.0,
+            SideBc::Level { level } => {
+                let eta = level.at(t);
+                for k in cells {
+                    if !self.blocked[k] && eta > self.bed[k] {
+                        return false;
+                    }
+                }
+                true
+            }
+        };
+        let b = &self.boundaries;
+        quiet(&b.west, q[0], &mut (j0..j1).map(|j| j * nx))
+            && quiet(&b.east, q[1], &mut (j0..j1).map(|j| j * nx + nx - 1))
+            && (j0 > 0 || quiet(&b.south, q[2], &mut (0..nx)))
+            && (j1 < ny || quiet(&b.north, q[3], &mut (0..nx).map(|i| (ny - 1) * nx + i)))
+    }
+
     /// One stage over the whole grid into `out` (h, hu, hv); returns the volume
     /// rates in and out through the domain's edge [m³/s].
     pub(super) fn stage(&self, st: &Stage, out: [&mut [f64]; 3]) -> (f64, f64) {
@@ -135,6 +164,21 @@ impl ShallowWater {
             .map(|(blk, ((oh, ou), ov))| {
                 let j0 = blk * BLOCK;
                 let j1 = (j0 + BLOCK).min(ny);
+                if !self.full_sweep && self.quiet_block(prim, j0, j1, [qw, qe, qs, qn], st.t) {
+                    // dry among dry with no water coming in: no flux, out = in (the
+                    // same bits the full sweep gives a dry cell)
+                    for r in 0..(j1 - j0) * nx {
+                        let k = j0 * nx + r;
+                        if st.heun {
+                            oh[r] = 0.5 * (st.base[0][k] + st.inp[0][k]);
+                            ou[r] = 0.5 * (st.base[1][k] + st.inp[1][k]);
+                            ov[r] = 0.5 * (st.base[2][k] + st.inp[2][k]);
+                        } else {
+                            (oh[r], ou[r], ov[r]) = (st.base[0][k], st.base[1][k], st.base[2][k]);
+                        }
+                    }
+                    return (0.0, 0.0);
+                }
                 let (mut inflow, mut outflow) = (0.0, 0.0);
                 let mut edge = |m: f64| {
                     if m > 0.0 {

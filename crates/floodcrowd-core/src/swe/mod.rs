@@ -79,6 +79,9 @@ pub struct ShallowWater {
     pub budget: SweBudget,
     #[serde(skip)]
     work: Work,
+    /// Sweep quiet dry blocks of rows too (the reference the skip is tested against).
+    #[serde(skip)]
+    pub(crate) full_sweep: bool,
 }
 
 /// Scratch arrays of the step, kept between steps (no allocation per step):
@@ -119,6 +122,7 @@ impl ShallowWater {
             last_dt: 0.0,
             budget: SweBudget::default(),
             work: Work::default(),
+            full_sweep: false,
         })
     }
 
@@ -308,5 +312,36 @@ impl ShallowWater {
             }
         }
         self.budget.clipped += added * self.cell * self.cell;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A flood in a band of rows (a dam break along x between dry banks that
+    /// rise in y, a level side bringing more): skipping the dry blocks of rows
+    /// gives the bits of the full sweep.
+    #[test]
+    fn skipping_dry_rows_changes_no_bit() {
+        let (nx, ny, cell) = (60, 64, 1.0);
+        let bed: Vec<f64> = (0..nx * ny).map(|k| 0.1 * ((k / nx) as f64 - 32.0).abs()).collect();
+        let mut a = ShallowWater::new(SweParams::default(), nx, ny, cell, [0.0, 0.0], bed).unwrap();
+        a.boundaries.west = SideBc::Level { level: Hydrograph(vec![(0.0, 0.5), (20.0, 1.2)]) };
+        a.boundaries.east = SideBc::Outflow;
+        for k in 0..nx * ny {
+            if k % nx < 20 {
+                a.h[k] = (0.8 - a.bed[k]).max(0.0);
+            }
+        }
+        let mut b = a.clone();
+        b.full_sweep = true;
+        a.advance_to(30.0);
+        b.advance_to(30.0);
+        assert_eq!(a.steps, b.steps);
+        assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the skip changed the flow");
+        assert_eq!(a.budget, b.budget);
+        let dry_rows = (0..ny).filter(|&j| (0..nx).all(|i| a.h[j * nx + i] == 0.0)).count();
+        assert!(dry_rows >= 16, "the test has dry rows to skip: {dry_rows}");
     }
 }
