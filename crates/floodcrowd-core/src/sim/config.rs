@@ -53,7 +53,9 @@ pub struct SweConfig {
 impl SweConfig {
     fn validate(&self, c: &WorldConfig) -> Result<()> {
         self.params.check()?;
-        for (name, v) in [("emitters", c.emitters.len()), ("sinks", c.sinks.len()), ("inlets", c.inlets.len()), ("outlets", c.outlets.len())] {
+        for (name, v) in
+            [("emitters", c.emitters.len()), ("sinks", c.sinks.len()), ("inlets", c.inlets.len()), ("outlets", c.outlets.len())]
+        {
             if v > 0 {
                 return Err(FloodcrowdError::invalid(
                     format!("water.{name}"),

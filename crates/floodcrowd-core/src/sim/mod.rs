@@ -185,8 +185,7 @@ impl World {
         // estimate memory before allocating anything large (the shallow-water
         // grid's own estimate is in `flood::build`)
         let swe_mode = config.swe.is_some();
-        let (n_fluid_est, bytes) =
-            if swe_mode { (0.0, 0.0) } else { estimated_memory(config.blocks.iter().map(|b| (b.min, b.max)), d) };
+        let (n_fluid_est, bytes) = if swe_mode { (0.0, 0.0) } else { estimated_memory(config.blocks.iter().map(|b| (b.min, b.max)), d) };
         if bytes > config.max_memory_bytes as f64 {
             return Err(FloodcrowdError::TooLarge {
                 reason: format!(

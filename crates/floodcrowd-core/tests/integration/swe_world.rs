@@ -90,7 +90,11 @@ fn flow_over_a_step_is_flagged_as_a_level_drop_at_the_step_only() {
     let p = floodcrowd_core::hazard::HazardParams { fall_limit: 0.5, drop_limit: 0.25, ..Default::default() };
     let f = f.detect(&wet, &[], &p);
     let flagged: Vec<f32> = (0..nx * ny).filter(|&c| f.drop[c]).map(|c| f.center(c).x).collect();
-    eprintln!("drop flagged in {} cells at x {:?}", flagged.len(), flagged.iter().fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x))));
+    eprintln!(
+        "drop flagged in {} cells at x {:?}",
+        flagged.len(),
+        flagged.iter().fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)))
+    );
     assert!(flagged.len() >= ny, "the step's row is flagged");
     assert!(flagged.iter().all(|&x| (29.0..31.0).contains(&x)), "only at the step");
     // the same depth over a flat bed: nothing
@@ -102,9 +106,8 @@ fn flow_over_a_step_is_flagged_as_a_level_drop_at_the_step_only() {
 
 /// A dam break down a street with people, for determinism and checkpoints.
 fn dam_break_street(threads: usize) -> World {
-    let people: Vec<Value> = (0..12)
-        .map(|k| json!({"position": [22.0 + 2.0 * (k % 6) as f64, 4.0 + 2.0 * (k / 6) as f64], "goal": [58.0, 5.0]}))
-        .collect();
+    let people: Vec<Value> =
+        (0..12).map(|k| json!({"position": [22.0 + 2.0 * (k % 6) as f64, 4.0 + 2.0 * (k / 6) as f64], "goal": [58.0, 5.0]})).collect();
     let cfg = json!({
         "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [60.0, 10.0, 5.0]}, "closed": ["x-", "y-", "y+", "z-", "z+"]},
         "water": {"spacing": 0.1},

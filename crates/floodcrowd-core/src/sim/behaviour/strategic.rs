@@ -93,7 +93,13 @@ impl World {
         let all = if self.safe_zones.len() >= 64 { u64::MAX } else { (1u64 << self.safe_zones.len()) - 1 };
         let seen: Vec<u64> = look
             .par_iter()
-            .map(|&i| if self.agents.known[i] & all == all { 0 } else { look_around(&self.agents, i, &self.safe_zones, &self.walls, &ground, m) })
+            .map(|&i| {
+                if self.agents.known[i] & all == all {
+                    0
+                } else {
+                    look_around(&self.agents, i, &self.safe_zones, &self.walls, &ground, m)
+                }
+            })
             .collect();
         for (k, &i) in look.iter().enumerate() {
             self.agents.known[i] |= seen[k];
