@@ -99,10 +99,19 @@ def cmd_check(args) -> int:
     sc.check_world()  # and the core's geometry checks (emitters, inlets, agents on the walkable area)
     w = sc.water_or_default
     n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
+    if sc.is_swe:
+        sw = sc.world_config(threads=1)["swe"]
+        cell = sw["params"]["cell"] if sw["params"]["cell"] is not None else sc.heightfield()["cell"]
+        sides = ", ".join(f"{k} {v['kind']}" for k, v in sw["boundaries"].items())
+        water = f"shallow water on {cell} m cells ({sides}), {len(w.blocks)} water blocks"
+    else:
+        water = (
+            f"{len(w.blocks)} water blocks, {len(w.emitters)} emitters, {len(w.inlets)} inlets, {len(w.outlets)} outlets, "
+            f"{len(w.sinks)} sinks, spacing {w.spacing} m"
+        )
     print(
-        f"{args.scenario}: OK ({sc.meta.name}: {len(w.blocks)} water blocks, {len(w.emitters)} emitters, "
-        f"{len(w.inlets)} inlets, {len(w.outlets)} outlets, {len(w.sinks)} sinks, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
-        f"spacing {w.spacing} m, {n_agents} agents in {len(sc.agents)} groups)"
+        f"{args.scenario}: OK ({sc.meta.name}: {water}, {len(sc.buildings)} buildings, terrain {sc.terrain.kind}, "
+        f"{n_agents} agents in {len(sc.agents)} groups, {len(sc.safe_zones)} safe zones)"
     )
     if args.print_resolved:
         print(json.dumps(sc.resolved(), indent=2))
