@@ -20,16 +20,9 @@ X0, Y0 = 500_000.0, 5_000_000.0
 
 
 def _write(path, geoms, fields, crs):
-    from shapely import to_wkb
+    from floodcrowd.gis import write_polygons
 
-    pyogrio.raw.write(
-        str(path),
-        np.array([to_wkb(g) for g in geoms], dtype=object),
-        field_data=[np.asarray(v) for v in fields.values()],
-        fields=list(fields),
-        geometry_type="Polygon",
-        crs=crs,
-    )
+    write_polygons(path, geoms, fields, crs)
 
 
 TOML = """

@@ -115,6 +115,26 @@ def export_hazard_geotiffs(run_dir, out: Optional[Path] = None, epsg: Optional[i
 
 
 # ------------------------------------------------------------------ GIS input
+def write_polygons(path: Path, geoms, fields: dict, crs: str) -> Path:
+    """Write shapely polygons ``geoms`` with attribute columns ``fields``
+    (name -> one value per polygon) as a vector layer (GeoJSON, GeoPackage,
+    Shapefile by the suffix; pyogrio) in ``crs``: what :func:`read_polygons` reads."""
+    import pyogrio
+    from shapely import to_wkb
+
+    path = Path(path)
+    path.unlink(missing_ok=True)
+    pyogrio.raw.write(
+        str(path),
+        np.array([to_wkb(g) for g in geoms], dtype=object),
+        field_data=[np.asarray(v) for v in fields.values()],
+        fields=list(fields),
+        geometry_type="Polygon",
+        crs=crs,
+    )
+    return path
+
+
 def read_polygons(path: Path, layer: Optional[str], fields: list[str], crs: Optional[str], origin, where: str):
     """Polygons of a GeoJSON / GeoPackage / Shapefile layer (pyogrio), in the
     metric CRS ``crs`` (reprojected with pyproj; default the layer's own,

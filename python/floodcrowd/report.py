@@ -238,9 +238,9 @@ def _flood_maps(run: Run, out: Path, plt) -> list[tuple[str, Path]]:
 
 def _depth_snapshots(run: Run, k: int):
     """Up to ``k`` frames spread over the run: (time [s], extent, depth grid [m])."""
-    if run.flood_grid() is not None:
+    g = run.flood_grid()
+    if g is not None:
         # the shallow-water flood: its own frames
-        g = run.flood_grid()
         index = json.loads((run.dir / "flood" / "index.json").read_text())
         if not index:
             return

@@ -277,6 +277,15 @@ class _WaterSources(_Model):
 Series = list[tuple[float, float]]
 
 
+def _check_series(name: str, series: Series, nonnegative_unit: Optional[str]) -> None:
+    """A [[time [s], value], …] series in increasing time, its values ≥ 0 when
+    ``nonnegative_unit`` names their unit."""
+    if any(b[0] <= a[0] for a, b in zip(series, series[1:])):
+        raise ValueError(f"'{name}' must be in increasing time")
+    if nonnegative_unit is not None and any(v < 0 for _, v in series):
+        raise ValueError(f"'{name}' must be ≥ 0 [{nonnegative_unit}]")
+
+
 class SideSpec(_Model):
     """``[swe.west]``, ``[swe.east]``, ``[swe.south]``, ``[swe.north]``: one side
     of the shallow-water grid: ``wall`` (reflecting), ``outflow`` (free),
@@ -297,12 +306,8 @@ class SideSpec(_Model):
                 raise ValueError(f"a side of kind '{self.kind}' needs '{f}' = [[time [s], value], …]")
             if f != need and getattr(self, f) is not None:
                 raise ValueError(f"'{f}' belongs to a side of kind '{'inflow' if f == 'discharge' else 'level'}', not '{self.kind}'")
-        series = getattr(self, need) if need else None
-        if series:
-            if any(b[0] <= a[0] for a, b in zip(series, series[1:])):
-                raise ValueError(f"'{need}' must be in increasing time")
-            if need == "discharge" and any(q < 0 for _, q in series):
-                raise ValueError("'discharge' must be ≥ 0 [m³/s] (an inflow)")
+        if need:
+            _check_series(need, getattr(self, need), "m³/s (an inflow)" if need == "discharge" else None)
         return self
 
     def core(self) -> dict:
@@ -328,10 +333,7 @@ class _SweSources(_Model):
 
     @model_validator(mode="after")
     def _rain(self):
-        if any(r < 0 for _, r in self.rain):
-            raise ValueError("'rain' must be ≥ 0 [mm/h]")
-        if any(b[0] <= a[0] for a, b in zip(self.rain, self.rain[1:])):
-            raise ValueError("'rain' must be in increasing time")
+        _check_series("rain", self.rain, "mm/h")
         return self
 
 

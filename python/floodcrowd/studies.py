@@ -32,10 +32,11 @@ def worst_overlap(p: np.ndarray, r: np.ndarray) -> float:
 
     # only pairs closer than the two largest radii can touch (a town's 2,000
     # people: a dense N x N matrix per frame was most of a study's time)
-    pairs = cKDTree(p).query_pairs(2.0 * float(r.max()), output_type="ndarray")
+    tree = cKDTree(p)
+    pairs = tree.query_pairs(2.0 * float(r.max()), output_type="ndarray")
     if len(pairs) == 0:
         # none touch: the closest pair's (negative) overlap
-        d, j = cKDTree(p).query(p, k=2)
+        d, j = tree.query(p, k=2)
         return float(np.max((r + r[j[:, 1]] - d[:, 1]) / np.minimum(r, r[j[:, 1]])))
     a, b = pairs[:, 0], pairs[:, 1]
     d = np.linalg.norm(p[a] - p[b], axis=1)

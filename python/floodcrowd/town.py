@@ -107,12 +107,11 @@ def _overlaps(a: np.ndarray, b: np.ndarray, gap: float) -> bool:
 
 def make_town(out_dir, seed: int = 7) -> dict:
     """Write the town's files into ``out_dir``; returns their paths and counts."""
-    import pyogrio
     from pyproj import Transformer
-    from shapely import to_wkb
     from shapely.geometry import Polygon, box
 
     from floodcrowd.gis import write_geotiff
+    from floodcrowd.gis import write_polygons as write
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -121,17 +120,6 @@ def make_town(out_dir, seed: int = 7) -> dict:
     z = ground(xs[None, :], xs[:, None]).astype(np.float32)
     # nodes at pixel centres: the pixel (0, 0)'s south-west corner half a cell out
     write_geotiff(out / "dem.tif", z, (ORIGIN[0] - 0.5 * DEM_CELL, ORIGIN[1] - 0.5 * DEM_CELL), DEM_CELL, epsg=32633)
-
-    def write(path, geoms, fields, crs):
-        path.unlink(missing_ok=True)
-        pyogrio.raw.write(
-            str(path),
-            np.array([to_wkb(g) for g in geoms], dtype=object),
-            field_data=[np.asarray(v) for v in fields.values()],
-            fields=list(fields),
-            geometry_type="Polygon",
-            crs=crs,
-        )
 
     houses = buildings(seed)
     write(

@@ -145,6 +145,20 @@ impl HazardField {
         (i < self.nx && j < self.ny).then_some(j * self.nx + i)
     }
 
+    /// No flag in the cells along the open sides of the grid (`open`: west,
+    /// east, south, north): water leaving the scene there is not a hazard of it.
+    pub fn clear_open_edges(&mut self, open: [bool; 4]) {
+        let (nx, ny) = (self.nx, self.ny);
+        for c in 0..nx * ny {
+            let (i, j) = (c % nx, c / nx);
+            if (i == 0 && open[0]) || (i + 1 == nx && open[1]) || (j == 0 && open[2]) || (j + 1 == ny && open[3]) {
+                self.drop[c] = false;
+                self.whirlpool[c] = false;
+                self.whirlpool_point[c] = u32::MAX;
+            }
+        }
+    }
+
     /// The flagged cell (`flags[c]`) nearest to `p` whose centre lies within
     /// `r` [m] of it (the lowest index among equals), looking only at the cells
     /// of the window round `p`.

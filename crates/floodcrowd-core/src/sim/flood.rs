@@ -196,25 +196,14 @@ impl World {
             return;
         }
         let w = self.swe.as_ref().expect("a shallow-water world");
-        let mut hz = swe_fields(w, self.agent_model.body.wet_depth);
-        let wet: Vec<bool> = hz.depth.iter().map(|&d| d as f64 >= self.agent_model.body.wet_depth).collect();
-        hz = hz.detect(&wet, &[], &self.hazard_params);
+        let hz = swe_fields(w, self.agent_model.body.wet_depth);
+        // the wet cells are those `swe_fields` gave a water column
+        let wet: Vec<bool> = hz.count.iter().map(|&c| c > 0).collect();
+        let mut hz = hz.detect(&wet, &[], &self.hazard_params);
         // water leaving through an outflow or level side is not a hazard of the scene
         let b = &w.boundaries;
-        let open = |bc: &SideBc| !matches!(bc, SideBc::Wall);
-        let (ow, oe, os, on) = (open(&b.west), open(&b.east), open(&b.south), open(&b.north));
-        for c in 0..hz.nx * hz.ny {
-            let (i, j) = (c % hz.nx, c / hz.nx);
-            if (i == 0 && ow) || (i + 1 == hz.nx && oe) || (j == 0 && os) || (j + 1 == hz.ny && on) {
-                hz.drop[c] = false;
-                hz.whirlpool[c] = false;
-                hz.whirlpool_point[c] = u32::MAX;
-            }
-        }
-        hz.time = self.time;
-        self.hazard = Some(hz);
-        self.next_hazard = self.time + self.hazard_params.interval as f64;
-        t.lap(&mut self.timers, "hazard");
+        hz.clear_open_edges([&b.west, &b.east, &b.south, &b.north].map(|bc| !matches!(bc, SideBc::Wall)));
+        self.publish_hazard(hz, t);
     }
 }
 

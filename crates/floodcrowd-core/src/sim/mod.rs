@@ -632,27 +632,20 @@ impl World {
                 &bed,
                 &self.hazard_params,
             );
-            // water leaving through an open side face falls off the domain: not a hazard
-            // of the scene, so the cells along open side faces raise no flag
+            // water leaving through an open side face falls off the domain
             use crate::geom::Face;
             let dom = &self.solids.domain;
-            for c in 0..hz.nx * hz.ny {
-                let (i, j) = (c % hz.nx, c / hz.nx);
-                let edge = (i == 0 && !dom.is_closed(Face::XMin))
-                    || (i + 1 == hz.nx && !dom.is_closed(Face::XMax))
-                    || (j == 0 && !dom.is_closed(Face::YMin))
-                    || (j + 1 == hz.ny && !dom.is_closed(Face::YMax));
-                if edge {
-                    hz.drop[c] = false;
-                    hz.whirlpool[c] = false;
-                    hz.whirlpool_point[c] = u32::MAX;
-                }
-            }
-            hz.time = self.time;
-            self.hazard = Some(hz);
-            self.next_hazard = self.time + self.hazard_params.interval as f64;
-            t.lap(&mut self.timers, "hazard");
+            hz.clear_open_edges([Face::XMin, Face::XMax, Face::YMin, Face::YMax].map(|f| !dom.is_closed(f)));
+            self.publish_hazard(hz, t);
         }
+    }
+
+    /// Keep this refresh's hazard fields and schedule the next one.
+    fn publish_hazard(&mut self, mut hz: crate::hazard::HazardField, t: &mut crate::sim::timers::Lap) {
+        hz.time = self.time;
+        self.hazard = Some(hz);
+        self.next_hazard = self.time + self.hazard_params.interval as f64;
+        t.lap(&mut self.timers, "hazard");
     }
 
     /// Stage 7: the time step (chosen before integrating, from the current v and
