@@ -99,7 +99,20 @@ def cmd_check(args) -> int:
     sc.check_world()  # and the core's geometry checks (emitters, inlets, agents on the walkable area)
     w = sc.water_or_default
     n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
-    if sc.is_swe:
+    if sc.is_flood_file:
+        from floodcrowd.flood_file import file_info
+
+        f = sc.file
+        info = file_info(f, sc._source.parent if sc._source else Path.cwd(), sc.gis.origin if sc.gis is not None else (0.0, 0.0))
+        cell = f.cell if f.cell is not None else sc.heightfield()["cell"]
+        x0, y0, x1, y1 = info.extent
+        water = (
+            f"flood read from {f.sww or f'{len(f.frames)} GeoTIFF frames'} ({info.kind}: {len(info.times)} frames, "
+            f"t = {info.times[0]:g}..{info.times[-1]:g} s, x {x0:.0f}..{x1:.0f} m, y {y0:.0f}..{y1:.0f} m) on {cell} m cells"
+        )
+        if info.times[-1] < sc.run.duration:
+            water += f"; the file ends at {info.times[-1]:g} s, before the run's {sc.run.duration:g} s: its last frame is held"
+    elif sc.is_swe:
         sw = sc.world_config(threads=1)["swe"]
         cell = sw["params"]["cell"] if sw["params"]["cell"] is not None else sc.heightfield()["cell"]
         sides = ", ".join(f"{k} {v['kind']}" for k, v in sw["boundaries"].items())

@@ -128,7 +128,7 @@ class RunRecorder:
             "scenario_file": str(sim.scenario._source) if sim.scenario._source else None,
             "seed": sim.scenario.run.seed,
             "threads": sim.world.threads,
-            "water_model": "swe" if self.is_swe else "sph",
+            "water_model": sim.scenario.water.model if sim.scenario.water is not None else "sph",
             # a scenario read from GIS files: where its (0, 0) is, in which CRS (the exports use it)
             "georeference": None if sim.scenario.gis is None else {"crs": sim.scenario.gis.crs, "origin": list(sim.scenario.gis.origin)},
             "solver": sim.scenario.water_or_default.solver,

@@ -263,9 +263,10 @@ class _WaterSources(_Model):
     its model; its parameters are declared in the core (``WaterParams``) and
     added by :func:`_declared_model`."""
 
-    model: Literal["sph", "swe"] = Field(
+    model: Literal["sph", "swe", "file"] = Field(
         default="sph",
-        description="'sph': 3D SPH, two-way with the bodies (the street); 'swe': the 2D shallow-water flood of [swe], one-way (the town)",
+        description="'sph': 3D SPH, two-way with the bodies (the street); 'swe': the 2D shallow-water flood of [swe], one-way (the town); "
+        "'file': a flood read from [file] (an ANUGA .sww or GeoTIFF frames), one-way",
     )
     blocks: list[BlockSpec] = []
     emitters: list[EmitterSpec] = []
@@ -334,6 +335,47 @@ class _SweSources(_Model):
     @model_validator(mode="after")
     def _rain(self):
         _check_series("rain", self.rain, "mm/h")
+        return self
+
+
+class RasterFrameSpec(_Model):
+    """``[[file.frames]]``: one moment of a flood given as GeoTIFF rasters in
+    the scenario's CRS (placed by their transform minus ``[gis] origin``)."""
+
+    time: float = Field(description="the frame's time [s] on the file's clock")
+    depth: str = Field(description="GeoTIFF of the water depth [m] (no-data: dry)")
+    u: Optional[str] = Field(default=None, description="GeoTIFF of the velocity along x [m/s] (default: still water)")
+    v: Optional[str] = Field(default=None, description="GeoTIFF of the velocity along y [m/s]")
+
+    _fin = field_validator("time")(lambda cls, v: _finite(v))
+
+    @model_validator(mode="after")
+    def _both(self):
+        if (self.u is None) != (self.v is None):
+            raise ValueError("give both 'u' and 'v' velocity rasters [m/s], or neither (still water)")
+        return self
+
+
+class FileSpec(_Model):
+    """``[file]``: the flood of ``[water] model = "file"``, read from another
+    model's results: an ANUGA ``.sww`` file (``sww``) or GeoTIFF frames
+    (``[[file.frames]]``), resampled onto square cells of ``cell`` over the
+    domain, linear in time between frames (``floodcrowd.flood_file``)."""
+
+    sww: Optional[str] = Field(default=None, description="an ANUGA .sww result (netCDF 3) in the scenario's CRS")
+    frames: list[RasterFrameSpec] = Field(default=[], description="GeoTIFF frames of depth [m] and velocity [m/s]")
+    cell: Optional[float] = Field(default=None, gt=0, description="edge of the people's flood grid [m] (default: the terrain's node spacing)")
+    start: float = Field(default=0.0, description="the file's time at the scenario's t = 0 [s]")
+
+    _fin = field_validator("start")(lambda cls, v: _finite(v))
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.sww is None) == (not self.frames):
+            raise ValueError("give either 'sww' (an ANUGA result) or [[file.frames]] (GeoTIFF rasters), one of the two")
+        times = [f.time for f in self.frames]
+        if len(set(times)) != len(times):
+            raise ValueError(f"[[file.frames]] times must differ, got {sorted(times)}")
         return self
 
 
@@ -665,11 +707,18 @@ class Scenario(_Model):
     control: Optional["ControlSpec"] = None
     gis: Optional[GisSpec] = None
     swe: Optional[SweSpec] = None
+    file: Optional[FileSpec] = None
 
     @property
     def is_swe(self) -> bool:
-        """True when the water is the shallow-water flood."""
-        return self.water is not None and self.water.model == "swe"
+        """True when the water is a 2D flood on a grid: the shallow water
+        computed (``model = "swe"``) or read from a file (``model = "file"``)."""
+        return self.water is not None and self.water.model in ("swe", "file")
+
+    @property
+    def is_flood_file(self) -> bool:
+        """True when the flood is read from ``[file]``."""
+        return self.water is not None and self.water.model == "file"
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
@@ -747,7 +796,9 @@ class Scenario(_Model):
         # the declared keys as they are (the core's WaterParams reads the same flat table)
         water = {k: (list(v) if isinstance(v, tuple) else v) for k, v in w.model_dump(exclude=set(_WaterSources.model_fields)).items()}
         swe = None
-        if self.is_swe:
+        if self.is_flood_file:
+            swe = {"params": {"cell": self.file.cell if self.file is not None else None}, "external": True}
+        elif self.is_swe:
             sw = self.swe if self.swe is not None else SweSpec()
             swe = {
                 "params": sw.model_dump(mode="json", exclude=set(_SweSources.model_fields)),
@@ -1055,8 +1106,8 @@ def _validate(data: dict, overrides: Optional[list[str]], source: Optional[Path]
         for o in overrides:
             apply_override(data, o, source)
     w = data.get("water") if isinstance(data, dict) else None
-    if isinstance(w, dict) and w.get("model") == "swe" and "spacing" not in w:
-        # the particle spacing is not used by the shallow-water flood
+    if isinstance(w, dict) and w.get("model") in ("swe", "file") and "spacing" not in w:
+        # the particle spacing is not used by a flood on a grid
         data = {**data, "water": {**w, "spacing": 0.1}}
     try:
         sc = Scenario.model_validate(data)
@@ -1153,6 +1204,42 @@ def _apply_gis(sc: Scenario) -> None:
         raise ScenarioError(f"{sc._source or '<scenario>'}: {e}", file=str(sc._source) if sc._source else None) from None
 
 
+def _check_flood_file(sc: Scenario, text: Optional[str]) -> None:
+    """``[water] model = "file"``: a [file] table, no water of its own, a file
+    that reads and overlaps the domain."""
+    from floodcrowd.flood_file import FloodFileError, file_info
+
+    src = sc._source
+    if sc.file is None:
+        raise _err(src, "file", None, 'a [file] table with sww = "….sww" or [[file.frames]] (the flood of water.model = "file")')
+    for name in ("blocks", "emitters", "sinks", "inlets", "outlets"):
+        if getattr(sc.water, name):
+            raise _err(
+                src,
+                f"water.{name}",
+                f"{len(getattr(sc.water, name))} given",
+                'none with water.model = "file": all the water comes from the file',
+                _line_of(text, ("water", name)),
+            )
+    if sc.file.cell is None and sc.terrain.kind == "flat":
+        raise _err(src, "file.cell", None, "a cell edge > 0 [m] for the people's flood grid: flat ground has no raster to take it from")
+    base = src.parent if src else Path.cwd()
+    try:
+        info = file_info(sc.file, base, sc.gis.origin if sc.gis is not None else (0.0, 0.0))
+    except FloodFileError as e:
+        key = e.field.split(".")[1].split("[")[0] if "." in e.field else "file"
+        raise _err(src, e.field, e.value, f"a readable flood file: {e}", _line_of(text, ("file", key))) from None
+    x0, y0, x1, y1 = info.extent
+    d0, d1 = sc.domain.min, sc.domain.max
+    if x1 <= d0[0] or x0 >= d1[0] or y1 <= d0[1] or y0 >= d1[1]:
+        raise _err(
+            src,
+            "file.sww" if sc.file.sww else "file.frames",
+            f"extent x {x0:.1f}..{x1:.1f}, y {y0:.1f}..{y1:.1f} m",
+            f"a flood over the domain x {d0[0]}..{d1[0]}, y {d0[1]}..{d1[1]} m (check [gis] origin and the file's CRS)",
+        )
+
+
 # --------------------------------------------------------------------- geometry
 def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
     """Sanity checks that need the whole scenario (each a clear error)."""
@@ -1160,6 +1247,10 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
     model = sc.water.model if sc.water is not None else "sph"
     if sc.swe is not None and model != "swe":
         raise _err(src, "water.model", model, '"swe" with a [swe] table (a shallow-water flood), or no [swe] table', _line_of(text, ("swe",)))
+    if sc.file is not None and model != "file":
+        raise _err(src, "water.model", model, '"file" with a [file] table (a flood read from a file), or no [file] table', _line_of(text, ("file",)))
+    if model == "file":
+        _check_flood_file(sc, text)
     if model == "swe":
         for name in ("emitters", "sinks", "inlets", "outlets"):
             if getattr(sc.water, name):

@@ -15,6 +15,7 @@ import numpy as np
 
 from floodcrowd import _floodcrowd as _native
 from floodcrowd._floodcrowd import World
+from floodcrowd.errors import ScenarioError
 from floodcrowd.scenario import Scenario, load_scenario
 
 
@@ -236,6 +237,17 @@ class Simulation:
         self.scenario = scenario
         self.config = config if config is not None else scenario.world_config(threads)
         self.world = World(json.dumps(self.config))
+        if scenario.is_flood_file:
+            # the flood of [file], read and resampled onto the world's grid (floodcrowd.flood_file)
+            from floodcrowd.flood_file import FloodFileError, install
+
+            try:
+                install(self)
+            except FloodFileError as e:
+                src = scenario._source
+                raise ScenarioError(
+                    f"{src or '<scenario>'}: field '{e.field}' = {e.value!r} is invalid: {e}", file=str(src) if src else None, field=e.field, value=e.value
+                ) from None
         self.water = WaterView(self.world)
         self.agents = AgentView(self.world)
         self.spin_up_info: Optional[dict] = None

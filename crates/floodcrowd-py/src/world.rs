@@ -2,8 +2,8 @@
 
 use crate::conv::{dvec3_array, f64_array, vec3_array};
 use crate::errors::{to_py, ScenarioError};
-use floodcrowd_core::sim::{World as CoreWorld, WorldConfig};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use floodcrowd_core::sim::{FloodSeries, World as CoreWorld, WorldConfig};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -172,6 +172,49 @@ impl PyWorld {
         b.set_item("volume", w.volume())?;
         d.set_item("budget", b)?;
         Ok(Some(d))
+    }
+
+    /// Give a `[water] model = "file"` world its flood: `times` `[(T,) f64]` [s]
+    /// on the scenario's clock (increasing), `depth` [m], `u`, `v` [m/s]
+    /// `[(T, ny, nx) f32]` on the grid of `swe_state()`; linear in time between
+    /// frames, held before the first and after the last.
+    fn set_flood_series(
+        &mut self,
+        py: Python<'_>,
+        times: PyReadonlyArray1<'_, f64>,
+        depth: PyReadonlyArray3<'_, f32>,
+        u: PyReadonlyArray3<'_, f32>,
+        v: PyReadonlyArray3<'_, f32>,
+    ) -> PyResult<()> {
+        let cells = depth.shape()[1] * depth.shape()[2];
+        let series = FloodSeries::new(
+            times.as_array().to_vec(),
+            depth.as_array().iter().copied().collect(),
+            u.as_array().iter().copied().collect(),
+            v.as_array().iter().copied().collect(),
+            cells,
+        )
+        .map_err(to_py)?;
+        if [u.shape(), v.shape()].iter().any(|s| *s != depth.shape()) {
+            return Err(ScenarioError::new_err(format!(
+                "flood series: u {:?} and v {:?} must have the shape of depth {:?}",
+                u.shape(),
+                v.shape(),
+                depth.shape()
+            )));
+        }
+        if let Some(w) = &self.inner.swe {
+            if depth.shape()[1..] != [w.ny, w.nx] {
+                return Err(ScenarioError::new_err(format!(
+                    "flood series: frames of {:?} cells, the grid has (ny, nx) = ({}, {})",
+                    &depth.shape()[1..],
+                    w.ny,
+                    w.nx
+                )));
+            }
+        }
+        let w = &mut self.inner;
+        py.detach(|| w.set_flood_series(series)).map_err(to_py)
     }
 
     /// Hazard rating HR at each agent [-], `[(A,) f64]`.

@@ -48,6 +48,11 @@ pub struct SweConfig {
     /// Rainfall [mm/h] over time [s].
     #[serde(default)]
     pub rain: crate::swe::Hydrograph,
+    /// The flood is read, not computed (`[water] model = "file"`): the grid's
+    /// state is set from the frames given to [`super::World::set_flood_series`]
+    /// and the solver does not run (sides and rain must be left as walls and none).
+    #[serde(default)]
+    pub external: bool,
 }
 
 impl SweConfig {
@@ -73,6 +78,13 @@ impl SweConfig {
             ));
         }
         let b = &self.boundaries;
+        if self.external && (*b != crate::swe::Boundaries::default() || !self.rain.0.is_empty()) {
+            return Err(FloodcrowdError::invalid(
+                "swe",
+                "sides or rain given",
+                "none with water.model = \"file\": the flood comes from the file",
+            ));
+        }
         for (side, bc) in [("west", &b.west), ("east", &b.east), ("south", &b.south), ("north", &b.north)] {
             let (what, h, positive) = match bc {
                 crate::swe::SideBc::Inflow { discharge } => ("discharge", discharge, true),

@@ -115,7 +115,124 @@ pub(super) fn build(config: &WorldConfig, solids: &Solids) -> Result<Option<Shal
     Ok(Some(w))
 }
 
+/// Frames of a flood read from a file, on the flood grid (`[water] model = "file"`).
+#[derive(Debug, Clone)]
+pub struct FloodSeries {
+    /// Frame times [s] on the scenario's clock, increasing.
+    pub times: Vec<f64>,
+    /// Depth [m], `[(T, ny, nx)]` row-major.
+    pub depth: Vec<f32>,
+    /// Velocity x [m/s], `[(T, ny, nx)]`.
+    pub u: Vec<f32>,
+    /// Velocity y [m/s], `[(T, ny, nx)]`.
+    pub v: Vec<f32>,
+    cells: usize,
+}
+
+impl FloodSeries {
+    /// Frames for a grid of `cells` cells: times finite and increasing, depths
+    /// finite and ≥ 0, velocities finite, every array `times.len() · cells` long.
+    pub fn new(times: Vec<f64>, depth: Vec<f32>, u: Vec<f32>, v: Vec<f32>, cells: usize) -> Result<Self> {
+        let n = times.len() * cells;
+        if times.is_empty() || depth.len() != n || u.len() != n || v.len() != n {
+            return Err(FloodcrowdError::invalid(
+                "flood series",
+                format!("{} times, {} / {} / {} values", times.len(), depth.len(), u.len(), v.len()),
+                format!("at least one frame and {cells} cells per frame in depth, u and v"),
+            ));
+        }
+        if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(FloodcrowdError::invalid("flood series times", format!("{times:?}"), "finite times [s] in increasing order"));
+        }
+        if let Some(k) = depth.iter().position(|d| !d.is_finite() || *d < 0.0) {
+            return Err(FloodcrowdError::invalid(
+                "flood series depth",
+                format!("{} at frame {} cell {}", depth[k], k / cells, k % cells),
+                "finite depths ≥ 0 [m]",
+            ));
+        }
+        if let Some(k) = u.iter().zip(&v).position(|(a, b)| !a.is_finite() || !b.is_finite()) {
+            return Err(FloodcrowdError::invalid(
+                "flood series velocity",
+                format!("({}, {}) at frame {} cell {}", u[k], v[k], k / cells, k % cells),
+                "finite velocities [m/s]",
+            ));
+        }
+        Ok(Self { times, depth, u, v, cells })
+    }
+
+    /// Memory held [bytes].
+    pub fn bytes(&self) -> usize {
+        3 * 4 * self.depth.len() + 8 * self.times.len()
+    }
+
+    /// Set `w`'s state to the flood at time `t` [s]: depth and velocity linear
+    /// between the frames around `t`, the first frame before them, the last
+    /// after; blocked cells dry.
+    pub fn fill(&self, w: &mut ShallowWater, t: f64) {
+        let n = self.cells;
+        let last = self.times.len() - 1;
+        let k = self.times.partition_point(|&ti| ti <= t);
+        let (k0, k1, a) = if k == 0 {
+            (0, 0, 0.0)
+        } else if k > last {
+            (last, last, 0.0)
+        } else {
+            let (t0, t1) = (self.times[k - 1], self.times[k]);
+            (k - 1, k, (t - t0) / (t1 - t0))
+        };
+        let lerp = |q: &[f32], c: usize| (1.0 - a) * q[k0 * n + c] as f64 + a * q[k1 * n + c] as f64;
+        let blocked = &w.blocked;
+        let state: Vec<(f64, f64, f64)> = (0..n)
+            .into_par_iter()
+            .map(|c| {
+                if blocked[c] {
+                    return (0.0, 0.0, 0.0);
+                }
+                let h = lerp(&self.depth, c);
+                (h, h * lerp(&self.u, c), h * lerp(&self.v, c))
+            })
+            .collect();
+        for (c, (h, hu, hv)) in state.into_iter().enumerate() {
+            w.h[c] = h;
+            w.hu[c] = hu;
+            w.hv[c] = hv;
+        }
+        w.time = t;
+    }
+}
+
 impl World {
+    /// Give a `[water] model = "file"` world its flood: frames on its grid
+    /// (`ny · nx` cells each). Replaces any earlier series and sets the grid to
+    /// the flood at the current time.
+    pub fn set_flood_series(&mut self, series: FloodSeries) -> Result<()> {
+        let external = self.flood_external;
+        let Some(w) = self.swe.as_mut().filter(|_| external) else {
+            return Err(FloodcrowdError::invalid("water.model", "not \"file\"", "a world whose flood is read from a file"));
+        };
+        if series.cells != w.nx * w.ny {
+            return Err(FloodcrowdError::invalid(
+                "flood series",
+                format!("{} cells per frame", series.cells),
+                format!("the grid's {} × {} = {} cells", w.nx, w.ny, w.nx * w.ny),
+            ));
+        }
+        if series.bytes() as u64 > self.max_memory_bytes {
+            return Err(FloodcrowdError::TooLarge {
+                reason: format!(
+                    "the flood's {} frames need {:.1} GiB, above the limit of {:.1} GiB; use fewer frames or a larger cell",
+                    series.times.len(),
+                    series.bytes() as f64 / 2f64.powi(30),
+                    self.max_memory_bytes as f64 / 2f64.powi(30)
+                ),
+            });
+        }
+        series.fill(w, self.time);
+        self.flood_series = Some(series);
+        Ok(())
+    }
+
     /// One step of a shallow-water world: the flood to (at least) the end of
     /// the people's step, the hazard fields on their schedule, what each
     /// person senses and the loads, the people's step; returns dt [s].
@@ -129,6 +246,16 @@ impl World {
         let mut t = super::timers::StageTimers::start();
         let t_end = self.time + dt as f64;
         let swe = self.swe.as_mut().expect("a shallow-water world");
+        if self.flood_external {
+            let Some(series) = &self.flood_series else {
+                return Err(FloodcrowdError::invalid(
+                    "water.model",
+                    "\"file\" without its frames",
+                    "World.set_flood_series(...) before the first step (the Python side reads [file])",
+                ));
+            };
+            series.fill(swe, t_end);
+        }
         while swe.time < t_end - 1e-9 {
             let step = swe.step(swe.params.max_dt);
             if step.is_nan() || step <= 0.0 || swe.h.iter().any(|h| !h.is_finite()) {

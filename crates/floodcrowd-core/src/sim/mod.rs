@@ -17,6 +17,7 @@ mod timers;
 
 pub use config::{NavigationConfig, PrismConfig, SweConfig, WorldConfig};
 pub use flood::swe_fields as swe_hazard_fields;
+pub use flood::FloodSeries;
 pub use timers::StageTimers;
 
 use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, AgentIndex, StepInputs};
@@ -97,6 +98,10 @@ pub struct World {
     pub timers: StageTimers,
     /// The shallow-water flood (`[water] model = "swe"`), instead of the particles.
     pub swe: Option<crate::swe::ShallowWater>,
+    /// The frames of a flood read from a file (`[water] model = "file"`).
+    pub flood_series: Option<flood::FloodSeries>,
+    flood_external: bool,
+    max_memory_bytes: u64,
     /// The people.
     pub agents: Agents,
     /// Parameters shared by all agents.
@@ -263,6 +268,9 @@ impl World {
         let n0 = water.len() as u64;
         Ok(World {
             swe,
+            flood_series: None,
+            flood_external: config.swe.as_ref().is_some_and(|s| s.external),
+            max_memory_bytes: config.max_memory_bytes,
             agents,
             agent_model: model,
             meshes,
