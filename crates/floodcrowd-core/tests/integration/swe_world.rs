@@ -153,3 +153,46 @@ fn a_shallow_water_world_is_deterministic_and_resumes_from_a_checkpoint_bit_for_
     assert!(first.is_none(), "the flood after the checkpoint");
     assert_eq!(r.agents.pos, a.0, "the people after the checkpoint");
 }
+
+#[test]
+fn a_flood_read_from_frames_is_linear_in_time_between_them_and_held_after_the_last() {
+    use floodcrowd_core::sim::FloodSeries;
+    // a 20 m × 4 m grid of 1 m cells with a building on cell (5, 1)
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [20.0, 4.0, 5.0]}, "closed": []},
+        "water": {"spacing": 0.1},
+        "buildings": [{"polygon": [[5.0, 1.0], [6.0, 1.0], [6.0, 2.0], [5.0, 2.0]], "z_min": -1.0, "z_max": 3.0}],
+        "agents": [{"position": [12.3, 2.6], "height": 1.71, "mass": 68.7, "departure": 1.0e6}],
+        "swe": {"params": {"cell": 1.0}, "external": true},
+    });
+    let mut w = World::new(serde_json::from_value(cfg).unwrap()).unwrap();
+    // no frames: a clear error, not a still flood
+    assert!(w.step(None).is_err());
+    let n = 80;
+    // frames at 0 s and 10 s: depth 0.2 → 0.6 m, u 0 → 1 m/s, v = −0.5 m/s, everywhere (also in the building)
+    let frame = |d: f32, u: f32, v: f32| (vec![d; n], vec![u; n], vec![v; n]);
+    let (d0, u0, v0) = frame(0.2, 0.0, -0.5);
+    let (d1, u1, v1) = frame(0.6, 1.0, -0.5);
+    let cat = |a: Vec<f32>, b: Vec<f32>| [a, b].concat();
+    let bad =
+        FloodSeries::new(vec![0.0, 10.0], cat(d0.clone(), vec![-0.1; n]), cat(u0.clone(), u1.clone()), cat(v0.clone(), v1.clone()), n);
+    assert!(bad.is_err(), "a negative depth is refused");
+    assert!(FloodSeries::new(vec![10.0, 0.0], cat(d0.clone(), d1.clone()), cat(u0.clone(), u1.clone()), cat(v0.clone(), v1.clone()), n)
+        .is_err());
+    let series = FloodSeries::new(vec![0.0, 10.0], cat(d0, d1), cat(u0, u1), cat(v0, v1), n).unwrap();
+    w.set_flood_series(series).unwrap();
+    w.advance_to(2.5, None).unwrap();
+    let s = w.swe.as_ref().unwrap();
+    let k_building = 20 + 5;
+    assert!(s.blocked[k_building] && s.h[k_building] == 0.0, "no water in the building");
+    let open = (0..n).filter(|&k| !s.blocked[k]);
+    let f32r = |x: f32| x as f64;
+    for k in open {
+        assert!((s.h[k] - (0.75 * f32r(0.2) + 0.25 * f32r(0.6))).abs() < 1e-12, "{}", s.h[k]);
+        assert!((s.hu[k] / s.h[k] - 0.25).abs() < 1e-12 && (s.hv[k] / s.h[k] + 0.5).abs() < 1e-12);
+    }
+    assert!((w.agents.sensed_depth[0] - 0.3).abs() < 1e-7 && (w.agents.sensed_flow[0].x - 0.25).abs() < 1e-7);
+    w.advance_to(14.0, None).unwrap();
+    let s = w.swe.as_ref().unwrap();
+    assert!((s.h[0] - f32r(0.6)).abs() < 1e-12 && (s.hu[0] / s.h[0] - 1.0).abs() < 1e-12, "held after the last frame");
+}
