@@ -23,27 +23,15 @@ fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
     crate::geom::polygon::segments_intersect_f64(a, b, c, d)
 }
 
-/// Is the segment `a–b` free of walls?
+/// Is the segment `a–b` free of walls? (Each wall that could cross it is tested once: [`Walls::in_box`].)
 pub fn clear_of_walls(walls: &Walls, a: DVec2, b: DVec2) -> bool {
     let mut free = true;
-    // walls are bucketed by cell; visit those near the segment's points every cell length
-    let n = ((b - a).length() / walls_cell(walls)).ceil().max(1.0) as usize;
-    for k in 0..=n {
-        let p = a.lerp(b, k as f64 / n as f64);
-        walls.near(p, |c, d| {
-            if free && segments_cross(a, b, c, d) {
-                free = false;
-            }
-        });
-        if !free {
-            break;
+    walls.in_box(a.min(b), a.max(b), |c, d| {
+        if free && segments_cross(a, b, c, d) {
+            free = false;
         }
-    }
+    });
     free
-}
-
-fn walls_cell(w: &Walls) -> f64 {
-    w.cell_size().max(0.5)
 }
 
 /// Strategic layer (SPEC §S5.4): the safe zones agent `i` sees now, as a bit

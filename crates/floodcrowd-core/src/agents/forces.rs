@@ -90,7 +90,12 @@ pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &
 /// apart along the line of centres, each by half the excess (equal and opposite
 /// displacements, velocities untouched), in `passes` Jacobi passes. Returns the
 /// largest overlap found before correcting, as a fraction of the smaller radius.
-pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize) -> f64 {
+///
+/// `with_safe`: whether the safe agents are bodies too (separated among
+/// themselves): on the SPH scenes they stand in the open, in the water; on a
+/// shallow-water flood (one-way) a person who reached a shelter is inside it,
+/// counted by its capacity, no longer a body on the street.
+pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize, with_safe: bool) -> f64 {
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
     let reach = 2.0 * r_max * 1.01;
     let mut worst: f64 = 0.0;
@@ -100,7 +105,7 @@ pub fn separate_bodies(agents: &mut Agents, max_overlap: f64, passes: usize) -> 
         // water between them is squeezed. Measured: with the largest-wall-share
         // density of `coupling::add_density` alone, level_drop still blew up at
         // t = 12.2 s with safe agents overlapping in the flow)
-        let index = AgentIndex::build_of(agents, reach, |s| s != AgentState::Exited);
+        let index = AgentIndex::bare(agents, reach, |s| s.is_active() || (with_safe && s == AgentState::Safe));
         if index.active.len() < 2 {
             return 0.0;
         }

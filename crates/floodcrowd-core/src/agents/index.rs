@@ -34,6 +34,15 @@ impl AgentIndex {
 
     /// Index the agents whose state passes `keep`.
     pub fn build_of(agents: &Agents, radius: f64, keep: impl Fn(AgentState) -> bool) -> AgentIndex {
+        let mut index = Self::bare(agents, radius, keep);
+        index.build_lists();
+        index
+    }
+
+    /// Index the agents whose state passes `keep`, without the neighbour lists
+    /// (for a single query per agent, where building them would double the
+    /// grid scans: [`Self::near_agent`] then queries the grid).
+    pub fn bare(agents: &Agents, radius: f64, keep: impl Fn(AgentState) -> bool) -> AgentIndex {
         let active: Vec<usize> = (0..agents.len()).filter(|&i| keep(agents.state[i])).collect();
         let flat: Vec<Vec3> = active.iter().map(|&i| Vec3::new(agents.pos[i].x as f32, agents.pos[i].y as f32, 0.0)).collect();
         let mut grid = CellGrid::new(radius.max(1e-3) as f32);
@@ -43,9 +52,7 @@ impl AgentIndex {
         for (k, &i) in active.iter().enumerate() {
             slot[i] = k as u32;
         }
-        let mut index = AgentIndex { active, flat, sorted, perm, slot, grid, start: Vec::new(), lists: Vec::new() };
-        index.build_lists();
-        index
+        AgentIndex { active, flat, sorted, perm, slot, grid, start: Vec::new(), lists: Vec::new() }
     }
 
     /// The neighbour lists of every active agent (in parallel, by chunks of slots).
@@ -92,7 +99,7 @@ impl AgentIndex {
     /// `near(p, r, i, f)`, from `i`'s list when `i` is indexed.
     pub fn near_agent(&self, i: usize, p: DVec2, r: f64, mut f: impl FnMut(usize, f64)) {
         let k = self.slot[i];
-        if k == u32::MAX {
+        if k == u32::MAX || self.start.is_empty() {
             return self.near(p, r, i, f);
         }
         let r = (r as f32).min(self.grid.cell_size());

@@ -56,6 +56,42 @@ impl Walls {
         self.cell
     }
 
+    /// Visit, once each, the walls whose cells meet the box `lo..hi` [m]: every
+    /// wall that could cross a segment inside the box (a wall is bucketed in
+    /// every cell of its own bounding box, so a crossing point lies in a cell
+    /// both boxes share).
+    pub fn in_box(&self, lo: DVec2, hi: DVec2, mut f: impl FnMut(DVec2, DVec2)) {
+        if self.segs.is_empty() {
+            return;
+        }
+        let cell = |p: DVec2| {
+            let q = (p - self.origin) / self.cell;
+            ((q.x.floor().max(0.0) as usize).min(self.nx - 1), (q.y.floor().max(0.0) as usize).min(self.ny - 1))
+        };
+        let ((x0, y0), (x1, y1)) = (cell(lo), cell(hi));
+        let mut seen = [u32::MAX; 64];
+        let mut more: Vec<u32> = Vec::new();
+        let mut ns = 0;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let c = y * self.nx + x;
+                for &s in &self.items[self.start[c] as usize..self.start[c + 1] as usize] {
+                    if seen[..ns].contains(&s) || more.contains(&s) {
+                        continue;
+                    }
+                    if ns < seen.len() {
+                        seen[ns] = s;
+                        ns += 1;
+                    } else {
+                        more.push(s);
+                    }
+                    let (a, b) = self.segs[s as usize];
+                    f(a, b);
+                }
+            }
+        }
+    }
+
     /// Visit the walls near `p` (in its cell and the 8 around it; a wall may come twice).
     pub fn near(&self, p: DVec2, mut f: impl FnMut(DVec2, DVec2)) {
         if self.segs.is_empty() {

@@ -464,7 +464,8 @@ impl World {
             dt,
         };
         step_agents(&mut self.agents, &dirs, &lift, &inp);
-        self.last_overlap = separate_bodies(&mut self.agents, model.social.max_overlap, 4);
+        // safe people are bodies in the open on the SPH scenes, indoors in a shelter on the shallow water
+        self.last_overlap = separate_bodies(&mut self.agents, model.social.max_overlap, 4, self.swe.is_none());
         let b = solids.domain.bounds;
         // out of the domain, or carried (not walking) into an outlet buffer: out of the simulated reach
         let outlets = &self.outlets;

@@ -50,13 +50,20 @@ impl World {
                 self.replan(i);
             }
         }
-        let mut dirs: Vec<DVec2> = (0..n).map(|i| self.agents.desired_direction(i, &m)).collect();
+        // before its departure an agent stands (issue 16): no direction to walk, none to explore
+        let now = self.time;
+        let mut dirs: Vec<DVec2> =
+            (0..n).map(|i| if now < self.agents.departure[i] { DVec2::ZERO } else { self.agents.desired_direction(i, &m) }).collect();
         // agents that seek safety but know no zone explore: along their heading,
         // turning away from walls, drifting a little once per target interval
         let period = m.perception.target_interval;
         let new_interval = (self.time / period).floor() != ((self.time + _dt) / period).floor();
         for i in 0..n {
-            if dirs[i] == DVec2::ZERO && self.agents.seek_safety[i] && self.agents.target[i].is_none() && self.agents.state[i].is_upright()
+            if dirs[i] == DVec2::ZERO
+                && self.agents.seek_safety[i]
+                && self.agents.target[i].is_none()
+                && self.agents.state[i].is_upright()
+                && self.time >= self.agents.departure[i]
             {
                 let u =
                     if new_interval { crate::agents::crowd::hash_uniform(self.seed, self.agents.id[i], self.step_count, 7) } else { 0.5 };

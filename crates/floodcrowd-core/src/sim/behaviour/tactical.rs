@@ -103,16 +103,37 @@ impl World {
                     }
                     cells.sort_unstable();
                     cells.dedup();
-                    cells
+                    let water: Vec<(f64, f64)> = cells
                         .into_iter()
-                        .filter(|&k| hz.depth[k] > 0.0)
+                        .filter(|&k| hz.depth[k] as f64 >= m.body.wet_depth)
                         .map(|k| (hz.depth[k] as f64, hz.velocity[k].truncate().length() as f64))
-                        .collect()
+                        .collect();
+                    pareto_front(water)
                 })
                 .collect(),
         };
         RouteFilter { base, water, wet_depth: m.body.wet_depth, closed: BodyCache::default() }
     }
+}
+
+/// The cells of a polygon that decide whether it is closed to a body: those
+/// no other cell is both deeper and faster than (descending depth). Xia
+/// 2014's onset velocities do not rise with depth: with `r = d/H` (d ≤ H),
+/// `∂ ln U_s/∂d = β_s/d + ½ ∂ ln s/∂d ≤ (β_s − ½)/d < 0`, since
+/// `s = m/(ρHd) − (a₁r + b₁)V/H²` falls at least as fast as `1/d`; likewise
+/// `∂ ln U_t/∂d ≤ (β_t − 1)/d < 0`; above the head both stay constant. So a
+/// deeper, faster cell is beyond the onset whenever a shallower, slower one
+/// is, and the front alone gives the same verdict for every body, at the
+/// cost of a few Xia evaluations per polygon instead of one per wet cell.
+fn pareto_front(mut cells: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    cells.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.total_cmp(&a.1)));
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for c in cells {
+        if out.last().is_none_or(|l| c.1 > l.1) {
+            out.push(c);
+        }
+    }
+    out
 }
 
 /// The routing filter of one hazard interval: the shared eq. 14 costs, and per
@@ -164,6 +185,7 @@ impl RouteFilter {
                 .water
                 .iter()
                 .map(|cells| {
+                    // (the wet cells' Pareto front: `pareto_front`)
                     cells.iter().any(|&(d, u)| {
                         d >= self.wet_depth && {
                             let inc = xia.incipient(hgt, mass, d);
@@ -185,5 +207,44 @@ impl RouteFilter {
             f.passable[p] = true;
         }
         f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pareto_front;
+    use crate::agents::stability::xia2014::XiaCoefficients;
+    use rand::{RngExt, SeedableRng};
+
+    /// The front gives every body the verdict of all the cells (the Xia onsets
+    /// do not rise with depth), over random polygons and bodies from a child
+    /// to a heavy adult, and it is small.
+    #[test]
+    fn the_pareto_front_closes_a_polygon_for_exactly_the_bodies_all_its_cells_do() {
+        let xia = XiaCoefficients::default();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(16);
+        let closes = |cells: &[(f64, f64)], h: f64, m: f64| {
+            cells.iter().any(|&(d, u)| {
+                let inc = xia.incipient(h, m, d);
+                u >= inc.sliding.min(inc.toppling)
+            })
+        };
+        let (mut agree, mut closed, mut front_len) = (0, 0, 0usize);
+        for _ in 0..2000 {
+            let n = rng.random_range(1..30);
+            let cells: Vec<(f64, f64)> = (0..n).map(|_| (rng.random_range(0.05..0.8), rng.random_range(0.0..0.8))).collect();
+            let front = pareto_front(cells.clone());
+            front_len = front_len.max(front.len());
+            for _ in 0..10 {
+                let (h, m) = (rng.random_range(1.0..2.0), rng.random_range(15.0..110.0));
+                let all = closes(&cells, h, m);
+                assert_eq!(closes(&front, h, m), all, "body {h} m {m} kg, cells {cells:?}, front {front:?}");
+                agree += 1;
+                closed += usize::from(all);
+            }
+        }
+        // both verdicts occur, and the front is a handful of cells
+        assert!(closed > 2000 && closed < agree - 2000, "{closed} of {agree}");
+        assert!(front_len <= 12, "{front_len}");
     }
 }
