@@ -114,14 +114,24 @@ impl ShallowWater {
         }
     }
 
-    /// Can the block of rows `j0..j1` be skipped: every cell of it and of the
-    /// rows on either side dry, and no side of the grid it touches bringing
-    /// water in (an inflow with discharge, a level above the bed of its edge cells)?
-    fn quiet_block(&self, prim: &[[f64; 4]], j0: usize, j1: usize, q: [f64; 4], t: f64) -> bool {
+    /// The columns of the block of rows `j0..j1` whose cells this stage can
+    /// change, or None when none can (the block is skipped). A cell changes
+    /// only when it or a neighbour holds water (a dry cell's face depths are
+    /// zero whatever its neighbours: the minmod slope of h next to a dry cell
+    /// is zero, and the flux between two zero-depth faces is zero), or when a
+    /// side brings water in (an inflow with discharge, a level above the bed
+    /// of its edge cells). So: the wet cells of rows `j0 − 2 ..= j1 + 1`,
+    /// widened by two columns (one more than the stencil needs), the whole row
+    /// on a side that brings water.
+    fn window(&self, prim: &[[f64; 4]], j0: usize, j1: usize, q: [f64; 4], t: f64) -> Option<(usize, usize)> {
         let (nx, ny) = (self.nx, self.ny);
-        let (lo, hi) = (j0.saturating_sub(1), (j1 + 1).min(ny));
-        if prim[lo * nx..hi * nx].iter().any(|p| p[0] > 0.0) {
-            return false;
+        let (mut a, mut b) = (usize::MAX, 0usize);
+        for j in j0.saturating_sub(2)..(j1 + 2).min(ny) {
+            let row = &prim[j * nx..(j + 1) * nx];
+            if let Some(i) = row.iter().position(|p| p[0] > 0.0) {
+                a = a.min(i);
+                b = b.max(row.iter().rposition(|p| p[0] > 0.0).unwrap_or(i));
+            }
         }
         let quiet = |bc: &SideBc, q: f64, cells: &mut dyn Iterator<Item = usize>| match bc {
             SideBc::Wall | SideBc::Outflow => true,
@@ -136,11 +146,20 @@ impl ShallowWater {
                 true
             }
         };
-        let b = &self.boundaries;
-        quiet(&b.west, q[0], &mut (j0..j1).map(|j| j * nx))
-            && quiet(&b.east, q[1], &mut (j0..j1).map(|j| j * nx + nx - 1))
-            && (j0 > 0 || quiet(&b.south, q[2], &mut (0..nx)))
-            && (j1 < ny || quiet(&b.north, q[3], &mut (0..nx).map(|i| (ny - 1) * nx + i)))
+        let sides = &self.boundaries;
+        if (j0 == 0 && !quiet(&sides.south, q[2], &mut (0..nx)))
+            || (j1 == ny && !quiet(&sides.north, q[3], &mut (0..nx).map(|i| (ny - 1) * nx + i)))
+        {
+            return Some((0, nx - 1));
+        }
+        if !quiet(&sides.west, q[0], &mut (j0..j1).map(|j| j * nx)) {
+            a = 0;
+        }
+        if !quiet(&sides.east, q[1], &mut (j0..j1).map(|j| j * nx + nx - 1)) {
+            a = a.min(nx - 1);
+            b = nx - 1;
+        }
+        (a != usize::MAX).then(|| (a.saturating_sub(2), (b + 2).min(nx - 1)))
     }
 
     /// One stage over the whole grid into `out` (h, hu, hv); returns the volume
@@ -164,21 +183,27 @@ impl ShallowWater {
             .map(|(blk, ((oh, ou), ov))| {
                 let j0 = blk * BLOCK;
                 let j1 = (j0 + BLOCK).min(ny);
-                if !self.full_sweep && self.quiet_block(prim, j0, j1, [qw, qe, qs, qn], st.t) {
-                    // dry among dry with no water coming in: no flux, out = in (the
-                    // same bits the full sweep gives a dry cell)
+                // dry among dry with no water coming in: no flux, out = in (the
+                // same bits the full sweep gives a dry cell)
+                let unchanged = |oh: &mut [f64], ou: &mut [f64], ov: &mut [f64], r: usize| {
+                    let k = j0 * nx + r;
+                    if st.heun {
+                        oh[r] = 0.5 * (st.base[0][k] + st.inp[0][k]);
+                        ou[r] = 0.5 * (st.base[1][k] + st.inp[1][k]);
+                        ov[r] = 0.5 * (st.base[2][k] + st.inp[2][k]);
+                    } else {
+                        (oh[r], ou[r], ov[r]) = (st.base[0][k], st.base[1][k], st.base[2][k]);
+                    }
+                };
+                let window = if self.full_sweep { Some((0, nx - 1)) } else { self.window(prim, j0, j1, [qw, qe, qs, qn], st.t) };
+                let Some((ia, ib)) = window else {
                     for r in 0..(j1 - j0) * nx {
-                        let k = j0 * nx + r;
-                        if st.heun {
-                            oh[r] = 0.5 * (st.base[0][k] + st.inp[0][k]);
-                            ou[r] = 0.5 * (st.base[1][k] + st.inp[1][k]);
-                            ov[r] = 0.5 * (st.base[2][k] + st.inp[2][k]);
-                        } else {
-                            (oh[r], ou[r], ov[r]) = (st.base[0][k], st.base[1][k], st.base[2][k]);
-                        }
+                        unchanged(oh, ou, ov, r);
                     }
                     return (0.0, 0.0);
-                }
+                };
+                // the cells whose face states the window's fluxes read
+                let (fa, fb) = (ia.saturating_sub(1), (ib + 1).min(nx - 1));
                 let (mut inflow, mut outflow) = (0.0, 0.0);
                 let mut edge = |m: f64| {
                     if m > 0.0 {
@@ -187,18 +212,26 @@ impl ShallowWater {
                         outflow -= m * self.cell;
                     }
                 };
-                let row_faces = |j: usize| -> Vec<Faces> { (0..nx).map(|i| self.cell_faces(prim, j * nx + i)).collect() };
+                let row_faces = |j: usize| -> Vec<Faces> {
+                    let mut v = vec![Faces::default(); nx];
+                    for (i, f) in v.iter_mut().enumerate().take(fb + 1).skip(fa) {
+                        *f = self.cell_faces(prim, j * nx + i);
+                    }
+                    v
+                };
                 // the flux through the faces south of row j, given the face states of rows j − 1 and j
                 let y_fluxes = |below: Option<&[Faces]>, here: Option<&[Faces]>, j: usize| -> Vec<FaceFlux> {
-                    (0..nx)
-                        .map(|i| {
+                    let mut v = vec![NONE; nx];
+                    for (i, f) in v.iter_mut().enumerate().take(ib + 1).skip(ia) {
+                        *f = {
                             let a = (j > 0 && open((j - 1) * nx + i)).then(|| below.unwrap()[i].n);
                             let c = (j < ny && open(j * nx + i)).then(|| here.unwrap()[i].s);
                             let lo = if j == 0 { (&b.south, qs) } else { (&wall, 0.0) };
                             let hi = if j == ny { (&b.north, qn) } else { (&wall, 0.0) };
                             self.face(a, c, lo, hi, false, st.t)
-                        })
-                        .collect()
+                        };
+                    }
+                    v
                 };
                 let mut below: Option<Vec<Faces>> = (j0 > 0).then(|| row_faces(j0 - 1));
                 let mut here = row_faces(j0);
@@ -213,7 +246,8 @@ impl ShallowWater {
                     if j + 1 == ny {
                         north.iter().for_each(|f| edge(-f.left[0]));
                     }
-                    for (i, x) in xf.iter_mut().enumerate() {
+                    // (faces outside the window stay NONE for the whole block)
+                    for (i, x) in xf.iter_mut().enumerate().take(ib + 2).skip(ia) {
                         let a = (i > 0 && open(j * nx + i - 1)).then(|| here[i - 1].e);
                         let c = (i < nx && open(j * nx + i)).then(|| here[i].w);
                         let lo = if i == 0 { (&b.west, qw) } else { (&wall, 0.0) };
@@ -222,7 +256,10 @@ impl ShallowWater {
                     }
                     edge(xf[0].right[0]);
                     edge(-xf[nx].left[0]);
-                    for i in 0..nx {
+                    for i in (0..ia).chain(ib + 1..nx) {
+                        unchanged(oh, ou, ov, (j - j0) * nx + i);
+                    }
+                    for i in ia..ib + 1 {
                         let k = j * nx + i;
                         let r = (j - j0) * nx + i;
                         if !open(k) {

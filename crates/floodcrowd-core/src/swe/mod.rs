@@ -344,4 +344,34 @@ mod tests {
         let dry_rows = (0..ny).filter(|&j| (0..nx).all(|i| a.h[j * nx + i] == 0.0)).count();
         assert!(dry_rows >= 16, "the test has dry rows to skip: {dry_rows}");
     }
+
+    /// A column of water released in the middle of a closed basin over a
+    /// bumpy bed, with a building: skipping the dry columns of each block of
+    /// rows (and the dry blocks) gives the bits of the full sweep, and there
+    /// were dry columns to skip.
+    #[test]
+    fn skipping_dry_columns_changes_no_bit() {
+        let (nx, ny, cell) = (80, 40, 1.0);
+        let bed: Vec<f64> = (0..nx * ny).map(|k| 0.05 * ((k % nx) as f64 * 0.3).sin() + 0.002 * (k / nx) as f64).collect();
+        let mut a = ShallowWater::new(SweParams::default(), nx, ny, cell, [0.0, 0.0], bed).unwrap();
+        for k in 0..nx * ny {
+            let (i, j) = (k % nx, k / nx);
+            if (35..45).contains(&i) && (15..25).contains(&j) {
+                a.h[k] = 1.0;
+            }
+            if (50..53).contains(&i) && (18..22).contains(&j) {
+                a.blocked[k] = true;
+                a.h[k] = 0.0;
+            }
+        }
+        let mut b = a.clone();
+        b.full_sweep = true;
+        a.advance_to(4.0);
+        b.advance_to(4.0);
+        assert_eq!(a.steps, b.steps);
+        assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the skip changed the flow");
+        assert_eq!(a.budget, b.budget);
+        let wet_cols = (0..nx).filter(|&i| (0..ny).any(|j| a.h[j * nx + i] > 0.0)).count();
+        assert!(wet_cols > 20 && wet_cols < nx - 10, "the test has dry columns to skip: {wet_cols} wet of {nx}");
+    }
 }
