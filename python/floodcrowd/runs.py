@@ -19,7 +19,7 @@ Layout (the run directory is the contract: report, export, view and --resume rea
       water/frame_00000.npz    one file per output frame: positions [(N,3) f32],
                                speed [(N,) f16] [m/s], ids [(N,) u32], time [s]
       water/index.json         frame number -> time [s], particle count
-      flood/grid.npz           [water] model = "swe": the shallow-water grid: origin
+      flood/grid.npz           [water] model = "swe" or "file": the flood grid: origin
                                (x, y) [m], cell [m], bed [(ny,nx) f32] [m], blocked
                                [(ny,nx) bool] (buildings)
       flood/frame_00000.npz    one file per output frame (instead of water/): depth
@@ -612,7 +612,7 @@ class Run:
             return {k: z[k] for k in z.files}
 
     def flood_grid(self) -> Optional[dict]:
-        """The shallow-water grid of a ``model = "swe"`` run (origin [m], cell
+        """The flood grid of a ``model = "swe"`` or ``"file"`` run (origin [m], cell
         [m], bed [(ny,nx)] [m], blocked [(ny,nx) bool]), or None."""
         p = self.dir / "flood" / "grid.npz"
         if not p.exists():
@@ -622,7 +622,7 @@ class Run:
 
     def flood_frames(self):
         """Iterate ``(time [s], depth [(ny,nx) f32] [m], u, v [(ny,nx) f16] [m/s])``
-        over the frames of a ``model = "swe"`` run."""
+        over the frames of a ``model = "swe"`` or ``"file"`` run."""
         p = self.dir / "flood" / "index.json"
         if not p.exists():
             return
