@@ -281,3 +281,19 @@ def test_a_file_table_needs_the_file_model(tmp_path):
     with pytest.raises(ScenarioError) as e:
         load_scenario(p)
     assert e.value.field == "water.model"
+
+
+def test_check_tells_the_frames_and_when_the_file_ends_before_the_run(tmp_path):
+    import subprocess
+    import sys
+
+    write_sww(tmp_path / "flood.sww")
+    p = scene(tmp_path, 'sww = "flood.sww"', duration=45.0)
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "check", str(p)], capture_output=True, text=True, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "ANUGA .sww: 3 frames, t = 0..30 s" in res.stdout and "on 2.0 m cells" in res.stdout, res.stdout
+    assert "the file ends at 30 s, before the run's 45 s" in res.stdout, res.stdout
+    # a missing file: exit 2, the field named, no traceback
+    p.write_text(p.read_text().replace('"flood.sww"', '"gone.sww"'))
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "check", str(p)], capture_output=True, text=True, cwd=tmp_path)
+    assert res.returncode == 2 and "file.sww" in res.stderr and "Traceback" not in res.stderr, res.stderr
