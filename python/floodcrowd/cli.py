@@ -100,10 +100,7 @@ def cmd_check(args) -> int:
     w = sc.water_or_default
     n_agents = sum(g.count or len(g.positions or []) for g in sc.agents)
     if sc.is_flood_file:
-        from floodcrowd.flood_file import file_info
-
-        f = sc.file
-        info = file_info(f, sc._source.parent if sc._source else Path.cwd(), sc.gis.origin if sc.gis is not None else (0.0, 0.0))
+        f, info = sc.file, sc._flood_info  # read by the scenario's checks
         cell = f.cell if f.cell is not None else sc.heightfield()["cell"]
         x0, y0, x1, y1 = info.extent
         water = (

@@ -138,19 +138,30 @@ def _raster(path: Path, field: str, origin):
 
 
 def _frames(spec) -> list:
-    return sorted(spec.frames, key=lambda f: f.time)
+    """``(index in [[file.frames]], frame)`` in time order."""
+    return sorted(enumerate(spec.frames), key=lambda f: f[1].time)
 
 
 def _rasters_info(spec, base: Path, origin, start: float) -> FileInfo:
     frames = _frames(spec)
-    a, (x0, y0), cell = _raster(base / frames[0].depth, "file.frames[0].depth", origin)
+    i0, f0 = frames[0]
+    a, (x0, y0), cell = _raster(base / f0.depth, f"file.frames[{i0}].depth", origin)
     ny, nx = a.shape
-    t = np.array([f.time for f in frames], dtype=float) - start
+    t = np.array([f.time for _, f in frames], dtype=float) - start
     return FileInfo("GeoTIFF frames", t, (x0 - 0.5 * cell, y0 - 0.5 * cell, x0 + (nx - 0.5) * cell, y0 + (ny - 0.5) * cell))
 
 
-def file_info(spec, base: Path, origin=(0.0, 0.0)) -> FileInfo:
+def scenario_frame(scenario) -> tuple[Path, tuple[float, float]]:
+    """Where the scenario's ``[file]`` paths are relative to, and the point of
+    the CRS that is its (0, 0) (``[gis] origin``, else (0, 0)) [m]."""
+    base = scenario._source.parent if scenario._source else Path.cwd()
+    return base, (tuple(scenario.gis.origin) if scenario.gis is not None else (0.0, 0.0))
+
+
+def file_info(scenario) -> FileInfo:
     """The frames' times and extent of the scenario's ``[file]`` (raises :class:`FloodFileError`)."""
+    spec = scenario.file
+    base, origin = scenario_frame(scenario)
     if spec.sww is not None:
         return _sww_info(base / spec.sww, origin, spec.start)
     return _rasters_info(spec, base, origin, spec.start)
@@ -222,13 +233,13 @@ def _resample(values: np.ndarray, r_origin, r_cell: float, X: np.ndarray, Y: np.
 
 def _read_rasters(spec, base: Path, grid: dict, origin, duration: float) -> FloodFrames:
     frames = _frames(spec)
-    times = np.array([f.time for f in frames], dtype=float) - spec.start
+    times = np.array([f.time for _, f in frames], dtype=float) - spec.start
     keep = _kept(times, duration)
     X, Y = _centres(grid)
     shape = grid["depth"].shape
     out = [np.zeros((len(keep), *shape), np.float32) for _ in range(3)]
     for n, k in enumerate(keep):
-        f, i = frames[k], spec.frames.index(frames[k])
+        i, f = frames[k]
         d = _resample(*_raster(base / f.depth, f"file.frames[{i}].depth", origin), X, Y)
         if np.nanmin(d, initial=0.0) < 0:
             raise FloodFileError(
@@ -251,8 +262,7 @@ def read_flood(scenario, grid: dict) -> FloodFrames:
     origin [m], cell [m], depth ``(ny, nx)``), the frames a run of
     ``run.duration`` reads (raises :class:`FloodFileError`)."""
     spec = scenario.file
-    base = scenario._source.parent if scenario._source else Path.cwd()
-    origin = scenario.gis.origin if scenario.gis is not None else (0.0, 0.0)
+    base, origin = scenario_frame(scenario)
     duration = float(scenario.run.duration)
     if spec.sww is not None:
         return _read_sww(base / spec.sww, grid, origin, spec.start, duration)

@@ -722,6 +722,8 @@ class Scenario(_Model):
 
     # not part of the file: where it came from (for relative paths and messages)
     _source: Optional[Path] = None
+    # what check_geometry read of a [file] flood (floodcrowd.flood_file.FileInfo), for `floodcrowd check`
+    _flood_info: Optional[object] = None
 
     # ------------------------------------------------------------------ resolve
     @property
@@ -1212,20 +1214,11 @@ def _check_flood_file(sc: Scenario, text: Optional[str]) -> None:
     src = sc._source
     if sc.file is None:
         raise _err(src, "file", None, 'a [file] table with sww = "….sww" or [[file.frames]] (the flood of water.model = "file")')
-    for name in ("blocks", "emitters", "sinks", "inlets", "outlets"):
-        if getattr(sc.water, name):
-            raise _err(
-                src,
-                f"water.{name}",
-                f"{len(getattr(sc.water, name))} given",
-                'none with water.model = "file": all the water comes from the file',
-                _line_of(text, ("water", name)),
-            )
+    _refuse_sources(sc, text, ("blocks", "emitters", "sinks", "inlets", "outlets"), 'none with water.model = "file": all the water comes from the file')
     if sc.file.cell is None and sc.terrain.kind == "flat":
         raise _err(src, "file.cell", None, "a cell edge > 0 [m] for the people's flood grid: flat ground has no raster to take it from")
-    base = src.parent if src else Path.cwd()
     try:
-        info = file_info(sc.file, base, sc.gis.origin if sc.gis is not None else (0.0, 0.0))
+        info = file_info(sc)
     except FloodFileError as e:
         key = e.field.split(".")[1].split("[")[0] if "." in e.field else "file"
         raise _err(src, e.field, e.value, f"a readable flood file: {e}", _line_of(text, ("file", key))) from None
@@ -1238,6 +1231,14 @@ def _check_flood_file(sc: Scenario, text: Optional[str]) -> None:
             f"extent x {x0:.1f}..{x1:.1f}, y {y0:.1f}..{y1:.1f} m",
             f"a flood over the domain x {d0[0]}..{d1[0]}, y {d0[1]}..{d1[1]} m (check [gis] origin and the file's CRS)",
         )
+    sc._flood_info = info
+
+
+def _refuse_sources(sc: Scenario, text: Optional[str], names: tuple, expected: str) -> None:
+    """The first of the ``[water]`` lists ``names`` that is not empty, as an error (``expected``: why none)."""
+    for name in names:
+        if getattr(sc.water, name):
+            raise _err(sc._source, f"water.{name}", f"{len(getattr(sc.water, name))} given", expected, _line_of(text, ("water", name)))
 
 
 # --------------------------------------------------------------------- geometry
@@ -1252,15 +1253,12 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
     if model == "file":
         _check_flood_file(sc, text)
     if model == "swe":
-        for name in ("emitters", "sinks", "inlets", "outlets"):
-            if getattr(sc.water, name):
-                raise _err(
-                    src,
-                    f"water.{name}",
-                    f"{len(getattr(sc.water, name))} given",
-                    'none with water.model = "swe": the shallow-water flood enters and leaves through the [swe] sides (inflow, level, outflow) and the rain',
-                    _line_of(text, ("water", name)),
-                )
+        _refuse_sources(
+            sc,
+            text,
+            ("emitters", "sinks", "inlets", "outlets"),
+            'none with water.model = "swe": the shallow-water flood enters and leaves through the [swe] sides (inflow, level, outflow) and the rain',
+        )
     lo, hi = np.array(sc.domain.min), np.array(sc.domain.max)
     for i, b in enumerate(sc.buildings):
         from floodcrowd._geometry import ring_problem

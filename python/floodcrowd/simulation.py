@@ -15,8 +15,7 @@ import numpy as np
 
 from floodcrowd import _floodcrowd as _native
 from floodcrowd._floodcrowd import World
-from floodcrowd.errors import ScenarioError
-from floodcrowd.scenario import Scenario, load_scenario
+from floodcrowd.scenario import Scenario, _err, load_scenario
 
 
 class WaterView:
@@ -244,10 +243,7 @@ class Simulation:
             try:
                 install(self)
             except FloodFileError as e:
-                src = scenario._source
-                raise ScenarioError(
-                    f"{src or '<scenario>'}: field '{e.field}' = {e.value!r} is invalid: {e}", file=str(src) if src else None, field=e.field, value=e.value
-                ) from None
+                raise _err(scenario._source, e.field, e.value, f"a readable flood file: {e}") from None
         self.water = WaterView(self.world)
         self.agents = AgentView(self.world)
         self.spin_up_info: Optional[dict] = None

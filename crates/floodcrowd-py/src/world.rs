@@ -186,15 +186,6 @@ impl PyWorld {
         u: PyReadonlyArray3<'_, f32>,
         v: PyReadonlyArray3<'_, f32>,
     ) -> PyResult<()> {
-        let cells = depth.shape()[1] * depth.shape()[2];
-        let series = FloodSeries::new(
-            times.as_array().to_vec(),
-            depth.as_array().iter().copied().collect(),
-            u.as_array().iter().copied().collect(),
-            v.as_array().iter().copied().collect(),
-            cells,
-        )
-        .map_err(to_py)?;
         if [u.shape(), v.shape()].iter().any(|s| *s != depth.shape()) {
             return Err(ScenarioError::new_err(format!(
                 "flood series: u {:?} and v {:?} must have the shape of depth {:?}",
@@ -213,6 +204,14 @@ impl PyWorld {
                 )));
             }
         }
+        let series = FloodSeries::new(
+            times.as_array().to_vec(),
+            depth.as_array().iter().copied().collect(),
+            u.as_array().iter().copied().collect(),
+            v.as_array().iter().copied().collect(),
+            depth.shape()[1] * depth.shape()[2],
+        )
+        .map_err(to_py)?;
         let w = &mut self.inner;
         py.detach(|| w.set_flood_series(series)).map_err(to_py)
     }

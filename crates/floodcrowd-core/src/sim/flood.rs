@@ -183,21 +183,14 @@ impl FloodSeries {
         };
         let lerp = |q: &[f32], c: usize| (1.0 - a) * q[k0 * n + c] as f64 + a * q[k1 * n + c] as f64;
         let blocked = &w.blocked;
-        let state: Vec<(f64, f64, f64)> = (0..n)
-            .into_par_iter()
-            .map(|c| {
-                if blocked[c] {
-                    return (0.0, 0.0, 0.0);
-                }
-                let h = lerp(&self.depth, c);
-                (h, h * lerp(&self.u, c), h * lerp(&self.v, c))
-            })
-            .collect();
-        for (c, (h, hu, hv)) in state.into_iter().enumerate() {
-            w.h[c] = h;
-            w.hu[c] = hu;
-            w.hv[c] = hv;
-        }
+        w.h.par_iter_mut().zip(w.hu.par_iter_mut()).zip(w.hv.par_iter_mut()).enumerate().for_each(|(c, ((h, hu), hv))| {
+            (*h, *hu, *hv) = if blocked[c] {
+                (0.0, 0.0, 0.0)
+            } else {
+                let d = lerp(&self.depth, c);
+                (d, d * lerp(&self.u, c), d * lerp(&self.v, c))
+            };
+        });
         w.time = t;
     }
 }

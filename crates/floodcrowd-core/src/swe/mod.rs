@@ -319,6 +319,20 @@ impl ShallowWater {
 mod tests {
     use super::*;
 
+    /// Advance `a` to `t` [s] with the skips and a copy of it with the full
+    /// sweep, assert both give the same bits (state, steps, budget), and
+    /// return the first.
+    fn same_bits_as_the_full_sweep(mut a: ShallowWater, t: f64) -> ShallowWater {
+        let mut b = a.clone();
+        b.full_sweep = true;
+        a.advance_to(t);
+        b.advance_to(t);
+        assert_eq!(a.steps, b.steps);
+        assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the skip changed the flow");
+        assert_eq!(a.budget, b.budget);
+        a
+    }
+
     /// A flood in a band of rows (a dam break along x between dry banks that
     /// rise in y, a level side bringing more): skipping the dry blocks of rows
     /// gives the bits of the full sweep.
@@ -334,13 +348,7 @@ mod tests {
                 a.h[k] = (0.8 - a.bed[k]).max(0.0);
             }
         }
-        let mut b = a.clone();
-        b.full_sweep = true;
-        a.advance_to(30.0);
-        b.advance_to(30.0);
-        assert_eq!(a.steps, b.steps);
-        assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the skip changed the flow");
-        assert_eq!(a.budget, b.budget);
+        let a = same_bits_as_the_full_sweep(a, 30.0);
         let dry_rows = (0..ny).filter(|&j| (0..nx).all(|i| a.h[j * nx + i] == 0.0)).count();
         assert!(dry_rows >= 16, "the test has dry rows to skip: {dry_rows}");
     }
@@ -364,13 +372,7 @@ mod tests {
                 a.h[k] = 0.0;
             }
         }
-        let mut b = a.clone();
-        b.full_sweep = true;
-        a.advance_to(4.0);
-        b.advance_to(4.0);
-        assert_eq!(a.steps, b.steps);
-        assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the skip changed the flow");
-        assert_eq!(a.budget, b.budget);
+        let a = same_bits_as_the_full_sweep(a, 4.0);
         let wet_cols = (0..nx).filter(|&i| (0..ny).any(|j| a.h[j * nx + i] > 0.0)).count();
         assert!(wet_cols > 20 && wet_cols < nx - 10, "the test has dry columns to skip: {wet_cols} wet of {nx}");
     }
