@@ -1,33 +1,109 @@
 //! The fused stage kernel (issue 16): reconstruction, face fluxes and the
-//! cell update row by row in blocks of rows, so that no face array is ever
-//! written to memory. Each block sweeps its rows upward, computing the face
-//! states of one row ahead and carrying the flux through the face between two
-//! rows from one row to the next; only the first row of a block computes its
-//! south face again (the same inputs, so the same bits, as the block below).
+//! cell update row by row in blocks of rows, so that no face array of the
+//! whole grid is ever written to memory. Each block sweeps its rows upward,
+//! computing the face states of one row ahead and carrying the flux through
+//! the face between two rows from one row to the next; only the first row of
+//! a block computes its south face again (the same inputs, so the same bits,
+//! as the block below).
+//!
+//! Rows are held as arrays of each quantity (structure of arrays) and every
+//! inner loop is written with selects, no branch, so that it vectorises: the
+//! interior of a row in one pass, then the faces next to a building or on
+//! the domain's edge again through the scalar [`ShallowWater::face`]. The
+//! block is compiled twice, for the baseline x86-64 and for AVX2, chosen at
+//! run time; both do the same IEEE operations in the same order (no fused
+//! multiply-add), so they give the same bits.
 
 use super::boundary::{self, SideBc};
-use super::reconstruct::slope;
-use super::riemann::{face_flux, FaceFlux, Side};
+use super::reconstruct::minmod;
+use super::riemann::{face_flux, face_flux4, FaceFlux, Side};
 use super::ShallowWater;
 use rayon::prelude::*;
+use std::cell::RefCell;
 
-/// Face states of one cell: [h, z, u, v] at its west, east, south and north faces.
-#[derive(Debug, Clone, Copy, Default)]
-pub(super) struct Faces {
-    pub(super) w: [f64; 4],
-    pub(super) e: [f64; 4],
-    pub(super) s: [f64; 4],
-    pub(super) n: [f64; 4],
+/// A face state [h, z, u, v] in the frame of an x face (normal u) and of a y face (normal v).
+#[inline(always)]
+fn x_side(s: [f64; 4]) -> Side {
+    Side { h: s[0], z: s[1], un: s[2], ut: s[3] }
+}
+#[inline(always)]
+fn y_side(s: [f64; 4]) -> Side {
+    Side { h: s[0], z: s[1], un: s[3], ut: s[2] }
 }
 
 const NONE: FaceFlux = FaceFlux { left: [0.0; 3], right: [0.0; 3] };
 /// Rows per task.
-const BLOCK: usize = 8;
+const BLOCK: usize = 16;
+/// The faces of a cell, in [`RowFaces`].
+const W: usize = 0;
+const E: usize = 1;
+const S: usize = 2;
+const N: usize = 3;
+
+/// Face states of one row: `f[face][q][i]`, face W/E/S/N, q = h, z, u, v [m, m, m/s, m/s].
+#[derive(Debug, Clone, Default)]
+struct RowFaces {
+    f: [[Vec<f64>; 4]; 4],
+}
+
+impl RowFaces {
+    fn resize(&mut self, nx: usize) {
+        self.f.iter_mut().flatten().for_each(|v| v.resize(nx, 0.0));
+    }
+    #[inline(always)]
+    fn state(&self, face: usize, i: usize) -> [f64; 4] {
+        let f = &self.f[face];
+        [f[0][i], f[1][i], f[2][i], f[3][i]]
+    }
+}
+
+/// Fluxes through a row of faces: mass, normal momentum out of the cell
+/// below/left (`lo`) and into the cell above/right (`hi`), tangential momentum.
+#[derive(Debug, Clone, Default)]
+struct RowFlux {
+    mass: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    tang: Vec<f64>,
+}
+
+impl RowFlux {
+    fn resize(&mut self, n: usize) {
+        for v in [&mut self.mass, &mut self.lo, &mut self.hi, &mut self.tang] {
+            v.resize(n, 0.0);
+        }
+    }
+    /// Store a flux of the scalar path; `left_open`: the cell below/left of
+    /// the face is water (then its side's mass and tangential flux are the
+    /// ones a cell reads, else the other side's).
+    #[inline(always)]
+    fn set(&mut self, i: usize, f: FaceFlux, left_open: bool) {
+        let side = if left_open { f.left } else { f.right };
+        self.mass[i] = side[0];
+        self.lo[i] = f.left[1];
+        self.hi[i] = f.right[1];
+        self.tang[i] = side[2];
+    }
+}
+
+/// The scratch rows of one worker thread, kept between stages.
+#[derive(Debug, Default)]
+struct Scratch {
+    rows: [RowFaces; 3],
+    south: RowFlux,
+    north: RowFlux,
+    xf: RowFlux,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
 
 /// What the stage writes: `out = base + dt L(inp)`, or with `heun`
 /// `out = (base + inp + dt L(inp)) / 2`.
 pub(super) struct Stage<'a> {
-    pub(super) prim: &'a [[f64; 4]],
+    /// h, η, u, v of every cell [m, m, m/s, m/s].
+    pub(super) prim: [&'a [f64]; 4],
     pub(super) base: [&'a [f64]; 3],
     pub(super) inp: [&'a [f64]; 3],
     pub(super) dt: f64,
@@ -35,48 +111,92 @@ pub(super) struct Stage<'a> {
     pub(super) t: f64,
 }
 
+/// What a block of rows reads besides the stage (the same for every block).
+struct BlockCtx {
+    g: f64,
+    inv: f64,
+    half: f64,
+    q: [f64; 4],
+}
+
 impl ShallowWater {
     /// [h, η, u, v] of every cell of `(h, hu, hv)` into `prim`.
-    pub(super) fn primitives(&self, h: &[f64], hu: &[f64], hv: &[f64], prim: &mut Vec<[f64; 4]>) {
+    pub(super) fn primitives(&self, h: &[f64], hu: &[f64], hv: &[f64], prim: &mut [Vec<f64>; 4]) {
         let dry = self.params.dry_depth;
-        prim.resize(h.len(), [0.0; 4]);
-        prim.par_iter_mut().enumerate().for_each(|(k, p)| {
+        let n = h.len();
+        prim.iter_mut().for_each(|v| v.resize(n, 0.0));
+        let [ph, pe, pu, pv] = prim;
+        (ph, pe, pu, pv).into_par_iter().enumerate().for_each(|(k, (ph, pe, pu, pv))| {
             let d = h[k];
-            let (u, v) = if d > dry { (hu[k] / d, hv[k] / d) } else { (0.0, 0.0) };
-            *p = [d, d + self.bed[k], u, v];
+            let (u, v) = if d > dry {
+                let r = d.recip();
+                (hu[k] * r, hv[k] * r)
+            } else {
+                (0.0, 0.0)
+            };
+            (*ph, *pe, *pu, *pv) = (d, d + self.bed[k], u, v);
         });
     }
 
-    /// The face states of cell `k` (MUSCL with minmod slopes of h, η, u, v;
-    /// the face bed is η − h: Audusse et al. 2004), flat at first order.
-    #[inline]
-    fn cell_faces(&self, prim: &[[f64; 4]], k: usize) -> Faces {
+    /// The face states of the cells `fa..=fb` of row `j` (MUSCL with minmod
+    /// slopes of h, η, u, v; the face bed is η − h: Audusse et al. 2004, §4),
+    /// flat at first order (`half` = 0). A missing neighbour (a wall, a
+    /// building, the domain's edge) reads as the cell itself, so its one-sided
+    /// difference and the minmod slope are zero.
+    #[inline(always)]
+    fn row_faces(&self, prim: [&[f64]; 4], j: usize, fa: usize, fb: usize, half: f64, out: &mut RowFaces) {
         let (nx, ny) = (self.nx, self.ny);
-        let (i, j) = (k % nx, k / nx);
-        let p = prim[k];
-        let blocked = &self.blocked;
-        let w = (i > 0 && !blocked[k - 1]).then(|| prim[k - 1]);
-        let e = (i + 1 < nx && !blocked[k + 1]).then(|| prim[k + 1]);
-        let s = (j > 0 && !blocked[k - nx]).then(|| prim[k - nx]);
-        let n = (j + 1 < ny && !blocked[k + nx]).then(|| prim[k + nx]);
-        let dry = |q: Option<[f64; 4]>| q.is_none_or(|q| q[0] <= 0.0);
-        if !self.params.second_order || (p[0] <= 0.0 && dry(w) && dry(e) && dry(s) && dry(n)) {
-            // first order, or dry among dry (no flux can cross any of its faces)
-            let f = [p[0], p[1] - p[0], p[2], p[3]];
-            return Faces { w: f, e: f, s: f, n: f };
+        let r = j * nx;
+        let rs = if j > 0 { r - nx } else { r };
+        let rn = if j + 1 < ny { r + nx } else { r };
+        let bl = &self.blocked;
+        // the cells with both row neighbours inside the domain, then each edge
+        // cell, whose missing row neighbour is itself: (first, last, west
+        // neighbour is itself, east neighbour is itself)
+        let spans = [(fa.max(1), fb.min(nx.saturating_sub(2)), false, false), (0, 0, true, nx == 1), (nx - 1, nx - 1, nx == 1, true)];
+        for (n, &(a, b, w_self, e_self)) in spans.iter().enumerate() {
+            let wanted = match n {
+                0 => a <= b && b + 1 < nx && a > 0,
+                1 => fa == 0,
+                _ => fb == nx - 1 && nx > 1,
+            };
+            if !wanted {
+                continue;
+            }
+            let len = b - a + 1;
+            let c0 = r + a;
+            let w0 = if w_self { c0 } else { c0 - 1 };
+            let e0 = if e_self { c0 } else { c0 + 1 };
+            let (s0, n0) = (rs + a, rn + a);
+            let (bw, be) = (&bl[w0..w0 + len], &bl[e0..e0 + len]);
+            let (bs, bn) = (&bl[s0..s0 + len], &bl[n0..n0 + len]);
+            for q in 0..4 {
+                let p = &prim[q];
+                let (pc, pw, pe) = (&p[c0..c0 + len], &p[w0..w0 + len], &p[e0..e0 + len]);
+                let (ps, pn) = (&p[s0..s0 + len], &p[n0..n0 + len]);
+                let [fw, fe, fs, fn_] = &mut out.f;
+                let (fw, fe, fs, fn_) = (&mut fw[q][a..=b], &mut fe[q][a..=b], &mut fs[q][a..=b], &mut fn_[q][a..=b]);
+                for t in 0..len {
+                    let c = pc[t];
+                    let w = if bw[t] { c } else { pw[t] };
+                    let e = if be[t] { c } else { pe[t] };
+                    let s = if bs[t] { c } else { ps[t] };
+                    let n = if bn[t] { c } else { pn[t] };
+                    let dx = half * minmod(c - w, e - c);
+                    let dy = half * minmod(c - s, n - c);
+                    (fw[t], fe[t], fs[t], fn_[t]) = (c - dx, c + dx, c - dy, c + dy);
+                }
+            }
+            // h ≥ 0 at the faces, and the face bed z = η − h
+            let [fw, fe, fs, fn_] = &mut out.f;
+            for f in [fw, fe, fs, fn_] {
+                let [h, z, _, _] = f;
+                for (h, z) in h[a..=b].iter_mut().zip(z[a..=b].iter_mut()) {
+                    *h = h.max(0.0);
+                    *z -= *h;
+                }
+            }
         }
-        let mut sx = [0.0; 4];
-        let mut sy = [0.0; 4];
-        for c in 0..4 {
-            sx[c] = slope(w.map(|q| q[c]), p[c], e.map(|q| q[c]));
-            sy[c] = slope(s.map(|q| q[c]), p[c], n.map(|q| q[c]));
-        }
-        let face = |d: &[f64; 4], sign: f64| {
-            let h = (p[0] + sign * 0.5 * d[0]).max(0.0);
-            let eta = p[1] + sign * 0.5 * d[1];
-            [h, eta - h, p[2] + sign * 0.5 * d[2], p[3] + sign * 0.5 * d[3]]
-        };
-        Faces { w: face(&sx, -1.0), e: face(&sx, 1.0), s: face(&sy, -1.0), n: face(&sy, 1.0) }
     }
 
     /// The flux through a face between the states below/left (`a`) and
@@ -85,13 +205,7 @@ impl ShallowWater {
     #[inline]
     fn face(&self, a: Option<[f64; 4]>, b: Option<[f64; 4]>, lo: (&SideBc, f64), hi: (&SideBc, f64), normal_x: bool, t: f64) -> FaceFlux {
         let g = self.params.gravity;
-        let side = |s: [f64; 4]| {
-            if normal_x {
-                Side { h: s[0], z: s[1], un: s[2], ut: s[3] }
-            } else {
-                Side { h: s[0], z: s[1], un: s[3], ut: s[2] }
-            }
-        };
+        let side = |s: [f64; 4]| if normal_x { x_side(s) } else { y_side(s) };
         match (a, b) {
             (Some(l), Some(r)) => face_flux(side(l), side(r), g),
             (Some(l), None) => {
@@ -123,14 +237,14 @@ impl ShallowWater {
     /// of its edge cells). So: the wet cells of rows `j0 − 2 ..= j1 + 1`,
     /// widened by two columns (one more than the stencil needs), the whole row
     /// on a side that brings water.
-    fn window(&self, prim: &[[f64; 4]], j0: usize, j1: usize, q: [f64; 4], t: f64) -> Option<(usize, usize)> {
+    fn window(&self, h: &[f64], j0: usize, j1: usize, q: [f64; 4], t: f64) -> Option<(usize, usize)> {
         let (nx, ny) = (self.nx, self.ny);
         let (mut a, mut b) = (usize::MAX, 0usize);
         for j in j0.saturating_sub(2)..(j1 + 2).min(ny) {
-            let row = &prim[j * nx..(j + 1) * nx];
-            if let Some(i) = row.iter().position(|p| p[0] > 0.0) {
+            let row = &h[j * nx..(j + 1) * nx];
+            if let Some(i) = row.iter().position(|&d| d > 0.0) {
                 a = a.min(i);
-                b = b.max(row.iter().rposition(|p| p[0] > 0.0).unwrap_or(i));
+                b = b.max(row.iter().rposition(|&d| d > 0.0).unwrap_or(i));
             }
         }
         let quiet = |bc: &SideBc, q: f64, cells: &mut dyn Iterator<Item = usize>| match bc {
@@ -161,19 +275,20 @@ impl ShallowWater {
         }
         (a != usize::MAX).then(|| (a.saturating_sub(2), (b + 2).min(nx - 1)))
     }
+}
 
+impl ShallowWater {
     /// One stage over the whole grid into `out` (h, hu, hv); returns the volume
     /// rates in and out through the domain's edge [m³/s].
     pub(super) fn stage(&self, st: &Stage, out: [&mut [f64]; 3]) -> (f64, f64) {
-        let (nx, ny) = (self.nx, self.ny);
-        let g = self.params.gravity;
-        let inv = self.cell.recip();
-        let second = self.params.second_order;
-        let b = &self.boundaries;
-        let [qw, qe, qs, qn] = self.inflow_unit_discharge(st.t);
-        let wall = SideBc::Wall;
-        let prim = st.prim;
-        let open = |k: usize| !self.blocked[k];
+        let nx = self.nx;
+        let ctx = BlockCtx {
+            g: self.params.gravity,
+            inv: self.cell.recip(),
+            half: if self.params.second_order { 0.5 } else { 0.0 },
+            q: self.inflow_unit_discharge(st.t),
+        };
+        let avx2 = avx2() && !self.baseline_isa;
         let [oh, ou, ov] = out;
         let rates: Vec<(f64, f64)> = oh
             .par_chunks_mut(nx * BLOCK)
@@ -181,125 +296,221 @@ impl ShallowWater {
             .zip(ov.par_chunks_mut(nx * BLOCK))
             .enumerate()
             .map(|(blk, ((oh, ou), ov))| {
-                let j0 = blk * BLOCK;
-                let j1 = (j0 + BLOCK).min(ny);
-                // dry among dry with no water coming in: no flux, out = in (the
-                // same bits the full sweep gives a dry cell)
-                let unchanged = |oh: &mut [f64], ou: &mut [f64], ov: &mut [f64], r: usize| {
-                    let k = j0 * nx + r;
-                    if st.heun {
-                        oh[r] = 0.5 * (st.base[0][k] + st.inp[0][k]);
-                        ou[r] = 0.5 * (st.base[1][k] + st.inp[1][k]);
-                        ov[r] = 0.5 * (st.base[2][k] + st.inp[2][k]);
-                    } else {
-                        (oh[r], ou[r], ov[r]) = (st.base[0][k], st.base[1][k], st.base[2][k]);
+                SCRATCH.with_borrow_mut(|sc| {
+                    #[cfg(target_arch = "x86_64")]
+                    if avx2 {
+                        // SAFETY: the CPU has AVX2 (checked at run time)
+                        return unsafe { self.block_avx2(st, &ctx, blk, [oh, ou, ov], sc) };
                     }
-                };
-                let window = if self.full_sweep { Some((0, nx - 1)) } else { self.window(prim, j0, j1, [qw, qe, qs, qn], st.t) };
-                let Some((ia, ib)) = window else {
-                    for r in 0..(j1 - j0) * nx {
-                        unchanged(oh, ou, ov, r);
-                    }
-                    return (0.0, 0.0);
-                };
-                // the cells whose face states the window's fluxes read
-                let (fa, fb) = (ia.saturating_sub(1), (ib + 1).min(nx - 1));
-                let (mut inflow, mut outflow) = (0.0, 0.0);
-                let mut edge = |m: f64| {
-                    if m > 0.0 {
-                        inflow += m * self.cell;
-                    } else {
-                        outflow -= m * self.cell;
-                    }
-                };
-                let row_faces = |j: usize| -> Vec<Faces> {
-                    let mut v = vec![Faces::default(); nx];
-                    for (i, f) in v.iter_mut().enumerate().take(fb + 1).skip(fa) {
-                        *f = self.cell_faces(prim, j * nx + i);
-                    }
-                    v
-                };
-                // the flux through the faces south of row j, given the face states of rows j − 1 and j
-                let y_fluxes = |below: Option<&[Faces]>, here: Option<&[Faces]>, j: usize| -> Vec<FaceFlux> {
-                    let mut v = vec![NONE; nx];
-                    for (i, f) in v.iter_mut().enumerate().take(ib + 1).skip(ia) {
-                        *f = {
-                            let a = (j > 0 && open((j - 1) * nx + i)).then(|| below.unwrap()[i].n);
-                            let c = (j < ny && open(j * nx + i)).then(|| here.unwrap()[i].s);
-                            let lo = if j == 0 { (&b.south, qs) } else { (&wall, 0.0) };
-                            let hi = if j == ny { (&b.north, qn) } else { (&wall, 0.0) };
-                            self.face(a, c, lo, hi, false, st.t)
-                        };
-                    }
-                    v
-                };
-                let mut below: Option<Vec<Faces>> = (j0 > 0).then(|| row_faces(j0 - 1));
-                let mut here = row_faces(j0);
-                let mut south = y_fluxes(below.as_deref(), Some(&here), j0);
-                if j0 == 0 {
-                    south.iter().for_each(|f| edge(f.right[0]));
-                }
-                let mut xf = vec![NONE; nx + 1];
-                for j in j0..j1 {
-                    let above = (j + 1 < ny).then(|| row_faces(j + 1));
-                    let north = y_fluxes(Some(&here), above.as_deref(), j + 1);
-                    if j + 1 == ny {
-                        north.iter().for_each(|f| edge(-f.left[0]));
-                    }
-                    // (faces outside the window stay NONE for the whole block)
-                    for (i, x) in xf.iter_mut().enumerate().take(ib + 2).skip(ia) {
-                        let a = (i > 0 && open(j * nx + i - 1)).then(|| here[i - 1].e);
-                        let c = (i < nx && open(j * nx + i)).then(|| here[i].w);
-                        let lo = if i == 0 { (&b.west, qw) } else { (&wall, 0.0) };
-                        let hi = if i == nx { (&b.east, qe) } else { (&wall, 0.0) };
-                        *x = self.face(a, c, lo, hi, true, st.t);
-                    }
-                    edge(xf[0].right[0]);
-                    edge(-xf[nx].left[0]);
-                    for i in (0..ia).chain(ib + 1..nx) {
-                        unchanged(oh, ou, ov, (j - j0) * nx + i);
-                    }
-                    for i in ia..ib + 1 {
-                        let k = j * nx + i;
-                        let r = (j - j0) * nx + i;
-                        if !open(k) {
-                            oh[r] = 0.0;
-                            ou[r] = 0.0;
-                            ov[r] = 0.0;
-                            continue;
-                        }
-                        let (west, east, s, n) = (xf[i].right, xf[i + 1].left, south[i].right, north[i].left);
-                        // x faces carry (mass, x-mom, y-mom), y faces (mass, y-mom, x-mom)
-                        let mut d = [
-                            -(east[0] - west[0]) * inv - (n[0] - s[0]) * inv,
-                            -(east[1] - west[1]) * inv - (n[2] - s[2]) * inv,
-                            -(east[2] - west[2]) * inv - (n[1] - s[1]) * inv,
-                        ];
-                        if second {
-                            // the centred bed source of the second-order scheme (Audusse et al. 2004, eq. 3.11)
-                            let c = &here[i];
-                            d[1] += 0.5 * g * (c.w[0] + c.e[0]) * (c.w[1] - c.e[1]) * inv;
-                            d[2] += 0.5 * g * (c.s[0] + c.n[0]) * (c.s[1] - c.n[1]) * inv;
-                        }
-                        let dt = st.dt;
-                        let (bh, bu, bv) = (st.base[0][k], st.base[1][k], st.base[2][k]);
-                        if st.heun {
-                            oh[r] = 0.5 * (bh + st.inp[0][k] + dt * d[0]);
-                            ou[r] = 0.5 * (bu + st.inp[1][k] + dt * d[1]);
-                            ov[r] = 0.5 * (bv + st.inp[2][k] + dt * d[2]);
-                        } else {
-                            oh[r] = bh + dt * d[0];
-                            ou[r] = bu + dt * d[1];
-                            ov[r] = bv + dt * d[2];
-                        }
-                    }
-                    south = north;
-                    below = Some(std::mem::replace(&mut here, above.unwrap_or_default()));
-                }
-                let _ = below;
-                (inflow, outflow)
+                    let _ = avx2;
+                    self.block(st, &ctx, blk, [oh, ou, ov], sc)
+                })
             })
             .collect();
         rates.iter().fold((0.0, 0.0), |(a, b), &(i, o)| (a + i, b + o))
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn block_avx2(&self, st: &Stage, ctx: &BlockCtx, blk: usize, out: [&mut [f64]; 3], sc: &mut Scratch) -> (f64, f64) {
+        self.block(st, ctx, blk, out, sc)
+    }
+
+    /// The fluxes through the faces south of row `j` (faces `ia..=ib`),
+    /// given the face states of rows j − 1 (`below`) and j (`here`).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn y_fluxes(
+        &self,
+        st: &Stage,
+        ctx: &BlockCtx,
+        below: &RowFaces,
+        here: &RowFaces,
+        j: usize,
+        (ia, ib): (usize, usize),
+        out: &mut RowFlux,
+    ) {
+        let (nx, ny, g) = (self.nx, self.ny, ctx.g);
+        let blocked = &self.blocked;
+        if j > 0 && j < ny {
+            let len = ib - ia + 1;
+            let (bh, bz, bu, bv) = (&below.f[N][0][ia..], &below.f[N][1][ia..], &below.f[N][2][ia..], &below.f[N][3][ia..]);
+            let (hh, hz, hu, hv) = (&here.f[S][0][ia..], &here.f[S][1][ia..], &here.f[S][2][ia..], &here.f[S][3][ia..]);
+            let (m, lo, hi, tg) = (&mut out.mass[ia..], &mut out.lo[ia..], &mut out.hi[ia..], &mut out.tang[ia..]);
+            for t in 0..len {
+                [m[t], lo[t], hi[t], tg[t]] = face_flux4([bh[t], bz[t], bv[t], bu[t]], [hh[t], hz[t], hv[t], hu[t]], g);
+            }
+        }
+        let wall = SideBc::Wall;
+        for i in ia..=ib {
+            let a = j > 0 && !blocked[(j - 1) * nx + i];
+            let c = j < ny && !blocked[j * nx + i];
+            if !(a && c) {
+                let lo = if j == 0 { (&self.boundaries.south, ctx.q[2]) } else { (&wall, 0.0) };
+                let hi = if j == ny { (&self.boundaries.north, ctx.q[3]) } else { (&wall, 0.0) };
+                let f = self.face(a.then(|| below.state(N, i)), c.then(|| here.state(S, i)), lo, hi, false, st.t);
+                out.set(i, f, a);
+            }
+        }
+    }
+
+    /// The rows `blk·BLOCK ..` of the stage into `out` (those rows of h, hu, hv);
+    /// returns the volume rates in and out through the domain's edge [m³/s].
+    #[inline(always)]
+    fn block(&self, st: &Stage, ctx: &BlockCtx, blk: usize, out: [&mut [f64]; 3], sc: &mut Scratch) -> (f64, f64) {
+        let (nx, ny) = (self.nx, self.ny);
+        let BlockCtx { g, inv, half, q } = *ctx;
+        let [qw, qe, _, _] = q;
+        let b = &self.boundaries;
+        let wall = SideBc::Wall;
+        let prim = st.prim;
+        let blocked = &self.blocked;
+        let [oh, ou, ov] = out;
+        let j0 = blk * BLOCK;
+        let j1 = (j0 + BLOCK).min(ny);
+        let window = if self.full_sweep { Some((0, nx - 1)) } else { self.window(prim[0], j0, j1, q, st.t) };
+        let Some((ia, ib)) = window else {
+            unchanged(st, j0 * nx, [oh, ou, ov], 0, (j1 - j0) * nx);
+            return (0.0, 0.0);
+        };
+        // the cells whose face states the window's fluxes read
+        let (fa, fb) = (ia.saturating_sub(1), (ib + 1).min(nx - 1));
+        let (mut inflow, mut outflow) = (0.0, 0.0);
+        let mut edge = |m: f64| {
+            if m > 0.0 {
+                inflow += m * self.cell;
+            } else {
+                outflow -= m * self.cell;
+            }
+        };
+        let Scratch { rows, south, north, xf } = sc;
+        rows.iter_mut().for_each(|r| r.resize(nx));
+        south.resize(nx);
+        north.resize(nx);
+        xf.resize(nx + 1);
+        let slot = |j: usize| j % 3;
+        if j0 > 0 {
+            self.row_faces(prim, j0 - 1, fa, fb, half, &mut rows[slot(j0 - 1)]);
+        }
+        self.row_faces(prim, j0, fa, fb, half, &mut rows[slot(j0)]);
+        {
+            let below = if j0 > 0 { &rows[slot(j0 - 1)] } else { &rows[slot(j0)] };
+            self.y_fluxes(st, ctx, below, &rows[slot(j0)], j0, (ia, ib), south);
+        }
+        if j0 == 0 {
+            south.mass[ia..=ib].iter().for_each(|&m| edge(m));
+        }
+        for j in j0..j1 {
+            if j + 1 < ny {
+                self.row_faces(prim, j + 1, fa, fb, half, &mut rows[slot(j + 1)]);
+            }
+            let here = &rows[slot(j)];
+            let above = if j + 1 < ny { &rows[slot(j + 1)] } else { here };
+            self.y_fluxes(st, ctx, here, above, j + 1, (ia, ib), north);
+            if j + 1 == ny {
+                north.mass[ia..=ib].iter().for_each(|&m| edge(-m));
+            }
+            // the x faces ia..=ib+1 of row j: the interior ones in one pass
+            // (faces outside the window are never read)
+            let (a, z) = (ia.max(1), (ib + 1).min(nx - 1));
+            if a <= z {
+                let len = z - a + 1;
+                let e = &here.f[E];
+                let w = &here.f[W];
+                let (lh, lz, lu, lv) = (&e[0][a - 1..], &e[1][a - 1..], &e[2][a - 1..], &e[3][a - 1..]);
+                let (rh, rz, ru, rv) = (&w[0][a..], &w[1][a..], &w[2][a..], &w[3][a..]);
+                let (m, lo, hi, tg) = (&mut xf.mass[a..], &mut xf.lo[a..], &mut xf.hi[a..], &mut xf.tang[a..]);
+                for t in 0..len {
+                    [m[t], lo[t], hi[t], tg[t]] = face_flux4([lh[t], lz[t], lu[t], lv[t]], [rh[t], rz[t], ru[t], rv[t]], g);
+                }
+            }
+            for i in ia..=ib + 1 {
+                let a = i > 0 && !blocked[j * nx + i - 1];
+                let c = i < nx && !blocked[j * nx + i];
+                if !(a && c) {
+                    let lo = if i == 0 { (&b.west, qw) } else { (&wall, 0.0) };
+                    let hi = if i == nx { (&b.east, qe) } else { (&wall, 0.0) };
+                    let f = self.face(a.then(|| here.state(E, i - 1)), c.then(|| here.state(W, i)), lo, hi, true, st.t);
+                    xf.set(i, f, a);
+                }
+            }
+            if ia == 0 {
+                edge(xf.mass[0]);
+            }
+            if ib == nx - 1 {
+                edge(-xf.mass[nx]);
+            }
+            let r0 = (j - j0) * nx;
+            unchanged(st, j0 * nx, [oh, ou, ov], r0, r0 + ia);
+            unchanged(st, j0 * nx, [oh, ou, ov], r0 + ib + 1, r0 + nx);
+            // the cell update of the window, in one pass
+            let len = ib - ia + 1;
+            let k0 = j * nx + ia;
+            let (xm, xlo, xhi, xtg) = (&xf.mass[ia..=ib + 1], &xf.lo[ia..=ib + 1], &xf.hi[ia..=ib + 1], &xf.tang[ia..=ib + 1]);
+            let (sm, shi, stg) = (&south.mass[ia..=ib], &south.hi[ia..=ib], &south.tang[ia..=ib]);
+            let (nm, nlo, ntg) = (&north.mass[ia..=ib], &north.lo[ia..=ib], &north.tang[ia..=ib]);
+            let f = &here.f;
+            let (hw, he, hs, hn) = (&f[W][0][ia..=ib], &f[E][0][ia..=ib], &f[S][0][ia..=ib], &f[N][0][ia..=ib]);
+            let (zw, ze, zs, zn) = (&f[W][1][ia..=ib], &f[E][1][ia..=ib], &f[S][1][ia..=ib], &f[N][1][ia..=ib]);
+            let bk = &blocked[k0..k0 + len];
+            let base = [&st.base[0][k0..k0 + len], &st.base[1][k0..k0 + len], &st.base[2][k0..k0 + len]];
+            let inp = [&st.inp[0][k0..k0 + len], &st.inp[1][k0..k0 + len], &st.inp[2][k0..k0 + len]];
+            let (oh, ou, ov) = (&mut oh[r0 + ia..r0 + ia + len], &mut ou[r0 + ia..r0 + ia + len], &mut ov[r0 + ia..r0 + ia + len]);
+            let (dt, heun, src) = (st.dt, st.heun, half > 0.0);
+            for t in 0..len {
+                // x faces carry (mass, x-mom, y-mom), y faces (mass, y-mom, x-mom)
+                let d0 = -(xm[t + 1] - xm[t]) * inv - (nm[t] - sm[t]) * inv;
+                let mut d1 = -(xlo[t + 1] - xhi[t]) * inv - (ntg[t] - stg[t]) * inv;
+                let mut d2 = -(xtg[t + 1] - xtg[t]) * inv - (nlo[t] - shi[t]) * inv;
+                if src {
+                    // the centred bed source of the second-order scheme (Audusse et al. 2004, eq. 3.11)
+                    d1 += 0.5 * g * (hw[t] + he[t]) * (zw[t] - ze[t]) * inv;
+                    d2 += 0.5 * g * (hs[t] + hn[t]) * (zs[t] - zn[t]) * inv;
+                }
+                let (nh, nu, nv) = if heun {
+                    (
+                        0.5 * (base[0][t] + inp[0][t] + dt * d0),
+                        0.5 * (base[1][t] + inp[1][t] + dt * d1),
+                        0.5 * (base[2][t] + inp[2][t] + dt * d2),
+                    )
+                } else {
+                    (base[0][t] + dt * d0, base[1][t] + dt * d1, base[2][t] + dt * d2)
+                };
+                (oh[t], ou[t], ov[t]) = if bk[t] { (0.0, 0.0, 0.0) } else { (nh, nu, nv) };
+            }
+            std::mem::swap(south, north);
+        }
+        (inflow, outflow)
+    }
+}
+
+/// Cells `r0..r1` of a block starting at cell `k0` that no flux reaches
+/// (dry among dry, no water coming in): out = in, the same bits the full
+/// sweep gives a dry cell.
+#[inline(always)]
+fn unchanged(st: &Stage, k0: usize, out: [&mut [f64]; 3], r0: usize, r1: usize) {
+    let [oh, ou, ov] = out;
+    if st.heun {
+        for r in r0..r1 {
+            oh[r] = 0.5 * (st.base[0][k0 + r] + st.inp[0][k0 + r]);
+            ou[r] = 0.5 * (st.base[1][k0 + r] + st.inp[1][k0 + r]);
+            ov[r] = 0.5 * (st.base[2][k0 + r] + st.inp[2][k0 + r]);
+        }
+    } else {
+        oh[r0..r1].copy_from_slice(&st.base[0][k0 + r0..k0 + r1]);
+        ou[r0..r1].copy_from_slice(&st.base[1][k0 + r0..k0 + r1]);
+        ov[r0..r1].copy_from_slice(&st.base[2][k0 + r0..k0 + r1]);
+    }
+}
+
+/// Whether this CPU runs the AVX2 build of the block (checked once).
+fn avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }

@@ -82,13 +82,17 @@ pub struct ShallowWater {
     /// Sweep quiet dry blocks of rows too (the reference the skip is tested against).
     #[serde(skip)]
     pub(crate) full_sweep: bool,
+    /// Run the baseline x86-64 build of the stage even where AVX2 is there
+    /// (the reference the AVX2 build is tested against).
+    #[serde(skip)]
+    pub(crate) baseline_isa: bool,
 }
 
 /// Scratch arrays of the step, kept between steps (no allocation per step):
 /// the primitives and the two Runge–Kutta stages' states.
 #[derive(Debug, Clone, Default)]
 struct Work {
-    prim: Vec<[f64; 4]>,
+    prim: [Vec<f64>; 4],
     stage1: [Vec<f64>; 3],
     stage2: [Vec<f64>; 3],
 }
@@ -123,6 +127,7 @@ impl ShallowWater {
             budget: SweBudget::default(),
             work: Work::default(),
             full_sweep: false,
+            baseline_isa: false,
         })
     }
 
@@ -261,14 +266,18 @@ impl ShallowWater {
         self.primitives(&self.h, &self.hu, &self.hv, &mut w.prim);
         let u = [&self.h[..], &self.hu[..], &self.hv[..]];
         let [a, b, c] = &mut w.stage1;
-        let (i1, o1) = self.stage(&Stage { prim: &w.prim, base: u, inp: u, dt, heun: false, t }, [a, b, c]);
+        let (i1, o1) =
+            self.stage(&Stage { prim: [&w.prim[0], &w.prim[1], &w.prim[2], &w.prim[3]], base: u, inp: u, dt, heun: false, t }, [a, b, c]);
         let fresh = if self.params.second_order {
             // Heun: U = (U + U¹ + dt L(U¹)) / 2
             self.primitives(&w.stage1[0], &w.stage1[1], &w.stage1[2], &mut w.prim);
             let u = [&self.h[..], &self.hu[..], &self.hv[..]];
             let u1 = [&w.stage1[0][..], &w.stage1[1][..], &w.stage1[2][..]];
             let [a, b, c] = &mut w.stage2;
-            let (i2, o2) = self.stage(&Stage { prim: &w.prim, base: u, inp: u1, dt, heun: true, t: t + dt }, [a, b, c]);
+            let (i2, o2) = self.stage(
+                &Stage { prim: [&w.prim[0], &w.prim[1], &w.prim[2], &w.prim[3]], base: u, inp: u1, dt, heun: true, t: t + dt },
+                [a, b, c],
+            );
             self.budget.boundary_in += 0.5 * dt * (i1 + i2);
             self.budget.boundary_out += 0.5 * dt * (o1 + o2);
             &mut w.stage2
@@ -281,8 +290,7 @@ impl ShallowWater {
         std::mem::swap(&mut self.hu, &mut fresh[1]);
         std::mem::swap(&mut self.hv, &mut fresh[2]);
         self.work = w;
-        self.clip();
-        sources::manning(self, dt);
+        sources::clip_and_friction(self, dt);
         sources::rain(self, t, dt);
         self.time += dt;
         self.steps += 1;
@@ -295,23 +303,6 @@ impl ShallowWater {
         while self.time < t_end - 1e-12 {
             self.step(t_end - self.time);
         }
-    }
-
-    /// Round-off negative depths to zero (counted), dry cells still.
-    fn clip(&mut self) {
-        let dry = self.params.dry_depth;
-        let mut added = 0.0;
-        for k in 0..self.h.len() {
-            if self.h[k] < 0.0 {
-                added -= self.h[k];
-                self.h[k] = 0.0;
-            }
-            if self.h[k] <= dry {
-                self.hu[k] = 0.0;
-                self.hv[k] = 0.0;
-            }
-        }
-        self.budget.clipped += added * self.cell * self.cell;
     }
 }
 
@@ -331,6 +322,36 @@ mod tests {
         assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the skip changed the flow");
         assert_eq!(a.budget, b.budget);
         a
+    }
+
+    /// The AVX2 build of the stage and the baseline one give the same bits:
+    /// a dam break over a bumpy bed with buildings, a wall, a level side
+    /// and an outflow, at second and at first order.
+    #[test]
+    fn the_vector_build_changes_no_bit() {
+        for second_order in [true, false] {
+            let (nx, ny, cell) = (37, 23, 1.0);
+            let bed: Vec<f64> = (0..nx * ny).map(|k| 0.05 * ((k % nx) as f64 * 0.7).sin() + 0.01 * (k / nx) as f64).collect();
+            let params = SweParams { second_order, manning: 0.02, ..SweParams::default() };
+            let mut a = ShallowWater::new(params, nx, ny, cell, [0.0, 0.0], bed).unwrap();
+            a.boundaries.west = SideBc::Level { level: Hydrograph(vec![(0.0, 0.6), (5.0, 0.9)]) };
+            a.boundaries.east = SideBc::Outflow;
+            for k in 0..nx * ny {
+                let (i, j) = (k % nx, k / nx);
+                a.h[k] = if i < 12 { (0.7 - a.bed[k]).max(0.0) } else { 0.0 };
+                if (20..24).contains(&i) && (8..12).contains(&j) || (i == 30 && j == 0) {
+                    a.blocked[k] = true;
+                    a.h[k] = 0.0;
+                }
+            }
+            let mut b = a.clone();
+            b.baseline_isa = true;
+            a.advance_to(6.0);
+            b.advance_to(6.0);
+            assert_eq!(a.steps, b.steps);
+            assert!(a.h == b.h && a.hu == b.hu && a.hv == b.hv, "the vector build changed the flow");
+            assert!(a.h.iter().filter(|&&d| d > 0.0).count() > nx * ny / 2, "the flood spread");
+        }
     }
 
     /// A flood in a band of rows (a dam break along x between dry banks that

@@ -4,14 +4,15 @@
 //! so a lake at rest stays flat at second order too.
 
 /// minmod(a, b): the smaller slope when both have the same sign, else 0.
-#[inline]
+#[inline(always)]
 pub fn minmod(a: f64, b: f64) -> f64 {
-    if a * b <= 0.0 {
-        0.0
-    } else if a.abs() < b.abs() {
-        a
+    // written as two selects, no branch: the signs of a smooth flow's
+    // differences are a coin toss for the branch predictor
+    let m = if a.abs() < b.abs() { a } else { b };
+    if a * b > 0.0 {
+        m
     } else {
-        b
+        0.0
     }
 }
 

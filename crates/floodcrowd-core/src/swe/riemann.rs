@@ -30,6 +30,7 @@ pub struct FaceFlux {
 }
 
 /// HLL flux between the states `(h, h un, h ut)` on both sides.
+#[inline(always)]
 pub fn hll(hl: f64, ul: f64, vl: f64, hr: f64, ur: f64, vr: f64, g: f64) -> [f64; 3] {
     if hl <= 0.0 && hr <= 0.0 {
         return [0.0; 3];
@@ -50,15 +51,16 @@ pub fn hll(hl: f64, ul: f64, vl: f64, hr: f64, ur: f64, vr: f64, g: f64) -> [f64
     } else {
         (ul + cl).max(ur + cr)
     };
-    let fl = [hl * ul, hl * ul * ul + 0.5 * g * hl * hl];
-    let fr = [hr * ur, hr * ur * ur + 0.5 * g * hr * hr];
+    let (ql, qr) = (hl * ul, hr * ur);
+    let fl = [ql, ql * ul + 0.5 * g * hl * hl];
+    let fr = [qr, qr * ur + 0.5 * g * hr * hr];
     let (mass, mom) = if sl >= 0.0 {
         (fl[0], fl[1])
     } else if sr <= 0.0 {
         (fr[0], fr[1])
     } else {
-        let d = sr - sl;
-        ((sr * fl[0] - sl * fr[0] + sl * sr * (hr - hl)) / d, (sr * fl[1] - sl * fr[1] + sl * sr * (hr * ur - hl * ul)) / d)
+        let (r, slsr) = ((sr - sl).recip(), sl * sr);
+        ((sr * fl[0] - sl * fr[0] + slsr * (hr - hl)) * r, (sr * fl[1] - sl * fr[1] + slsr * (qr - ql)) * r)
     };
     // the tangential momentum is carried by the mass flux (upwind)
     let tang = if mass >= 0.0 { mass * vl } else { mass * vr };
@@ -69,19 +71,81 @@ pub fn hll(hl: f64, ul: f64, vl: f64, hr: f64, ur: f64, vr: f64, g: f64) -> [f64
 /// depths re-read over the higher of the two beds, `h* = max(0, h + z − max(zl, zr))`,
 /// then HLL, then the corrections `g/2 (h² − h*²)` that keep a lake at rest at
 /// rest over any bed.
+#[inline(always)]
 pub fn face_flux(l: Side, r: Side, g: f64) -> FaceFlux {
-    if l.h <= 0.0 && r.h <= 0.0 {
-        return FaceFlux { left: [0.0; 3], right: [0.0; 3] }; // dry on both sides
+    let [mass, lo, hi, tang] = face_flux4([l.h, l.z, l.un, l.ut], [r.h, r.z, r.un, r.ut], g);
+    FaceFlux { left: [mass, lo, tang], right: [mass, hi, tang] }
+}
+
+/// [`face_flux`] on `[h, z, un, ut]` of both sides, written with selects
+/// only (no branch), so that a row of faces vectorises; returns (mass, normal
+/// momentum out of the left cell, normal momentum into the right cell,
+/// tangential momentum). The same bits as [`hll`] with the hydrostatic
+/// corrections, for every input.
+#[inline(always)]
+pub fn face_flux4(l: [f64; 4], r: [f64; 4], g: f64) -> [f64; 4] {
+    let [lh, lz, lun, lut] = l;
+    let [rh, rz, run, rut] = r;
+    let zs = lz.max(rz);
+    let hl = (lh + lz - zs).max(0.0);
+    let hr = (rh + rz - zs).max(0.0);
+    let (cl, cr) = ((g * hl).sqrt(), (g * hr).sqrt());
+    let (dl, dr) = (hl <= 0.0, hr <= 0.0);
+    // wave speeds: Davis, and the dry-front speeds u ± 2c next to a dry side
+    let sl = if dl {
+        run - 2.0 * cr
+    } else if dr {
+        lun - cl
+    } else {
+        (lun - cl).min(run - cr)
+    };
+    let sr = if dr {
+        lun + 2.0 * cl
+    } else if dl {
+        run + cr
+    } else {
+        (lun + cl).max(run + cr)
+    };
+    let (ql, qr) = (hl * lun, hr * run);
+    let (fl, fr) = (ql * lun + 0.5 * g * hl * hl, qr * run + 0.5 * g * hr * hr);
+    // (sr > sl whenever a side is wet: the star state is finite wherever it is used)
+    let (rd, slsr) = ((sr - sl).recip(), sl * sr);
+    let mass_star = (sr * ql - sl * qr + slsr * (hr - hl)) * rd;
+    let mom_star = (sr * fl - sl * fr + slsr * (qr - ql)) * rd;
+    let both_dry = dl && dr;
+    let mass = if both_dry {
+        0.0
+    } else if sl >= 0.0 {
+        ql
+    } else if sr <= 0.0 {
+        qr
+    } else {
+        mass_star
+    };
+    let mom = if both_dry {
+        0.0
+    } else if sl >= 0.0 {
+        fl
+    } else if sr <= 0.0 {
+        fr
+    } else {
+        mom_star
+    };
+    // the tangential momentum is carried by the mass flux (upwind)
+    let tang = if both_dry {
+        0.0
+    } else if mass >= 0.0 {
+        mass * lut
+    } else {
+        mass * rut
+    };
+    let lo = mom + 0.5 * g * (lh * lh - hl * hl);
+    let hi = mom + 0.5 * g * (rh * rh - hr * hr);
+    if lh <= 0.0 && rh <= 0.0 {
+        [0.0; 4] // dry on both sides
+    } else {
+        [mass, lo, hi, tang]
     }
-    let zs = l.z.max(r.z);
-    let hl = (l.h + l.z - zs).max(0.0);
-    let hr = (r.h + r.z - zs).max(0.0);
-    let f = hll(hl, l.un, l.ut, hr, r.un, r.ut, g);
-    let mut left = f;
-    let mut right = f;
-    left[1] += 0.5 * g * (l.h * l.h - hl * hl);
-    right[1] += 0.5 * g * (r.h * r.h - hr * hr);
-    FaceFlux { left, right }
 }
 
 #[cfg(test)]
@@ -113,6 +177,38 @@ mod tests {
         let f = face_flux(l, bank, g);
         assert_eq!(f.left[0], 0.0);
         assert!((f.left[1] - 0.5 * g).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_branch_free_flux_is_hll_with_the_hydrostatic_corrections() {
+        // a grid of states, dry sides and steps in the bed included: the same bits
+        let g = 9.81;
+        let vals: [f64; 4] = [0.0, 1e-7, 0.3, 1.7];
+        let vel: [f64; 5] = [-3.0, -0.2, 0.0, 0.5, 4.0];
+        let mut n = 0;
+        for &lh in &vals {
+            for &rh in &vals {
+                for &dz in &[-0.5f64, 0.0, 0.2] {
+                    for &lu in &vel {
+                        for &ru in &vel {
+                            let (l, r) = ([lh, 0.1, lu, 0.3], [rh, 0.1 + dz, ru, -0.7]);
+                            let zs = l[1].max(r[1]);
+                            let (hl, hr) = ((l[0] + l[1] - zs).max(0.0), (r[0] + r[1] - zs).max(0.0));
+                            let want = if lh <= 0.0 && rh <= 0.0 {
+                                [0.0; 4]
+                            } else {
+                                let f = hll(hl, lu, l[3], hr, ru, r[3], g);
+                                [f[0], f[1] + 0.5 * g * (lh * lh - hl * hl), f[1] + 0.5 * g * (rh * rh - hr * hr), f[2]]
+                            };
+                            let got = face_flux4(l, r, g);
+                            assert_eq!(want.map(f64::to_bits), got.map(f64::to_bits), "{l:?} {r:?}");
+                            n += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(n, 1200);
     }
 
     #[test]
