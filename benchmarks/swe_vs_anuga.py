@@ -14,7 +14,11 @@ high ground, which the 2 m flood never overtops), second order, 2 threads.
 Both in the same run; figures: cell (triangle) updates per second, simulated
 seconds per wall second, and the depth at five gauges at the end.
 
-Usage: .venv/bin/python benchmarks/swe_vs_anuga.py [--duration 600] [--json PATH]
+Each engine runs ``--repeat`` times (default 3), alternating, and the fastest
+run of each counts (as ``timeit`` does): the VM's speed varies by up to 2x
+between minutes, and the best of a few runs is the least disturbed one.
+
+Usage: .venv/bin/python benchmarks/swe_vs_anuga.py [--duration 600] [--repeat 3] [--json PATH]
 """
 
 from __future__ import annotations
@@ -115,6 +119,7 @@ def main() -> int:
     ap.add_argument("--duration", type=float, default=600.0, help="simulated time [s]")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--sizes", default="20k,80k")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each engine, alternating; the fastest counts")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     os.environ.setdefault("RAYON_NUM_THREADS", str(args.threads))
@@ -124,13 +129,20 @@ def main() -> int:
         "gauges_m": GAUGES,
         "date": time.strftime("%Y-%m-%d"),
         "machine": f"{os.uname().nodename}, {os.cpu_count()} cores",
+        "repeat": args.repeat,
     }
     rows = []
     worst = 0.0
     for key in args.sizes.split(","):
         area, n = SIZES[key]
-        a = run_anuga(py, area, args.duration)
-        o = run_ours(n, args.duration, args.threads)
+        runs_a, runs_o = [], []
+        for _ in range(max(args.repeat, 1)):
+            runs_a.append(run_anuga(py, area, args.duration))
+            runs_o.append(run_ours(n, args.duration, args.threads))
+        a = min(runs_a, key=lambda r: r["wall_s"])
+        o = min(runs_o, key=lambda r: r["wall_s"])
+        a["wall_s_all"] = [r["wall_s"] for r in runs_a]
+        o["wall_s_all"] = [r["wall_s"] for r in runs_o]
         a_rate = a["triangles"] * a["steps"] / a["wall_s"]
         o_rate = o["cells"] * o["steps"] / o["wall_s"]
         # depth difference at the gauges, relative to ANUGA's depth there (gauges ANUGA keeps wet)
@@ -152,6 +164,9 @@ def main() -> int:
             f"| {key} | floodcrowd swe ({args.threads} threads) | {o['cells']:,} | {o['steps']:,} | {o['wall_s']:.1f} | {orate:.2e} | "
             f"{args.duration / o['wall_s']:.1f} | {orate / ar:.2f} | {gd(o['depths'])} (largest difference {100 * d:.1f} %) |"
         )
+    for key, a, o, *_ in rows:
+        walls = lambda r: ", ".join(f"{w:.1f}" for w in r["wall_s_all"])  # noqa: E731
+        print(f"{key}: wall of each run [s]: ANUGA {walls(a)}; floodcrowd {walls(o)} (the fastest of each counts)")
     if args.json:
         Path(args.json).write_text(json.dumps(fig, indent=2))
     return 0

@@ -89,6 +89,8 @@ impl RowFlux {
 /// The scratch rows of one worker thread, kept between stages.
 #[derive(Debug, Default)]
 struct Scratch {
+    /// h, η, u, v [m, m, m/s, m/s] of rows r in slot r % 4.
+    prim: [[Vec<f64>; 4]; 4],
     rows: [RowFaces; 3],
     south: RowFlux,
     north: RowFlux,
@@ -100,10 +102,8 @@ thread_local! {
 }
 
 /// What the stage writes: `out = base + dt L(inp)`, or with `heun`
-/// `out = (base + inp + dt L(inp)) / 2`.
+/// `out = (base + inp + dt L(inp)) / 2` (h, hu, hv [m, m²/s, m²/s]).
 pub(super) struct Stage<'a> {
-    /// h, η, u, v of every cell [m, m, m/s, m/s].
-    pub(super) prim: [&'a [f64]; 4],
     pub(super) base: [&'a [f64]; 3],
     pub(super) inp: [&'a [f64]; 3],
     pub(super) dt: f64,
@@ -120,31 +120,36 @@ struct BlockCtx {
 }
 
 impl ShallowWater {
-    /// [h, η, u, v] of every cell of `(h, hu, hv)` into `prim`.
-    pub(super) fn primitives(&self, h: &[f64], hu: &[f64], hv: &[f64], prim: &mut [Vec<f64>; 4]) {
+    /// [h, η, u, v] of the cells `pa..=pb` of row `j` of `(h, hu, hv)` into `out`.
+    #[inline(always)]
+    fn prim_row(&self, inp: [&[f64]; 3], j: usize, (pa, pb): (usize, usize), out: &mut [Vec<f64>; 4]) {
         let dry = self.params.dry_depth;
-        let n = h.len();
-        prim.iter_mut().for_each(|v| v.resize(n, 0.0));
-        let [ph, pe, pu, pv] = prim;
-        (ph, pe, pu, pv).into_par_iter().enumerate().for_each(|(k, (ph, pe, pu, pv))| {
-            let d = h[k];
-            let (u, v) = if d > dry {
-                let r = d.recip();
-                (hu[k] * r, hv[k] * r)
-            } else {
-                (0.0, 0.0)
-            };
-            (*ph, *pe, *pu, *pv) = (d, d + self.bed[k], u, v);
-        });
+        let k0 = j * self.nx + pa;
+        let len = pb - pa + 1;
+        let (h, hu, hv, bed) = (&inp[0][k0..k0 + len], &inp[1][k0..k0 + len], &inp[2][k0..k0 + len], &self.bed[k0..k0 + len]);
+        let [ph, pe, pu, pv] = out;
+        let (ph, pe, pu, pv) = (&mut ph[pa..=pb], &mut pe[pa..=pb], &mut pu[pa..=pb], &mut pv[pa..=pb]);
+        for t in 0..len {
+            let d = h[t];
+            let r = d.recip();
+            let wet = d > dry;
+            ph[t] = d;
+            pe[t] = d + bed[t];
+            pu[t] = if wet { hu[t] * r } else { 0.0 };
+            pv[t] = if wet { hv[t] * r } else { 0.0 };
+        }
     }
 
-    /// The face states of the cells `fa..=fb` of row `j` (MUSCL with minmod
+    /// The face states of the cells `fa..=fb` of row `j`, from the primitives
+    /// of rows j, j − 1 and j + 1 (`pc`, `ps`, `pn`: the row itself where
+    /// there is none), cells `fa − 1 ..= fb + 1` (MUSCL with minmod
     /// slopes of h, η, u, v; the face bed is η − h: Audusse et al. 2004, §4),
     /// flat at first order (`half` = 0). A missing neighbour (a wall, a
     /// building, the domain's edge) reads as the cell itself, so its one-sided
     /// difference and the minmod slope are zero.
     #[inline(always)]
-    fn row_faces(&self, prim: [&[f64]; 4], j: usize, fa: usize, fb: usize, half: f64, out: &mut RowFaces) {
+    #[allow(clippy::too_many_arguments)]
+    fn row_faces(&self, [pc, ps, pn]: [[&[f64]; 4]; 3], j: usize, fa: usize, fb: usize, half: f64, out: &mut RowFaces) {
         let (nx, ny) = (self.nx, self.ny);
         let r = j * nx;
         let rs = if j > 0 { r - nx } else { r };
@@ -170,10 +175,11 @@ impl ShallowWater {
             let (s0, n0) = (rs + a, rn + a);
             let (bw, be) = (&bl[w0..w0 + len], &bl[e0..e0 + len]);
             let (bs, bn) = (&bl[s0..s0 + len], &bl[n0..n0 + len]);
+            // the same cells in the rows' own indices
+            let (c1, w1, e1) = (a, w0 - r, e0 - r);
             for q in 0..4 {
-                let p = &prim[q];
-                let (pc, pw, pe) = (&p[c0..c0 + len], &p[w0..w0 + len], &p[e0..e0 + len]);
-                let (ps, pn) = (&p[s0..s0 + len], &p[n0..n0 + len]);
+                let (pc, pw, pe) = (&pc[q][c1..c1 + len], &pc[q][w1..w1 + len], &pc[q][e1..e1 + len]);
+                let (ps, pn) = (&ps[q][a..a + len], &pn[q][a..a + len]);
                 let [fw, fe, fs, fn_] = &mut out.f;
                 let (fw, fe, fs, fn_) = (&mut fw[q][a..=b], &mut fe[q][a..=b], &mut fs[q][a..=b], &mut fn_[q][a..=b]);
                 for t in 0..len {
@@ -363,12 +369,11 @@ impl ShallowWater {
         let [qw, qe, _, _] = q;
         let b = &self.boundaries;
         let wall = SideBc::Wall;
-        let prim = st.prim;
         let blocked = &self.blocked;
         let [oh, ou, ov] = out;
         let j0 = blk * BLOCK;
         let j1 = (j0 + BLOCK).min(ny);
-        let window = if self.full_sweep { Some((0, nx - 1)) } else { self.window(prim[0], j0, j1, q, st.t) };
+        let window = if self.full_sweep { Some((0, nx - 1)) } else { self.window(st.inp[0], j0, j1, q, st.t) };
         let Some((ia, ib)) = window else {
             unchanged(st, j0 * nx, [oh, ou, ov], 0, (j1 - j0) * nx);
             return (0.0, 0.0);
@@ -383,16 +388,24 @@ impl ShallowWater {
                 outflow -= m * self.cell;
             }
         };
-        let Scratch { rows, south, north, xf } = sc;
+        let Scratch { prim, rows, south, north, xf } = sc;
+        prim.iter_mut().flatten().for_each(|v| v.resize(nx, 0.0));
         rows.iter_mut().for_each(|r| r.resize(nx));
         south.resize(nx);
         north.resize(nx);
         xf.resize(nx + 1);
+        // the primitives of rows j0 − 2 ..= j1 + 1, cells fa − 1 ..= fb + 1, each
+        // computed once per block in a ring of four rows
+        let cells = (fa.saturating_sub(1), (fb + 1).min(nx - 1));
+        for r in j0.saturating_sub(2)..(j0 + 2).min(ny) {
+            self.prim_row(st.inp, r, cells, &mut prim[r % 4]);
+        }
+        let around = |j: usize| (j, if j > 0 { j - 1 } else { j }, if j + 1 < ny { j + 1 } else { j });
         let slot = |j: usize| j % 3;
         if j0 > 0 {
-            self.row_faces(prim, j0 - 1, fa, fb, half, &mut rows[slot(j0 - 1)]);
+            self.row_faces(rows3(prim, around(j0 - 1)), j0 - 1, fa, fb, half, &mut rows[slot(j0 - 1)]);
         }
-        self.row_faces(prim, j0, fa, fb, half, &mut rows[slot(j0)]);
+        self.row_faces(rows3(prim, around(j0)), j0, fa, fb, half, &mut rows[slot(j0)]);
         {
             let below = if j0 > 0 { &rows[slot(j0 - 1)] } else { &rows[slot(j0)] };
             self.y_fluxes(st, ctx, below, &rows[slot(j0)], j0, (ia, ib), south);
@@ -401,8 +414,11 @@ impl ShallowWater {
             south.mass[ia..=ib].iter().for_each(|&m| edge(m));
         }
         for j in j0..j1 {
+            if j + 2 < ny {
+                self.prim_row(st.inp, j + 2, cells, &mut prim[(j + 2) % 4]);
+            }
             if j + 1 < ny {
-                self.row_faces(prim, j + 1, fa, fb, half, &mut rows[slot(j + 1)]);
+                self.row_faces(rows3(prim, around(j + 1)), j + 1, fa, fb, half, &mut rows[slot(j + 1)]);
             }
             let here = &rows[slot(j)];
             let above = if j + 1 < ny { &rows[slot(j + 1)] } else { here };
@@ -482,6 +498,16 @@ impl ShallowWater {
         }
         (inflow, outflow)
     }
+}
+
+/// The primitives of rows `(j, j − 1, j + 1)` from the ring (slot r % 4).
+#[inline(always)]
+fn rows3(prim: &[[Vec<f64>; 4]; 4], (c, s, n): (usize, usize, usize)) -> [[&[f64]; 4]; 3] {
+    let row = |r: usize| {
+        let p = &prim[r % 4];
+        [&p[0][..], &p[1][..], &p[2][..], &p[3][..]]
+    };
+    [row(c), row(s), row(n)]
 }
 
 /// Cells `r0..r1` of a block starting at cell `k0` that no flux reaches

@@ -89,10 +89,9 @@ pub struct ShallowWater {
 }
 
 /// Scratch arrays of the step, kept between steps (no allocation per step):
-/// the primitives and the two Runge–Kutta stages' states.
+/// the two Runge–Kutta stages' states.
 #[derive(Debug, Clone, Default)]
 struct Work {
-    prim: [Vec<f64>; 4],
     stage1: [Vec<f64>; 3],
     stage2: [Vec<f64>; 3],
 }
@@ -263,21 +262,15 @@ impl ShallowWater {
             v.resize(n, 0.0);
         }
         // U¹ = U + dt L(U)
-        self.primitives(&self.h, &self.hu, &self.hv, &mut w.prim);
         let u = [&self.h[..], &self.hu[..], &self.hv[..]];
         let [a, b, c] = &mut w.stage1;
-        let (i1, o1) =
-            self.stage(&Stage { prim: [&w.prim[0], &w.prim[1], &w.prim[2], &w.prim[3]], base: u, inp: u, dt, heun: false, t }, [a, b, c]);
+        let (i1, o1) = self.stage(&Stage { base: u, inp: u, dt, heun: false, t }, [a, b, c]);
         let fresh = if self.params.second_order {
             // Heun: U = (U + U¹ + dt L(U¹)) / 2
-            self.primitives(&w.stage1[0], &w.stage1[1], &w.stage1[2], &mut w.prim);
             let u = [&self.h[..], &self.hu[..], &self.hv[..]];
             let u1 = [&w.stage1[0][..], &w.stage1[1][..], &w.stage1[2][..]];
             let [a, b, c] = &mut w.stage2;
-            let (i2, o2) = self.stage(
-                &Stage { prim: [&w.prim[0], &w.prim[1], &w.prim[2], &w.prim[3]], base: u, inp: u1, dt, heun: true, t: t + dt },
-                [a, b, c],
-            );
+            let (i2, o2) = self.stage(&Stage { base: u, inp: u1, dt, heun: true, t: t + dt }, [a, b, c]);
             self.budget.boundary_in += 0.5 * dt * (i1 + i2);
             self.budget.boundary_out += 0.5 * dt * (o1 + o2);
             &mut w.stage2
