@@ -14,7 +14,6 @@
 
 use super::crowd::{AgentIndex, Agents, SafeZone, Walls};
 use super::model::AgentModel;
-use crate::nav::{find_corridor, NavMesh, QueryFilter};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -126,16 +125,16 @@ pub fn zone_point(z: &SafeZone) -> DVec2 {
 
 /// The paper's three rules (SPEC §S5.4): among the zones agent `i` knows, those
 /// with capacity left (occupants plus the other agents heading there) and
-/// reachable (A* reaches them under `filter`), the closest to the agent. `None`
-/// when no known zone qualifies.
+/// reachable (`reaches(k)`: a complete corridor leads to zone k under the
+/// agent's route filter), the closest to the agent. `None` when no known
+/// zone qualifies.
 pub fn choose_target(
     agents: &Agents,
     i: usize,
     zones: &[SafeZone],
     points: &[DVec2],
     heading_to: &[u32],
-    mesh: &NavMesh,
-    filter: &QueryFilter,
+    reaches: impl Fn(usize) -> bool,
 ) -> Option<usize> {
     let x = agents.pos[i].truncate();
     let mut cand: Vec<(f64, usize)> = (0..zones.len().min(64))
@@ -147,7 +146,7 @@ pub fn choose_target(
         .map(|k| ((points[k] - x).length(), k))
         .collect();
     cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    cand.into_iter().map(|(_, k)| k).find(|&k| matches!(find_corridor(mesh, x, points[k], filter), Ok(c) if !c.partial))
+    cand.into_iter().map(|(_, k)| k).find(|&k| reaches(k))
 }
 
 /// SPH estimate of the crowd density at each agent [persons/m²]: `Σ_j W(r_ij)`
@@ -344,6 +343,7 @@ pub fn drop_escape(x: DVec2, drop_at: DVec2, flow: DVec3, slow_side: DVec2) -> D
 mod tests {
     use super::*;
     use crate::agents::crowd::AgentSpec;
+    use crate::nav::{find_corridor, NavMesh, QueryFilter};
 
     fn one_agent(x: f64, y: f64, heading: DVec2) -> Agents {
         let mut a = Agents::default();
@@ -390,15 +390,16 @@ mod tests {
         let zones = vec![square(3.0, -1.0, 2.0, 10), square(8.0, -1.0, 2.0, 2), square(-12.0, -1.0, 2.0, 10)];
         let points: Vec<DVec2> = zones.iter().map(zone_point).collect();
         let f = QueryFilter::uniform(mesh.len());
+        let reach = |k: usize| matches!(find_corridor(&mesh, DVec2::ZERO, points[k], &f), Ok(c) if !c.partial);
         let mut a = one_agent(0.0, 0.0, DVec2::X);
         a.known[0] = 0b111;
         // zone 0 is inside a hole (not on the mesh): unreachable; zone 1 has room
-        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], &mesh, &f), Some(1));
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], reach), Some(1));
         // zone 1 full with those already heading there: the far zone 2
-        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 2, 0], &mesh, &f), Some(2));
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 2, 0], reach), Some(2));
         // it knows nothing: no target
         a.known[0] = 0;
-        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], &mesh, &f), None);
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], reach), None);
     }
 
     #[test]

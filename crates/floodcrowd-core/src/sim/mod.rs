@@ -1166,6 +1166,7 @@ mod tests {
             water: vec![vec![(0.1, 0.2), (0.4, 1.2)], vec![(0.03, 3.0)], vec![(0.4, 2.0)]],
             wet_depth: 0.05,
             closed: Default::default(),
+            comps: Default::default(),
         };
         assert_eq!(f.for_agent(&a, 0, None).passable, vec![true, true, false]);
         assert_eq!(f.for_agent(&a, 1, None).passable, vec![false, true, false]);

@@ -8,14 +8,14 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Does the rest of agent `i`'s path, from where it stands, keep to polygons
-/// of `mesh` that `filter` leaves open? Checked at points inside each leg
+/// of `mesh` open to it (`open`: its route filter's passable polygons)? Checked at points inside each leg
 /// (fractions 1/8, 3/8, 5/8, 7/8): the legs' ends are the corridor's corners,
 /// mesh vertices, which `locate` may put in any polygon round them. From where
 /// it stands, not from the leg's start: checked from the start, the water an
 /// agent had just waded out of (open while it stood in it) made its path
 /// "blocked" at every interval after; with both, the town's people were
 /// replanned 7 times a minute each, to the same paths.
-fn way_ahead_passable(agents: &crate::agents::Agents, i: usize, mesh: &crate::nav::NavMesh, filter: &crate::nav::QueryFilter) -> bool {
+fn way_ahead_passable(agents: &crate::agents::Agents, i: usize, mesh: &crate::nav::NavMesh, open: impl Fn(usize) -> bool) -> bool {
     let (path, next) = (&agents.path[i], agents.next[i]);
     if path.len() < 2 || next >= path.len() {
         return true;
@@ -23,7 +23,7 @@ fn way_ahead_passable(agents: &crate::agents::Agents, i: usize, mesh: &crate::na
     let mut a = agents.pos[i].truncate();
     for &b in &path[next.max(1)..] {
         for s in [0.125, 0.375, 0.625, 0.875] {
-            if mesh.locate(a.lerp(b, s)).is_some_and(|p| !filter.passable[p]) {
+            if mesh.locate(a.lerp(b, s)).is_some_and(|p| !open(p)) {
                 return false;
             }
         }
@@ -68,8 +68,8 @@ impl World {
                 let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
                 let pm = self.agents.path_mesh[i] as usize;
                 let mesh = &self.meshes[pm];
-                let fi = routes[pm].for_agent(&self.agents, i, mesh.start_polygon(self.agents.pos[i].truncate()));
-                let blocked = !way_ahead_passable(&self.agents, i, mesh, &fi);
+                let open = routes[pm].open_for(&self.agents, i, mesh.start_polygon(self.agents.pos[i].truncate()));
+                let blocked = !way_ahead_passable(&self.agents, i, mesh, open);
                 if blocked {
                     self.replan(i);
                 }
@@ -116,35 +116,31 @@ impl World {
         for &i in &look {
             // keep a target while it still qualifies (room left counting those heading
             // there, still reachable): re-choosing every interval makes crowds flip-flop
-            let (mk, fi) = self.agent_route(i);
-            let mesh = &self.meshes[mk];
+            let mk = crate::sim::usable_mesh(&self.meshes, &self.agent_mesh, &self.agents, i);
+            let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
+            let x = self.agents.pos[i].truncate();
             if let Some(k) = self.agents.target[i] {
                 let others = heading_to[k] - 1;
                 let room = self.safe_zones[k].occupants + others < self.safe_zones[k].capacity;
                 // still reachable on the mesh its path was planned on (a body that had to
-                // fall back to the area's own mesh keeps its target when back on its own)
+                // fall back to the area's own mesh keeps its target when back on its own):
+                // the complete path it walks crosses no impassable polygon (checked at the
+                // points of each leg the blocked paths are above), or else a complete
+                // corridor exists
                 let pm = self.agents.path_mesh[i] as usize;
-                let keep_f = if pm == mk {
-                    None
-                } else {
-                    let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
-                    Some(routes[pm].for_agent(&self.agents, i, self.meshes[pm].start_polygon(self.agents.pos[i].truncate())))
-                };
-                let keep = keep_f.as_ref().unwrap_or(&fi);
-                // reachable: the complete path it walks crosses no impassable polygon
-                // (checked at the points of each leg the blocked paths are above), or
-                // else a complete corridor exists
-                let walking_there = self.agents.path_complete[i]
-                    && self.agents.goal[i] == Some(points[k])
-                    && way_ahead_passable(&self.agents, i, &self.meshes[pm], keep);
+                let (mesh, here) = (&self.meshes[pm], self.meshes[pm].start_polygon(x));
                 let reachable = room
-                    && (walking_there
-                        || matches!(crate::nav::find_corridor(&self.meshes[pm], self.agents.pos[i].truncate(), points[k], keep), Ok(c) if !c.partial));
-                if room && reachable {
+                    && (self.agents.path_complete[i]
+                        && self.agents.goal[i] == Some(points[k])
+                        && way_ahead_passable(&self.agents, i, mesh, routes[pm].open_for(&self.agents, i, here))
+                        || routes[pm].reaches(mesh, &self.agents, i, here, x, points[k]));
+                if reachable {
                     continue;
                 }
             }
-            let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, mesh, &fi);
+            let (mesh, here) = (&self.meshes[mk], self.meshes[mk].start_polygon(x));
+            let reaches = |k: usize| routes[mk].reaches(mesh, &self.agents, i, here, x, points[k]);
+            let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, reaches);
             if t != self.agents.target[i] {
                 if let Some(k) = self.agents.target[i] {
                     heading_to[k] -= 1;

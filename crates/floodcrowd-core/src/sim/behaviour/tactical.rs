@@ -43,6 +43,7 @@ impl World {
                 water: Vec::new(),
                 wet_depth: m.body.wet_depth,
                 closed: BodyCache::default(),
+                comps: BodyCache::default(),
             };
         }
         let base = if m.routing.route_alpha > 0.0 || m.routing.route_beta > 0.0 {
@@ -112,7 +113,7 @@ impl World {
                 })
                 .collect(),
         };
-        RouteFilter { base, water, wet_depth: m.body.wet_depth, closed: BodyCache::default() }
+        RouteFilter { base, water, wet_depth: m.body.wet_depth, closed: BodyCache::default(), comps: BodyCache::default() }
     }
 }
 
@@ -150,16 +151,24 @@ pub(crate) struct RouteFilter {
     /// this interval: the Xia onsets are the same for every body of a size.
     #[serde(skip)]
     pub(crate) closed: BodyCache,
+    /// The connected components of the polygons open to each body met so far.
+    #[serde(skip)]
+    pub(crate) comps: BodyCache<Vec<u32>>,
 }
 
-/// A cache that starts empty when cloned (each filter fills its own).
-#[derive(Debug, Default)]
-pub(crate) struct BodyCache(std::sync::Mutex<ClosedByBody>);
+/// Per body (height, mass bits), something of the interval's filter (the
+/// polygons its Xia onsets close; their connected components): a cache that
+/// starts empty when cloned (each filter fills its own).
+#[derive(Debug)]
+pub(crate) struct BodyCache<T = Vec<bool>>(std::sync::Mutex<std::collections::HashMap<(u64, u64), std::sync::Arc<T>>>);
 
-/// Per body (height, mass bits), the polygons its Xia onsets close.
-type ClosedByBody = std::collections::HashMap<(u64, u64), std::sync::Arc<Vec<bool>>>;
+impl<T> Default for BodyCache<T> {
+    fn default() -> Self {
+        BodyCache(std::sync::Mutex::new(std::collections::HashMap::new()))
+    }
+}
 
-impl Clone for BodyCache {
+impl<T> Clone for BodyCache<T> {
     fn clone(&self) -> Self {
         BodyCache::default()
     }
@@ -176,10 +185,27 @@ impl RouteFilter {
         if self.water.is_empty() {
             return f;
         }
+        let closed = self.closed_for(agents, i);
+        for (p, &shut) in closed.iter().enumerate() {
+            if shut {
+                f.passable[p] = false;
+            }
+        }
+        if let Some(p) = here {
+            f.passable[p] = true;
+        }
+        f
+    }
+
+    /// The polygons closed to agent `i`'s body this interval (cached per body).
+    fn closed_for(&self, agents: &Agents, i: usize) -> std::sync::Arc<Vec<bool>> {
+        if self.water.is_empty() {
+            return std::sync::Arc::new(vec![false; self.base.passable.len()]);
+        }
         let (hgt, mass) = (agents.height[i], agents.mass[i]);
         let key = (hgt.to_bits(), mass.to_bits());
         let cached = self.closed.0.lock().expect("route cache").get(&key).cloned();
-        let closed = cached.unwrap_or_else(|| {
+        cached.unwrap_or_else(|| {
             let xia = crate::agents::stability::xia2014::XiaCoefficients::default();
             let c: Vec<bool> = self
                 .water
@@ -197,22 +223,169 @@ impl RouteFilter {
             let c = std::sync::Arc::new(c);
             self.closed.0.lock().expect("route cache").insert(key, c.clone());
             c
-        });
-        for (p, &shut) in closed.iter().enumerate() {
-            if shut {
-                f.passable[p] = false;
+        })
+    }
+
+    /// Whether polygon `p` is open to agent `i` standing in `here`: what
+    /// `for_agent(agents, i, here).passable[p]` says, without building the filter.
+    pub(crate) fn open_to(&self, closed: &[bool], here: Option<usize>, p: usize) -> bool {
+        Some(p) == here || self.base.passable[p] && !closed[p]
+    }
+
+    /// The passable polygons of [`RouteFilter::open_to`] for agent `i` (closures
+    /// over the body's cached closed set), for checks along a path.
+    pub(crate) fn open_for<'a>(&'a self, agents: &Agents, i: usize, here: Option<usize>) -> impl Fn(usize) -> bool + 'a {
+        let closed = self.closed_for(agents, i);
+        move |p| self.open_to(&closed, here, p)
+    }
+
+    /// Whether a complete corridor leads from `start` to `goal` [m] on `mesh`
+    /// under agent `i`'s filter (`for_agent(agents, i, here)`, `here` the
+    /// polygon the agent stands in): what `find_corridor` answers with a
+    /// corridor that is not partial, by the connected components of the
+    /// body's open polygons (labelled once per body and interval, cached)
+    /// instead of a search per query. `here` is open whatever the water: it
+    /// joins the components of its open neighbours.
+    pub(crate) fn reaches(&self, mesh: &NavMesh, agents: &Agents, i: usize, here: Option<usize>, start: DVec2, goal: DVec2) -> bool {
+        let (Some((s, _)), Some((g, _))) = (mesh.snapped(start), mesh.snapped(goal)) else {
+            return false;
+        };
+        let closed = self.closed_for(agents, i);
+        let open = |p: usize| self.open_to(&closed, here, p);
+        if !open(s) || !open(g) {
+            return false;
+        }
+        if s == g {
+            return true;
+        }
+        let comp = self.components(mesh, agents, i, &closed);
+        let body_open = |p: usize| self.base.passable[p] && !closed[p];
+        // the components a polygon belongs to: its own, or for a `here` the
+        // body's filter closes, those of its open neighbours
+        let of = |p: usize| -> Vec<u32> {
+            if body_open(p) {
+                vec![comp[p]]
+            } else {
+                mesh.edges(p)
+                    .filter_map(|e| usize::try_from(mesh.edge_neighbor[e]).ok())
+                    .filter(|&u| body_open(u))
+                    .map(|u| comp[u])
+                    .collect()
             }
+        };
+        let (cs, cg) = (of(s), of(g));
+        if cs.iter().any(|c| cg.contains(c)) {
+            return true;
         }
-        if let Some(p) = here {
-            f.passable[p] = true;
+        // both ends meet `here` (a closed polygon the agent stands in, open to it)
+        match here {
+            Some(h) if h != s && h != g && !body_open(h) => {
+                let ch = of(h);
+                cs.iter().any(|c| ch.contains(c)) && cg.iter().any(|c| ch.contains(c))
+            }
+            _ => false,
         }
-        f
+    }
+
+    /// Connected components of the polygons open to agent `i`'s body (`closed`
+    /// its closed set; no `here`), labelled by a flood fill over the mesh's
+    /// portals, cached per body for the interval.
+    fn components(&self, mesh: &NavMesh, agents: &Agents, i: usize, closed: &[bool]) -> std::sync::Arc<Vec<u32>> {
+        let key = (agents.height[i].to_bits(), agents.mass[i].to_bits());
+        if let Some(c) = self.comps.0.lock().expect("route cache").get(&key) {
+            return c.clone();
+        }
+        let n = mesh.len();
+        let open = |p: usize| self.base.passable[p] && !closed[p];
+        let mut comp = vec![u32::MAX; n];
+        let mut stack = Vec::new();
+        let mut next = 0u32;
+        for p0 in 0..n {
+            if comp[p0] != u32::MAX || !open(p0) {
+                continue;
+            }
+            comp[p0] = next;
+            stack.push(p0);
+            while let Some(p) = stack.pop() {
+                for e in mesh.edges(p) {
+                    if let Ok(u) = usize::try_from(mesh.edge_neighbor[e]) {
+                        if comp[u] == u32::MAX && open(u) {
+                            comp[u] = next;
+                            stack.push(u);
+                        }
+                    }
+                }
+            }
+            next += 1;
+        }
+        let comp = std::sync::Arc::new(comp);
+        self.comps.0.lock().expect("route cache").insert(key, comp.clone());
+        comp
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::pareto_front;
+    use super::{pareto_front, BodyCache, RouteFilter};
+    use crate::agents::{AgentSpec, Agents};
+    use crate::nav::{find_corridor, NavMesh, QueryFilter};
+    use glam::DVec2;
+
+    /// `reaches` (connected components) answers what `find_corridor` under
+    /// `for_agent` does, for random sets of closed polygons, start polygons
+    /// closed to the body (open to the one standing there) and points on the
+    /// mesh, in a yard with three buildings.
+    #[test]
+    fn reachability_by_components_is_the_corridor_search() {
+        let v = |x: f32, y: f32| glam::Vec2::new(x, y);
+        let outer = [v(0.0, 0.0), v(40.0, 0.0), v(40.0, 30.0), v(0.0, 30.0)];
+        let holes = vec![
+            vec![v(8.0, 4.0), v(14.0, 4.0), v(14.0, 26.0), v(8.0, 26.0)],
+            vec![v(20.0, 0.5), v(26.0, 0.5), v(26.0, 12.0), v(20.0, 12.0)],
+            vec![v(20.0, 16.0), v(26.0, 16.0), v(26.0, 29.5), v(20.0, 29.5)],
+        ];
+        let mesh = NavMesh::from_polygons(&outer, &holes).unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let mut a = Agents::default();
+        a.push(&AgentSpec::at([1.0, 1.0]), 0.0);
+        let point = |rng: &mut rand::rngs::StdRng| loop {
+            let p = DVec2::new(rng.random_range(0.0..40.0), rng.random_range(0.0..30.0));
+            if mesh.locate(p).is_some() {
+                return p;
+            }
+        };
+        let (mut yes, mut no, mut here_closed) = (0, 0, 0);
+        for _ in 0..60 {
+            // a quarter of the polygons hold water 1 m deep at 3 m/s (beyond any onset)
+            let water: Vec<Vec<(f64, f64)>> = (0..mesh.len()).map(|_| if rng.random_bool(0.25) { vec![(1.0, 3.0)] } else { Vec::new() }).collect();
+            let rf = RouteFilter {
+                base: QueryFilter::uniform(mesh.len()),
+                water,
+                wet_depth: 0.1,
+                closed: BodyCache::default(),
+                comps: BodyCache::default(),
+            };
+            for _ in 0..20 {
+                let (x, goal) = (point(&mut rng), point(&mut rng));
+                a.pos[0] = x.extend(0.0);
+                let here = mesh.start_polygon(x);
+                here_closed += usize::from(here.is_some_and(|h| !rf.water[h].is_empty()));
+                let f = rf.for_agent(&a, 0, here);
+                let want = matches!(find_corridor(&mesh, x, goal, &f), Ok(c) if !c.partial);
+                assert_eq!(rf.reaches(&mesh, &a, 0, here, x, goal), want, "from {x} to {goal}");
+                if want {
+                    yes += 1;
+                } else {
+                    no += 1;
+                }
+            }
+        }
+        assert!(
+            yes > 100 && no > 100 && here_closed > 50,
+            "both answers met: {yes} reachable, {no} not, {here_closed} from a closed polygon"
+        );
+    }
+
     use crate::agents::stability::xia2014::XiaCoefficients;
     use rand::{RngExt, SeedableRng};
 
