@@ -469,10 +469,16 @@ class AgentGroup(_Model):
     wall_distance: float = Field(default=0.3, ge=0, description="from the spawn polygon's edges [m]")
     warning_time: float = Field(default=0.0, ge=0, description="when the group is warned [s]")
     premovement: Value = Field(default=0.0, description="delay between the warning and setting off [s]: a number or a distribution (e.g. lognormal)")
+    household_size: Value = Field(
+        default=1.0,
+        description="people per household [-]: a number or a distribution, rounded to whole people ≥ 1; a household's members "
+        "are spawned next to one another, set off together (at the latest of their pre-movement delays), go for one target "
+        "and walk at the pace of the slowest (issue 16); 1 = everyone on their own",
+    )
 
     _fin = field_validator("spawn", "positions", "goal", "goal_line")(lambda cls, v: _finite(v) if v is not None else v)
 
-    @field_validator("radius", "height", "mass", "speed", "age", "premovement", mode="before")
+    @field_validator("radius", "height", "mass", "speed", "age", "premovement", "household_size", mode="before")
     @classmethod
     def _dist(cls, v):
         # a table is a distribution: validate it as one, so that its own fault
@@ -833,6 +839,7 @@ class Scenario(_Model):
         """Every agent of every group, with its sampled body (seeded by
         ``run.seed`` and the group's index, so adding a group leaves the others unchanged)."""
         out = []
+        next_household = 0
         for gi, g in enumerate(self.agents):
             rng = np.random.default_rng([self.run.seed, gi])
             if g.positions is not None:
@@ -861,6 +868,16 @@ class Scenario(_Model):
                     float(delay[(delay < 0) | ~np.isfinite(delay)][0]),
                     "delays ≥ 0 [s] (bound the distribution with min = 0)",
                 )
+            # households, drawn after the delays (so a household size leaves bodies and delays as they were)
+            house = _households(g, pos, values, self._source, f"agents[{gi}].household_size")
+            leave = g.warning_time + delay
+            for m in house:
+                leave[m] = g.warning_time + delay[m].max()
+            ids = np.full(n, -1)
+            if any(len(m) > 1 for m in house):
+                for h, m in enumerate(house):
+                    ids[m] = next_household + h
+                next_household += len(house)
             for k in range(n):
                 out.append(
                     {
@@ -871,7 +888,8 @@ class Scenario(_Model):
                         "arrival": g.arrival,
                         "seek_safety": g.seek_safety,
                         "known_zones": list(g.known_zones),
-                        "departure": float(g.warning_time + delay[k]),
+                        "departure": float(leave[k]),
+                        "household": None if ids[k] < 0 else int(ids[k]),
                     }
                 )
         return out
@@ -882,6 +900,34 @@ class Scenario(_Model):
         ``buildings`` and ``safe_zones`` already, so ``gis`` is left out (read
         again, it would add them twice)."""
         return self.model_dump(mode="json", exclude={"gis"})
+
+
+def _households(g, pos: np.ndarray, values, source, field: str) -> list[np.ndarray]:
+    """The group's households as arrays of member indices: sizes drawn from
+    ``household_size`` (rounded, ≥ 1) until they hold everyone (the last one
+    cut to fit), each made of the lowest-index person not yet housed and the
+    nearest others not yet housed (people spawned next to one another)."""
+    n = len(pos)
+    if not isinstance(g.household_size, Dist) and float(g.household_size) == 1.0:
+        return [np.array([k]) for k in range(n)]
+    raw = values(g.household_size)
+    if not np.isfinite(raw).all() or (raw < 0.5).any():
+        bad = raw[~np.isfinite(raw) | (raw < 0.5)][0]
+        raise _err(source, field, float(bad), "sizes ≥ 1 person (bound the distribution with min = 1)")
+    sizes = np.maximum(np.rint(raw), 1).astype(int)
+    free = np.ones(n, dtype=bool)
+    out = []
+    for size in sizes:
+        if not free.any():
+            break
+        first = int(np.argmax(free))
+        d = np.linalg.norm(pos - pos[first], axis=1)
+        d[~free] = np.inf
+        d[first] = -1.0  # the first member itself
+        m = np.argsort(d, kind="stable")[: min(size, int(free.sum()))]
+        free[m] = False
+        out.append(np.sort(m))
+    return out
 
 
 def _spawn(poly, count, min_d, wall_d, rng, source, field, holes=()) -> np.ndarray:

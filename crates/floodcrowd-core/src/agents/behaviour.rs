@@ -124,25 +124,27 @@ pub fn zone_point(z: &SafeZone) -> DVec2 {
 }
 
 /// The paper's three rules (SPEC §S5.4): among the zones agent `i` knows, those
-/// with capacity left (occupants plus the other agents heading there) and
+/// with room left for the `need` people choosing (the agent, or its
+/// household) besides its occupants and the others heading there
+/// (`heading_to[k]`, of which `counted(k)` are among those choosing), and
 /// reachable (`reaches(k)`: a complete corridor leads to zone k under the
 /// agent's route filter), the closest to the agent. `None` when no known
 /// zone qualifies.
+#[allow(clippy::too_many_arguments)]
 pub fn choose_target(
     agents: &Agents,
     i: usize,
     zones: &[SafeZone],
     points: &[DVec2],
     heading_to: &[u32],
+    need: u32,
+    counted: impl Fn(usize) -> u32,
     reaches: impl Fn(usize) -> bool,
 ) -> Option<usize> {
     let x = agents.pos[i].truncate();
     let mut cand: Vec<(f64, usize)> = (0..zones.len().min(64))
         .filter(|&k| agents.known[i] & (1 << k) != 0)
-        .filter(|&k| {
-            let others = heading_to[k] - u32::from(agents.target[i] == Some(k));
-            zones[k].occupants + others < zones[k].capacity
-        })
+        .filter(|&k| zones[k].occupants + (heading_to[k] - counted(k)) + need <= zones[k].capacity)
         .map(|k| ((points[k] - x).length(), k))
         .collect();
     cand.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -394,12 +396,12 @@ mod tests {
         let mut a = one_agent(0.0, 0.0, DVec2::X);
         a.known[0] = 0b111;
         // zone 0 is inside a hole (not on the mesh): unreachable; zone 1 has room
-        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], reach), Some(1));
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], 1, |_| 0, reach), Some(1));
         // zone 1 full with those already heading there: the far zone 2
-        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 2, 0], reach), Some(2));
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 2, 0], 1, |_| 0, reach), Some(2));
         // it knows nothing: no target
         a.known[0] = 0;
-        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], reach), None);
+        assert_eq!(choose_target(&a, 0, &zones, &points, &[0, 0, 0], 1, |_| 0, reach), None);
     }
 
     #[test]

@@ -125,6 +125,8 @@ crate::declare_params! {
             erode: bool = true, unit "-";
             /// Body radii are rounded up to a multiple of this for their eroded mesh (one mesh per class); 0: one per distinct radius
             radius_bin: f64 = 0.05, unit "m", ge 0.0, le 1.0;
+            /// A household member this much further along its path than the member furthest behind waits for it (issue 16); 0 = no waiting
+            household_gap: f64 = 3.0, unit "m", ge 0.0;
         }
         /// Reactions to whirlpools and level drops (SPEC §S7).
         pub hazard_response: HazardResponseParams "hazard_response" {

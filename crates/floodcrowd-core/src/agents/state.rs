@@ -59,6 +59,10 @@ pub struct AgentSpec {
     /// reaches it first.
     #[serde(default)]
     pub departure: f64,
+    /// The household it belongs to (issue 16): its members set off together,
+    /// go for one target and walk at the pace of the slowest; `None`: on its own.
+    #[serde(default)]
+    pub household: Option<u32>,
 }
 
 impl AgentSpec {
@@ -78,6 +82,7 @@ impl AgentSpec {
             seek_safety: false,
             known_zones: vec![],
             departure: 0.0,
+            household: None,
         }
     }
 }
@@ -213,6 +218,9 @@ pub struct Instab {
     pub toppling: f64,
 }
 
+/// `Agents::household` of an agent on its own.
+pub const NO_HOUSEHOLD: u32 = u32::MAX;
+
 /// All agents, structure of arrays. Index `i` is the same agent for the whole run.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Agents {
@@ -290,6 +298,8 @@ pub struct Agents {
     /// When it sets off [s] (warning plus pre-movement, issue 16); the water
     /// at its feet (≥ `wet_depth`) sets it off earlier.
     pub departure: Vec<f64>,
+    /// Its household (issue 16), [`NO_HOUSEHOLD`] when on its own.
+    pub household: Vec<u32>,
     /// The navigation mesh (the world's index) its current path was planned on.
     pub path_mesh: Vec<u32>,
     /// Whether its current path reaches its goal (not a partial path towards it).
@@ -303,6 +313,20 @@ pub struct Agents {
 }
 
 impl Agents {
+    /// The members of each household with two or more (ascending index), in
+    /// the order of their lowest member.
+    pub fn households(&self) -> Vec<Vec<usize>> {
+        let mut by: std::collections::BTreeMap<u32, Vec<usize>> = std::collections::BTreeMap::new();
+        for (i, &h) in self.household.iter().enumerate() {
+            if h != NO_HOUSEHOLD {
+                by.entry(h).or_default().push(i);
+            }
+        }
+        let mut out: Vec<Vec<usize>> = by.into_values().filter(|m| m.len() > 1).collect();
+        out.sort_by_key(|m| m[0]);
+        out
+    }
+
     /// Number of agents.
     pub fn len(&self) -> usize {
         self.id.len()
@@ -354,6 +378,7 @@ impl Agents {
         self.last_offpath_plan.push(f64::NEG_INFINITY);
         self.reacting.push(0);
         self.departure.push(spec.departure);
+        self.household.push(spec.household.unwrap_or(NO_HOUSEHOLD));
         self.path_mesh.push(0);
         self.path_complete.push(false);
         self.whirlpool_seen.push(None);

@@ -62,6 +62,15 @@ impl WaterBudget {
     }
 }
 
+/// The households of two or more members (issue 16): each one's members
+/// (ascending index), and each agent's household (an index into `members`,
+/// `u32::MAX` when on its own).
+#[derive(Debug, Default)]
+pub(crate) struct Households {
+    pub(crate) members: Vec<Vec<usize>>,
+    pub(crate) of: Vec<u32>,
+}
+
 /// A scene that can be stepped.
 pub struct World {
     /// Water parameters as resolved.
@@ -102,6 +111,8 @@ pub struct World {
     pub flood_series: Option<flood::FloodSeries>,
     flood_external: bool,
     max_memory_bytes: u64,
+    /// The households of two or more (issue 16), made on first use.
+    households: std::sync::OnceLock<std::sync::Arc<Households>>,
     /// The people.
     pub agents: Agents,
     /// Parameters shared by all agents.
@@ -271,6 +282,7 @@ impl World {
             flood_series: None,
             flood_external: config.swe.as_ref().is_some_and(|s| s.external),
             max_memory_bytes: config.max_memory_bytes,
+            households: std::sync::OnceLock::new(),
             agents,
             agent_model: model,
             meshes,
@@ -1123,6 +1135,22 @@ pub fn body_class_radius(radius: f64, bin: f64) -> f64 {
 /// The mesh agent `i` can plan on from where it stands: its class mesh when
 /// it stands on it (or within its radius of it), the walkable area itself
 /// otherwise (a body squeezed into a gap narrower than itself).
+impl World {
+    /// The households of two or more (made once: the agents' households do not change).
+    pub(crate) fn households(&self) -> std::sync::Arc<Households> {
+        self.households
+            .get_or_init(|| {
+                let members = self.agents.households();
+                let mut of = vec![u32::MAX; self.agents.len()];
+                for (h, m) in members.iter().enumerate() {
+                    m.iter().for_each(|&j| of[j] = h as u32);
+                }
+                std::sync::Arc::new(Households { members, of })
+            })
+            .clone()
+    }
+}
+
 pub(crate) fn usable_mesh(meshes: &[NavMesh], agent_mesh: &[u32], agents: &Agents, i: usize) -> usize {
     let k = agent_mesh[i] as usize;
     let m = &meshes[k];

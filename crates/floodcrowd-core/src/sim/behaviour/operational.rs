@@ -3,6 +3,7 @@
 //! `whirlpool_seen`, `drop_seen` (and replans agents a jam releases).
 
 use crate::agents::crowd::AgentIndex;
+use crate::agents::walking_speed::walking_speed;
 use crate::sim::World;
 use glam::DVec2;
 use rayon::prelude::*;
@@ -26,6 +27,22 @@ impl World {
                 out.push(i);
             }
         }
+        // a household sets off together: when the water sets one member off,
+        // the others still waiting go with it
+        let households = self.households();
+        let a = &mut self.agents;
+        for members in &households.members {
+            if members.iter().any(|&j| a.state[j].is_upright() && a.departure[j] == self.time && self.time > 0.0) {
+                for &j in members {
+                    if a.state[j].is_upright() && a.departure[j] > self.time {
+                        a.departure[j] = self.time;
+                        out.push(j);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
         out
     }
 
@@ -157,6 +174,51 @@ impl World {
                 self.agents.heading[i] = dirs[i].normalize();
             }
         }
+        self.household_pace(&mut dirs);
         dirs
+    }
+
+    /// Households walk together (issue 16): a member walking faster than its
+    /// household's slowest walking member is held to that pace (its direction
+    /// shortened, as the density slowdown does), and one that is more than
+    /// `routing.household_gap` further along its path than the member furthest
+    /// behind waits for it. Only the members walking now count: one knocked
+    /// over, jammed, still waiting or safe is not waited for.
+    fn household_pace(&self, dirs: &mut [DVec2]) {
+        let gap = self.agent_model.routing.household_gap;
+        let a = &self.agents;
+        // the way left along the path [m] (straight to the goal without a path)
+        let left = |i: usize| -> f64 {
+            let x = a.pos[i].truncate();
+            let (path, next) = (&a.path[i], a.next[i]);
+            if next < path.len() {
+                let mut l = (path[next] - x).length();
+                for w in path[next..].windows(2) {
+                    l += (w[1] - w[0]).length();
+                }
+                l
+            } else {
+                a.goal[i].map_or(0.0, |g| (g - x).length())
+            }
+        };
+        let speed = |i: usize, e: DVec2| walking_speed(a.speed[i], a.age[i], a.depth[i], a.flow[i].truncate().length()) * e.length();
+        for members in &self.households().members {
+            let walking: Vec<usize> =
+                members.iter().copied().filter(|&j| a.state[j].is_upright() && a.state[j].is_active() && dirs[j] != DVec2::ZERO).collect();
+            if walking.len() < 2 {
+                continue;
+            }
+            let slowest = walking.iter().map(|&j| speed(j, dirs[j])).fold(f64::INFINITY, f64::min);
+            let behind = walking.iter().map(|&j| left(j)).fold(0.0, f64::max);
+            for &j in &walking {
+                let s = speed(j, dirs[j]);
+                if s > slowest && s > 0.0 {
+                    dirs[j] *= slowest / s;
+                }
+                if gap > 0.0 && behind - left(j) > gap {
+                    dirs[j] = DVec2::ZERO;
+                }
+            }
+        }
     }
 }

@@ -105,6 +105,27 @@ impl World {
             self.agents.known[i] |= seen[k];
         }
         share_knowledge(&mut self.agents, index, m.perception.communication_radius);
+        // a household knows what any of its members knows (issue 16)
+        let households = self.households();
+        for members in households.members.iter() {
+            let k = members.iter().fold(0u64, |k, &j| k | self.agents.known[j]);
+            members.iter().for_each(|&j| self.agents.known[j] = k);
+        }
+        // households choose together (issue 16): the first member of each among
+        // those choosing now leads, the others go where it goes
+        let mut leader: Vec<u32> = vec![u32::MAX; n];
+        let mut coming: Vec<u32> = vec![1; n]; // those choosing with each leader (itself included)
+        {
+            let mut choosing = vec![false; n];
+            look.iter().for_each(|&j| choosing[j] = true);
+            for members in households.members.iter() {
+                let with: Vec<usize> = members.iter().copied().filter(|&j| choosing[j]).collect();
+                if let Some(&l) = with.first() {
+                    with.iter().for_each(|&j| leader[j] = l as u32);
+                    coming[l] = with.len() as u32;
+                }
+            }
+        }
         let points: Vec<DVec2> = self.safe_zones.iter().map(zone_point).collect();
         // who heads where, kept up to date as targets change below
         let mut heading_to = vec![0u32; self.safe_zones.len()];
@@ -114,14 +135,39 @@ impl World {
             }
         }
         for &i in &look {
+            if leader[i] != u32::MAX && leader[i] as usize != i {
+                // a household member follows its leader's choice
+                let t = self.agents.target[leader[i] as usize];
+                if t != self.agents.target[i] {
+                    if let Some(k) = self.agents.target[i] {
+                        heading_to[k] -= 1;
+                    }
+                    if let Some(k) = t {
+                        heading_to[k] += 1;
+                    }
+                    self.agents.target[i] = t;
+                    self.agents.goal[i] = t.map(|k| points[k]);
+                    self.replan(i);
+                    chosen.push(i);
+                }
+                continue;
+            }
+            // those choosing with it (its household) already counted heading to zone k
+            let need = coming[i];
+            let members = (need > 1).then(|| &households.members[households.of[i] as usize]);
+            let counted = |k: usize| -> u32 {
+                match members {
+                    None => u32::from(self.agents.target[i] == Some(k)),
+                    Some(m) => m.iter().filter(|&&j| leader[j] as usize == i && self.agents.target[j] == Some(k)).count() as u32,
+                }
+            };
             // keep a target while it still qualifies (room left counting those heading
             // there, still reachable): re-choosing every interval makes crowds flip-flop
             let mk = crate::sim::usable_mesh(&self.meshes, &self.agent_mesh, &self.agents, i);
             let routes = self.route.as_ref().expect("the route filters are made at the start of the agent step");
             let x = self.agents.pos[i].truncate();
             if let Some(k) = self.agents.target[i] {
-                let others = heading_to[k] - 1;
-                let room = self.safe_zones[k].occupants + others < self.safe_zones[k].capacity;
+                let room = self.safe_zones[k].occupants + (heading_to[k] - counted(k)) + need <= self.safe_zones[k].capacity;
                 // still reachable on the mesh its path was planned on (a body that had to
                 // fall back to the area's own mesh keeps its target when back on its own):
                 // the complete path it walks crosses no impassable polygon (checked at the
@@ -140,7 +186,7 @@ impl World {
             }
             let (mesh, here) = (&self.meshes[mk], self.meshes[mk].start_polygon(x));
             let reaches = |k: usize| routes[mk].reaches(mesh, &self.agents, i, here, x, points[k]);
-            let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, reaches);
+            let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, need, counted, reaches);
             if t != self.agents.target[i] {
                 if let Some(k) = self.agents.target[i] {
                     heading_to[k] -= 1;

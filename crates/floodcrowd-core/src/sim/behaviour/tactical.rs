@@ -357,7 +357,8 @@ mod tests {
         let (mut yes, mut no, mut here_closed) = (0, 0, 0);
         for _ in 0..60 {
             // a quarter of the polygons hold water 1 m deep at 3 m/s (beyond any onset)
-            let water: Vec<Vec<(f64, f64)>> = (0..mesh.len()).map(|_| if rng.random_bool(0.25) { vec![(1.0, 3.0)] } else { Vec::new() }).collect();
+            let water: Vec<Vec<(f64, f64)>> =
+                (0..mesh.len()).map(|_| if rng.random_bool(0.25) { vec![(1.0, 3.0)] } else { Vec::new() }).collect();
             let rf = RouteFilter {
                 base: QueryFilter::uniform(mesh.len()),
                 water,
