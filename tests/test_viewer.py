@@ -83,3 +83,30 @@ def test_viewer_draws_the_shallow_water_flood(tmp_path):
     out = json.loads(res.stdout.strip().splitlines()[-1]) if res.stdout.strip() else {}
     assert res.returncode == 0, (out, res.stderr[-2000:])
     assert out["changed"] and out["colours"][1] > 20
+
+
+def test_the_viewer_draws_sheltered_people_on_the_floor_of_their_shelter(tmp_path):
+    """On a flood run a shelter is indoors: everyone safe at the end gets a
+    place of their own on its floor (the run directory keeps the door)."""
+    why = _missing()
+    assert not why, f"the browser test needs its tools: {why}"
+    run_dir = tmp_path / "anuga"
+    sc = floodcrowd.load_scenario(ROOT / "scenarios" / "anuga_floodplain.toml")
+    run_to_dir(floodcrowd.Simulation(sc, threads=1), run_dir, progress=False)
+    df = floodcrowd.load_run(run_dir).agents()
+    safe = int((df[df["frame"] == df["frame"].max()]["state"] == "safe").sum())
+    assert safe >= 10, safe
+    ready = threading.Event()
+    th = threading.Thread(target=serve, args=(run_dir,), kwargs={"port": 0, "open_browser": False, "ready": ready}, daemon=True)
+    th.start()
+    assert ready.wait(30)
+    srv = ready.server
+    art = ROOT / "runs" / "test-artifacts" / "shelter"
+    art.mkdir(parents=True, exist_ok=True)
+    try:
+        res = subprocess.run(["node", "tests/browser.mjs", srv.url, str(art), "40"], cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
+    finally:
+        srv.shutdown()
+    out = json.loads(res.stdout.strip().splitlines()[-1]) if res.stdout.strip() else {}
+    assert res.returncode == 0, (out, res.stderr[-2000:])
+    assert out["indoor"] == str(safe), (out["indoor"], safe)

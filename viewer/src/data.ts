@@ -45,3 +45,77 @@ export function groundAt(t: Terrain | null, x: number, y: number, floor: number)
   const h = (a: number, b: number) => t.heights[b * t.nx + a];
   return (h(i, j) * (1 - u) + h(i + 1, j) * u) * (1 - v) + (h(i, j + 1) * (1 - u) + h(i + 1, j + 1) * u) * v;
 }
+
+/** Twice the signed area of a polygon [m²]. */
+function area2(p: number[][]): number {
+  let a = 0;
+  for (let k = 0; k < p.length; k++) {
+    const [x0, y0] = p[k], [x1, y1] = p[(k + 1) % p.length];
+    a += x0 * y1 - x1 * y0;
+  }
+  return a;
+}
+
+/** Whether (x, y) lies inside the polygon (even-odd rule). */
+export function inside(p: number[][], x: number, y: number): boolean {
+  let c = false;
+  for (let k = 0, l = p.length - 1; k < p.length; l = k++) {
+    const [xk, yk] = p[k], [xl, yl] = p[l];
+    if (yk > y !== yl > y && x < ((xl - xk) * (y - yk)) / (yl - yk) + xk) c = !c;
+  }
+  return c;
+}
+
+/** Distance from (x, y) to the polygon (0 inside) [m]. */
+function distance(p: number[][], x: number, y: number): number {
+  if (inside(p, x, y)) return 0;
+  let d = Infinity;
+  for (let k = 0; k < p.length; k++) {
+    const [ax, ay] = p[k], [bx, by] = p[(k + 1) % p.length];
+    const ex = bx - ax, ey = by - ay, l2 = ex * ex + ey * ey;
+    const t = l2 > 0 ? Math.max(0, Math.min(1, ((x - ax) * ex + (y - ay) * ey) / l2)) : 0;
+    d = Math.min(d, Math.hypot(x - ax - t * ex, y - ay - t * ey));
+  }
+  return d;
+}
+
+/** `count` points inside the polygon on a square lattice, as wide as the area allows (row by row). */
+function lattice(p: number[][], count: number): [number, number][] {
+  const xs = p.map((q) => q[0]), ys = p.map((q) => q[1]);
+  const [x0, x1, y0, y1] = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
+  let s = Math.sqrt(Math.abs(area2(p)) / 2 / Math.max(count, 1));
+  for (let tries = 0; tries < 30; tries++, s *= 0.85) {
+    const out: [number, number][] = [];
+    for (let y = y0 + s / 2; y < y1 && out.length < count; y += s)
+      for (let x = x0 + s / 2; x < x1 && out.length < count; x += s) if (inside(p, x, y)) out.push([x, y]);
+    if (out.length >= count) return out;
+  }
+  return [];
+}
+
+/**
+ * Where the viewer draws the people in a shelter on a flood run (display
+ * only: the run directory keeps where each one entered, at the door). Those
+ * safe in the last frame (`a`, quadruples x, y, z, state; safe = 4) are given
+ * the places of a lattice over the floor of the zone nearest to them, in id
+ * order, so that the picture does not shuffle as others arrive.
+ */
+export function shelterPlaces(zones: { polygon: number[][] }[], a: Float32Array, n: number): Map<number, [number, number]> {
+  const out = new Map<number, [number, number]>();
+  if (!zones.length) return out;
+  const byZone: number[][] = zones.map(() => []);
+  for (let k = 0; k < n; k++) {
+    if ((a[4 * k + 3] | 0) !== 4 || Number.isNaN(a[4 * k])) continue;
+    let best = 0, bd = Infinity;
+    zones.forEach((z, i) => {
+      const d = distance(z.polygon, a[4 * k], a[4 * k + 1]);
+      if (d < bd) { bd = d; best = i; }
+    });
+    byZone[best].push(k);
+  }
+  byZone.forEach((ids, i) => {
+    const pts = lattice(zones[i].polygon, ids.length);
+    if (pts.length >= ids.length) ids.forEach((k, j) => out.set(k, pts[j]));
+  });
+  return out;
+}

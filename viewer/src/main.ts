@@ -5,7 +5,7 @@
 
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
-import { fetchFrame, fetchInfo, groundAt } from "./data";
+import { fetchFrame, fetchInfo, groundAt, shelterPlaces } from "./data";
 
 const STATE_COLORS: Record<string, number> = {
   walking: 0x2b8cbe, wading: 0x41ab5d, unstable: 0xfd8d3c, swept: 0xe31a1c, safe: 0x6a51a3, exited: 0x969696,
@@ -187,6 +187,11 @@ async function main() {
   const c = new THREE.Color();
   $("speed-legend").innerHTML = "water speed: " + [0, 1.25, 2.5, 3.75, 5].map((s) => `<span class="sw" style="background:#${speedColor(s, c).getHexString()}"></span>${s}`).join(" ") + " m/s";
 
+  // on a flood run a shelter is indoors: its people are drawn spread over its
+  // floor, each at a fixed place (display only; see data.ts `shelterPlaces`)
+  const indoor = fl && n && info.frames.length ? shelterPlaces(info.safe_zones, await fetchFrame("agents", info.frames[info.frames.length - 1].k), n) : new Map<number, [number, number]>();
+  document.body.dataset.indoor = String(indoor.size);
+
   const scrub = $<HTMLInputElement>("scrub");
   scrub.max = String(Math.max(info.frames.length - 1, 0));
   const m4 = new THREE.Matrix4(), col = new THREE.Color();
@@ -239,7 +244,9 @@ async function main() {
       counts[s]++;
       const gone = s === 5 || Number.isNaN(a[4 * k]);
       if (!gone) present++;
-      m4.makeTranslation(gone ? 0 : a[4 * k], gone ? 0 : a[4 * k + 1], gone ? -1e6 : a[4 * k + 2]);
+      const place = s === 4 ? indoor.get(k) : undefined;
+      if (place) m4.makeTranslation(place[0], place[1], groundAt(t, place[0], place[1], floor));
+      else m4.makeTranslation(gone ? 0 : a[4 * k], gone ? 0 : a[4 * k + 1], gone ? -1e6 : a[4 * k + 2]);
       if (s === 2 || s === 3) m4.multiply(new THREE.Matrix4().makeRotationY(Math.PI / 2)); // fallen: lying
       m4.multiply(bodyScale(k, s4));
       agents.setMatrixAt(k, m4);

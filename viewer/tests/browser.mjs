@@ -49,6 +49,7 @@ try {
   result.label1 = await page.textContent("#frame-label");
   result.colours = [first.n, second.n];
   result.changed = first.hash !== second.hash;
+  result.indoor = await page.evaluate(() => document.body.dataset.indoor ?? "");
   result.errors = errors;
   result.ok = first.n > 20 && result.agents_shown === expected && result.label0 !== result.label1 && result.changed && errors.length === 0;
 } finally {
