@@ -27,24 +27,34 @@ def _missing() -> str:
     return ""
 
 
-def test_viewer_draws_counts_and_scrubs(tmp_path):
-    why = _missing()
-    assert not why, f"the browser test needs its tools: {why}"
-    run_dir = tmp_path / "small"
-    run_to_dir(floodcrowd.Simulation.from_scenario(SMALL), run_dir, progress=False)
+def _browse(run_dir: Path, art: Path, expected: int, before=None) -> dict:
+    """Serve `run_dir`, run the browser test against it (screenshots into
+    `art`), and return what it printed; `before(url)` runs first, with the
+    server up."""
     ready = threading.Event()
     th = threading.Thread(target=serve, args=(run_dir,), kwargs={"port": 0, "open_browser": False, "ready": ready}, daemon=True)
     th.start()
     assert ready.wait(30)
     srv = ready.server
-    art = ROOT / "runs" / "test-artifacts"
     art.mkdir(parents=True, exist_ok=True)
     try:
-        res = subprocess.run(["node", "tests/browser.mjs", srv.url, str(art), "3"], cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
+        if before is not None:
+            before(srv.url)
+        res = subprocess.run(["node", "tests/browser.mjs", srv.url, str(art), str(expected)], cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
     finally:
         srv.shutdown()
     out = json.loads(res.stdout.strip().splitlines()[-1]) if res.stdout.strip() else {}
     assert res.returncode == 0, (out, res.stderr[-2000:])
+    return out
+
+
+def test_viewer_draws_counts_and_scrubs(tmp_path):
+    why = _missing()
+    assert not why, f"the browser test needs its tools: {why}"
+    run_dir = tmp_path / "small"
+    run_to_dir(floodcrowd.Simulation.from_scenario(SMALL), run_dir, progress=False)
+    art = ROOT / "runs" / "test-artifacts"
+    out = _browse(run_dir, art, 3)
     assert out["agents_shown"] == "3" and out["changed"] and out["colours"][0] > 20
     assert (art / "viewer_frame0.png").stat().st_size > 5000
 
@@ -62,26 +72,17 @@ def test_viewer_draws_the_shallow_water_flood(tmp_path):
     run_dir = tmp_path / "swe"
     sc = floodcrowd.load_scenario(street(tmp_path, duration=4.0))
     run_to_dir(floodcrowd.Simulation(sc, threads=1), run_dir, progress=False)
-    ready = threading.Event()
-    th = threading.Thread(target=serve, args=(run_dir,), kwargs={"port": 0, "open_browser": False, "ready": ready}, daemon=True)
-    th.start()
-    assert ready.wait(30)
-    srv = ready.server
-    art = ROOT / "runs" / "test-artifacts" / "swe"
-    art.mkdir(parents=True, exist_ok=True)
-    try:
-        info = json.loads(urllib.request.urlopen(srv.url + "api/run").read())
+
+    def grid_and_frames(url):
+        info = json.loads(urllib.request.urlopen(url + "api/run").read())
         fl = info["flood"]
         assert (fl["nx"], fl["ny"], fl["cell"]) == (160, 24, 0.5) and sum(b is None for b in fl["bed"]) == 12 * 8
-        raw = urllib.request.urlopen(srv.url + f"api/flood/{info['frames'][-1]['k']}").read()
+        raw = urllib.request.urlopen(url + f"api/flood/{info['frames'][-1]['k']}").read()
         cells = np.frombuffer(raw, dtype="<f4").reshape(-1, 2)
         last = list(floodcrowd.load_run(run_dir).flood_frames())[-1]
         np.testing.assert_array_equal(cells[:, 0], last[1].ravel())
-        res = subprocess.run(["node", "tests/browser.mjs", srv.url, str(art), "12"], cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
-    finally:
-        srv.shutdown()
-    out = json.loads(res.stdout.strip().splitlines()[-1]) if res.stdout.strip() else {}
-    assert res.returncode == 0, (out, res.stderr[-2000:])
+
+    out = _browse(run_dir, ROOT / "runs" / "test-artifacts" / "swe", 12, before=grid_and_frames)
     assert out["changed"] and out["colours"][1] > 20
 
 
@@ -96,17 +97,5 @@ def test_the_viewer_draws_sheltered_people_on_the_floor_of_their_shelter(tmp_pat
     df = floodcrowd.load_run(run_dir).agents()
     safe = int((df[df["frame"] == df["frame"].max()]["state"] == "safe").sum())
     assert safe >= 10, safe
-    ready = threading.Event()
-    th = threading.Thread(target=serve, args=(run_dir,), kwargs={"port": 0, "open_browser": False, "ready": ready}, daemon=True)
-    th.start()
-    assert ready.wait(30)
-    srv = ready.server
-    art = ROOT / "runs" / "test-artifacts" / "shelter"
-    art.mkdir(parents=True, exist_ok=True)
-    try:
-        res = subprocess.run(["node", "tests/browser.mjs", srv.url, str(art), "40"], cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
-    finally:
-        srv.shutdown()
-    out = json.loads(res.stdout.strip().splitlines()[-1]) if res.stdout.strip() else {}
-    assert res.returncode == 0, (out, res.stderr[-2000:])
+    out = _browse(run_dir, ROOT / "runs" / "test-artifacts" / "shelter", 40)
     assert out["indoor"] == str(safe), (out["indoor"], safe)

@@ -138,18 +138,7 @@ impl World {
             if leader[i] != u32::MAX && leader[i] as usize != i {
                 // a household member follows its leader's choice
                 let t = self.agents.target[leader[i] as usize];
-                if t != self.agents.target[i] {
-                    if let Some(k) = self.agents.target[i] {
-                        heading_to[k] -= 1;
-                    }
-                    if let Some(k) = t {
-                        heading_to[k] += 1;
-                    }
-                    self.agents.target[i] = t;
-                    self.agents.goal[i] = t.map(|k| points[k]);
-                    self.replan(i);
-                    chosen.push(i);
-                }
+                self.retarget(i, t, &points, &mut heading_to, &mut chosen);
                 continue;
             }
             // those choosing with it (its household) already counted heading to zone k
@@ -187,20 +176,28 @@ impl World {
             let (mesh, here) = (&self.meshes[mk], self.meshes[mk].start_polygon(x));
             let reaches = |k: usize| routes[mk].reaches(mesh, &self.agents, i, here, x, points[k]);
             let t = choose_target(&self.agents, i, &self.safe_zones, &points, &heading_to, need, counted, reaches);
-            if t != self.agents.target[i] {
-                if let Some(k) = self.agents.target[i] {
-                    heading_to[k] -= 1;
-                }
-                if let Some(k) = t {
-                    heading_to[k] += 1;
-                }
-                self.agents.target[i] = t;
-                self.agents.goal[i] = t.map(|k| points[k]);
-                self.replan(i);
-                chosen.push(i);
-            }
+            self.retarget(i, t, &points, &mut heading_to, &mut chosen);
         }
         self.plan_set_off(set_off, &chosen);
+    }
+
+    /// Agent `i` heads for zone `t` (of `points`) now: when that is a change,
+    /// the count heading to each zone follows, and it plans its path anew
+    /// (listed in `chosen`).
+    fn retarget(&mut self, i: usize, t: Option<usize>, points: &[DVec2], heading_to: &mut [u32], chosen: &mut Vec<usize>) {
+        if t == self.agents.target[i] {
+            return;
+        }
+        if let Some(k) = self.agents.target[i] {
+            heading_to[k] -= 1;
+        }
+        if let Some(k) = t {
+            heading_to[k] += 1;
+        }
+        self.agents.target[i] = t;
+        self.agents.goal[i] = t.map(|k| points[k]);
+        self.replan(i);
+        chosen.push(i);
     }
 
     /// Those setting off that no choice above planned anew: plan from where
