@@ -29,44 +29,6 @@ pub struct FaceFlux {
     pub right: [f64; 3],
 }
 
-/// HLL flux between the states `(h, h un, h ut)` on both sides.
-#[inline(always)]
-pub fn hll(hl: f64, ul: f64, vl: f64, hr: f64, ur: f64, vr: f64, g: f64) -> [f64; 3] {
-    if hl <= 0.0 && hr <= 0.0 {
-        return [0.0; 3];
-    }
-    let (cl, cr) = ((g * hl).sqrt(), (g * hr).sqrt());
-    // wave speeds: Davis, and the dry-front speeds u ± 2c next to a dry side
-    let sl = if hl <= 0.0 {
-        ur - 2.0 * cr
-    } else if hr <= 0.0 {
-        ul - cl
-    } else {
-        (ul - cl).min(ur - cr)
-    };
-    let sr = if hr <= 0.0 {
-        ul + 2.0 * cl
-    } else if hl <= 0.0 {
-        ur + cr
-    } else {
-        (ul + cl).max(ur + cr)
-    };
-    let (ql, qr) = (hl * ul, hr * ur);
-    let fl = [ql, ql * ul + 0.5 * g * hl * hl];
-    let fr = [qr, qr * ur + 0.5 * g * hr * hr];
-    let (mass, mom) = if sl >= 0.0 {
-        (fl[0], fl[1])
-    } else if sr <= 0.0 {
-        (fr[0], fr[1])
-    } else {
-        let (r, slsr) = ((sr - sl).recip(), sl * sr);
-        ((sr * fl[0] - sl * fr[0] + slsr * (hr - hl)) * r, (sr * fl[1] - sl * fr[1] + slsr * (qr - ql)) * r)
-    };
-    // the tangential momentum is carried by the mass flux (upwind)
-    let tang = if mass >= 0.0 { mass * vl } else { mass * vr };
-    [mass, mom, tang]
-}
-
 /// The flux through a face with Audusse's hydrostatic reconstruction: the
 /// depths re-read over the higher of the two beds, `h* = max(0, h + z − max(zl, zr))`,
 /// then HLL, then the corrections `g/2 (h² − h*²)` that keep a lake at rest at
@@ -80,8 +42,8 @@ pub fn face_flux(l: Side, r: Side, g: f64) -> FaceFlux {
 /// [`face_flux`] on `[h, z, un, ut]` of both sides, written with selects
 /// only (no branch), so that a row of faces vectorises; returns (mass, normal
 /// momentum out of the left cell, normal momentum into the right cell,
-/// tangential momentum). The same bits as [`hll`] with the hydrostatic
-/// corrections, for every input.
+/// tangential momentum). The same bits as the branchy HLL of Toro 2001
+/// with the hydrostatic corrections, for every input (tested).
 #[inline(always)]
 pub fn face_flux4(l: [f64; 4], r: [f64; 4], g: f64) -> [f64; 4] {
     let [lh, lz, lun, lut] = l;
@@ -152,10 +114,52 @@ pub fn face_flux4(l: [f64; 4], r: [f64; 4], g: f64) -> [f64; 4] {
 mod tests {
     use super::*;
 
+    /// The HLL flux between the states `(h, h un, h ut)` on both sides, written
+    /// with branches as Toro 2001 states it: the reference [`face_flux4`] is
+    /// checked against.
+    fn hll(hl: f64, ul: f64, vl: f64, hr: f64, ur: f64, vr: f64, g: f64) -> [f64; 3] {
+        if hl <= 0.0 && hr <= 0.0 {
+            return [0.0; 3];
+        }
+        let (cl, cr) = ((g * hl).sqrt(), (g * hr).sqrt());
+        // wave speeds: Davis, and the dry-front speeds u ± 2c next to a dry side
+        let sl = if hl <= 0.0 {
+            ur - 2.0 * cr
+        } else if hr <= 0.0 {
+            ul - cl
+        } else {
+            (ul - cl).min(ur - cr)
+        };
+        let sr = if hr <= 0.0 {
+            ul + 2.0 * cl
+        } else if hl <= 0.0 {
+            ur + cr
+        } else {
+            (ul + cl).max(ur + cr)
+        };
+        let (ql, qr) = (hl * ul, hr * ur);
+        let fl = [ql, ql * ul + 0.5 * g * hl * hl];
+        let fr = [qr, qr * ur + 0.5 * g * hr * hr];
+        let (mass, mom) = if sl >= 0.0 {
+            (fl[0], fl[1])
+        } else if sr <= 0.0 {
+            (fr[0], fr[1])
+        } else {
+            let (r, slsr) = ((sr - sl).recip(), sl * sr);
+            ((sr * fl[0] - sl * fr[0] + slsr * (hr - hl)) * r, (sr * fl[1] - sl * fr[1] + slsr * (qr - ql)) * r)
+        };
+        // the tangential momentum is carried by the mass flux (upwind)
+        let tang = if mass >= 0.0 { mass * vl } else { mass * vr };
+        [mass, mom, tang]
+    }
+
     #[test]
     fn equal_states_give_the_physical_flux() {
         let (h, u, v, g) = (0.7, 1.3, -0.4, 9.81);
-        let f = hll(h, u, v, h, u, v, g);
+        // a flat bed: the hydrostatic corrections vanish, [mass, mom, mom, tang]
+        let [m, lo, hi, t] = face_flux4([h, 0.0, u, v], [h, 0.0, u, v], g);
+        assert_eq!(lo, hi);
+        let f = [m, lo, t];
         assert!((f[0] - h * u).abs() < 1e-12);
         assert!((f[1] - (h * u * u + 0.5 * g * h * h)).abs() < 1e-12);
         assert!((f[2] - h * u * v).abs() < 1e-12);
@@ -214,7 +218,7 @@ mod tests {
     #[test]
     fn ritter_front_speed_into_a_dry_bed() {
         // a dry right side: the right wave speed is u + 2c, mass flows right
-        let f = hll(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.81);
+        let f = face_flux4([1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], 9.81);
         assert!(f[0] > 0.0 && f[1] > 0.0);
     }
 }

@@ -27,12 +27,13 @@ impl World {
                 out.push(i);
             }
         }
-        // a household sets off together: when the water sets one member off,
-        // the others still waiting go with it
+        // a household sets off together: when one member has set off (the water
+        // at its feet: a household's departures are otherwise the same), the
+        // others still waiting go with it
         let households = self.households();
         let a = &mut self.agents;
         for members in &households.members {
-            if members.iter().any(|&j| a.state[j].is_upright() && a.departure[j] == self.time && self.time > 0.0) {
+            if members.iter().any(|&j| a.state[j].is_upright() && a.departure[j] <= self.time) {
                 for &j in members {
                     if a.state[j].is_upright() && a.departure[j] > self.time {
                         a.departure[j] = self.time;
@@ -203,19 +204,23 @@ impl World {
         };
         let speed = |i: usize, e: DVec2| walking_speed(a.speed[i], a.age[i], a.depth[i], a.flow[i].truncate().length()) * e.length();
         for members in &self.households().members {
-            let walking: Vec<usize> =
-                members.iter().copied().filter(|&j| a.state[j].is_upright() && a.state[j].is_active() && dirs[j] != DVec2::ZERO).collect();
+            // (member, desired speed [m/s], way left [m]) of those walking
+            let walking: Vec<(usize, f64, f64)> = members
+                .iter()
+                .copied()
+                .filter(|&j| a.state[j].is_upright() && a.state[j].is_active() && dirs[j] != DVec2::ZERO)
+                .map(|j| (j, speed(j, dirs[j]), left(j)))
+                .collect();
             if walking.len() < 2 {
                 continue;
             }
-            let slowest = walking.iter().map(|&j| speed(j, dirs[j])).fold(f64::INFINITY, f64::min);
-            let behind = walking.iter().map(|&j| left(j)).fold(0.0, f64::max);
-            for &j in &walking {
-                let s = speed(j, dirs[j]);
+            let slowest = walking.iter().map(|w| w.1).fold(f64::INFINITY, f64::min);
+            let behind = walking.iter().map(|w| w.2).fold(0.0, f64::max);
+            for &(j, s, l) in &walking {
                 if s > slowest && s > 0.0 {
                     dirs[j] *= slowest / s;
                 }
-                if gap > 0.0 && behind - left(j) > gap {
+                if gap > 0.0 && behind - l > gap {
                     dirs[j] = DVec2::ZERO;
                 }
             }

@@ -199,14 +199,16 @@ impl RouteFilter {
 
     /// The polygons closed to agent `i`'s body this interval (cached per body).
     fn closed_for(&self, agents: &Agents, i: usize) -> std::sync::Arc<Vec<bool>> {
-        if self.water.is_empty() {
-            return std::sync::Arc::new(vec![false; self.base.passable.len()]);
-        }
         let (hgt, mass) = (agents.height[i], agents.mass[i]);
-        let key = (hgt.to_bits(), mass.to_bits());
+        let key = self.body_key(agents, i);
         let cached = self.closed.0.lock().expect("route cache").get(&key).cloned();
         cached.unwrap_or_else(|| {
             let xia = crate::agents::stability::xia2014::XiaCoefficients::default();
+            if self.water.is_empty() {
+                let c = std::sync::Arc::new(vec![false; self.base.passable.len()]);
+                self.closed.0.lock().expect("route cache").insert(key, c.clone());
+                return c;
+            }
             let c: Vec<bool> = self
                 .water
                 .iter()
@@ -224,6 +226,16 @@ impl RouteFilter {
             self.closed.0.lock().expect("route cache").insert(key, c.clone());
             c
         })
+    }
+
+    /// The key of agent `i`'s body in the caches: its height and mass bits
+    /// (the Xia onsets), or one key for all when no polygon holds water.
+    fn body_key(&self, agents: &Agents, i: usize) -> (u64, u64) {
+        if self.water.is_empty() {
+            (0, 0)
+        } else {
+            (agents.height[i].to_bits(), agents.mass[i].to_bits())
+        }
     }
 
     /// Whether polygon `p` is open to agent `i` standing in `here`: what
@@ -291,7 +303,7 @@ impl RouteFilter {
     /// its closed set; no `here`), labelled by a flood fill over the mesh's
     /// portals, cached per body for the interval.
     fn components(&self, mesh: &NavMesh, agents: &Agents, i: usize, closed: &[bool]) -> std::sync::Arc<Vec<u32>> {
-        let key = (agents.height[i].to_bits(), agents.mass[i].to_bits());
+        let key = self.body_key(agents, i);
         if let Some(c) = self.comps.0.lock().expect("route cache").get(&key) {
             return c.clone();
         }
