@@ -300,7 +300,7 @@ impl World {
                 (d, flow, drag + DVec3::Z * lift, lift)
             })
             .collect();
-        let mut loads = coupling::Loads { force: Vec::with_capacity(per.len()), lift: Vec::with_capacity(per.len()) };
+        let mut loads = coupling::Loads { force: Vec::with_capacity(per.len()), lift: Vec::with_capacity(per.len()), water: Vec::new() };
         for (i, (d, flow, f, lift)) in per.into_iter().enumerate() {
             self.agents.sensed_depth[i] = d;
             self.agents.sensed_flow[i] = flow;

@@ -712,7 +712,7 @@ impl World {
                 coupling::settle_dfsph_contacts(
                     &self.touches,
                     &self.dfsph_tables,
-                    &self.moving_walls.phi,
+                    &self.moving_walls.wall,
                     &self.agent_model,
                     &w.kappa,
                     &w.kappa_v,
@@ -745,15 +745,16 @@ impl World {
 
     /// Stage 10: the agents' step over dt with the water's loads (SPEC §S5–§S6),
     /// then no water inside a body.
-    fn stage_agents(&mut self, dt: f32, loads: Option<coupling::Loads>, t: &mut crate::sim::timers::Lap) {
+    fn stage_agents(&mut self, dt: f32, mut loads: Option<coupling::Loads>, t: &mut crate::sim::timers::Lap) {
         if self.agents.is_empty() {
             return;
         }
         let (h, mass) = (self.params.h(), self.params.particle_mass());
+        let water = loads.as_mut().map(|l| std::mem::take(&mut l.water)).unwrap_or_default();
         self.agent_step(dt as f64, loads);
         let w = &mut self.water;
         self.last_projected =
-            coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, mass, h);
+            coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, &water, mass, h);
         t.lap(&mut self.timers, "agents");
     }
 
@@ -836,31 +837,15 @@ impl World {
         let clock = if self.spinning { 0.0 } else { self.time };
         let bodies = if self.agents.is_empty() { Vec::new() } else { coupling::columns(&self.agents, h) };
         let in_body = |x: Vec3| coupling::in_a_body(&bodies, x, d);
-        for (k, inlet) in self.inlets.iter_mut().enumerate() {
-            let before = inlet.emitted;
-            let next_id = &mut self.next_id;
-            let mut skipped = 0u64;
-            inlet.step(clock, dt, d, |x, v| {
-                // never inside a person (a flood that fills its inlet where someone stands)
-                if in_body(x) {
-                    skipped += 1;
-                    return;
-                }
-                w.push(x, v, *next_id, rho0);
-                *w.kind.last_mut().unwrap() = 1 + k as u8;
-                *next_id += 1;
-            });
-            inlet.emitted -= skipped;
-            self.budget.emitted += inlet.emitted - before;
-        }
-        for e in &mut self.emitters {
-            let before = e.emitted;
-            let mut layer = Vec::new();
-            e.step(clock, dt, d, |x, v| layer.push((x, v)));
+        // a new layer (an inlet's or an emitter's) never lands inside a person or
+        // on water already there (an emitter's pool; free water in an inlet's box,
+        // released near a person: a layer laid over it squeezed it against the
+        // closed face behind the inlet, 1.4 ρ0, and shot it through the wall at
+        // 100 m/s; river crossing, 100 agents, d = 0.2 m, seed 1, measured)
+        let place = |w: &mut crate::sph::WaterParticles, layer: Vec<(Vec3, Vec3)>, kind: u8, next_id: &mut u32| -> u64 {
             if layer.is_empty() {
-                continue;
+                return 0;
             }
-            // never on top of existing water: the particles near the new layer
             let (lo, hi) = layer.iter().fold((Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)), |(a, b), (x, _)| (a.min(*x), b.max(*x)));
             let (lo, hi) = (lo - Vec3::splat(d), hi + Vec3::splat(d));
             let mut placer = Placer::new(PLACE_APART * d);
@@ -870,13 +855,27 @@ impl World {
             let mut skipped = 0u64;
             for (x, v) in layer {
                 if !in_body(x) && placer.place(x) {
-                    w.push(x, v, self.next_id, rho0);
-                    self.next_id += 1;
+                    w.push(x, v, *next_id, rho0);
+                    *w.kind.last_mut().unwrap() = kind;
+                    *next_id += 1;
                 } else {
                     skipped += 1;
                 }
             }
-            e.emitted -= skipped;
+            skipped
+        };
+        for (k, inlet) in self.inlets.iter_mut().enumerate() {
+            let before = inlet.emitted;
+            let mut layer = Vec::new();
+            inlet.step(clock, dt, d, |x, v| layer.push((x, v)));
+            inlet.emitted -= place(w, layer, 1 + k as u8, &mut self.next_id);
+            self.budget.emitted += inlet.emitted - before;
+        }
+        for e in &mut self.emitters {
+            let before = e.emitted;
+            let mut layer = Vec::new();
+            e.step(clock, dt, d, |x, v| layer.push((x, v)));
+            e.emitted -= place(w, layer, 0, &mut self.next_id);
             self.budget.emitted += e.emitted - before;
         }
         t.lap(&mut self.timers, "sources");

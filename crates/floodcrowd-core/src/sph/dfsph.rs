@@ -55,6 +55,8 @@ pub struct MovingWalls {
     pub grad: Vec<Vec3>,
     /// Σ v_wall · ∇Φ [1/s].
     pub vdot: Vec<f32>,
+    /// Which wall the share is from (the caller's index; `u32::MAX`: none).
+    pub wall: Vec<u32>,
 }
 
 impl MovingWalls {
@@ -66,6 +68,8 @@ impl MovingWalls {
         self.grad.resize(n, Vec3::ZERO);
         self.vdot.clear();
         self.vdot.resize(n, 0.0);
+        self.wall.clear();
+        self.wall.resize(n, u32::MAX);
     }
 }
 
@@ -119,11 +123,14 @@ impl Dfsph {
         self.last_div_dt = s.last_div_dt;
     }
     /// Coefficient of the force limit of the step, `dt ≤ FORCE_DT √(h / max|a|)`
-    /// over the non-pressure accelerations (gravity at least). Measured: a 0.3 m
-    /// column at d = 15 mm (h = 30 mm) is stable at dt = 4 ms (0.072 √(h/g)) and
-    /// blows up at 6 ms (0.108) when it lands; SPlisHSPlasH's dam-break scenes
-    /// cap the step at 5 ms for h = 81 mm (0.056). 0.05 keeps a margin.
-    pub const FORCE_DT: f32 = 0.05;
+    /// over the non-pressure accelerations (gravity at least): a particle moves
+    /// at most `h / 200` under them in a step, where WCSPH's 0.25 allows `h / 32`.
+    /// It was 0.05, set when a fixed-step column blew up on landing (the CFL
+    /// limit, not this one, governs an impact). At 0.1 the dam break (d = a/20
+    /// and a/40) gives the same fronts (RMS 0.111 and 0.242 against 0.120 and
+    /// 0.242) in half the steps, and the river crossing with 100 people at
+    /// d = 0.2 m steps at 9.8 ms instead of 7.7 (measured, issue 12).
+    pub const FORCE_DT: f32 = 0.1;
 
     /// Stage 2: relative densities, gradients and DFSPH factors for the current
     /// positions. Writes the densities `ρ = ρ0 ρ̃` [kg/m³] into `rho`.

@@ -386,6 +386,10 @@ pub struct Inlet {
     u1: f32,
     /// The cross-section lattice (the axis coordinate is set on emission).
     slots: Vec<Vec3>,
+    /// Where a layer enters, from the upstream face along the flow [m]: half a
+    /// spacing, or the Akinci rest distance from a closed domain face just
+    /// upstream (see [`Inlet::new`]).
+    entry: f32,
     travelled: f32,
     /// Particles that entered the buffer so far (the initial fill included).
     pub emitted: u64,
@@ -461,7 +465,24 @@ impl Inlet {
                 ),
             });
         }
-        Ok(Inlet { config, axis, sign, speed, u0, u1, slots, travelled: 0.5 * spacing, emitted: 0, filled: false })
+        // A layer enters half a spacing from the upstream face, but never nearer
+        // than the rest distance `clearance` to a closed domain face behind it:
+        // at d = 0.2 m a layer 0.75 d from the river's closed x- face summed
+        // ρ̃ = 1.41 with the face's samples, a compression no velocity change of
+        // the buffer (its velocity is imposed) can undo, and the density solve
+        // ran to its cap of 100 iterations in one step in ten (measured on
+        // `scenarios/river.toml`).
+        let b = solids.domain.bounds;
+        let upstream_face = match (axis, sign > 0.0) {
+            (0, true) => crate::geom::Face::XMin,
+            (0, false) => crate::geom::Face::XMax,
+            (_, true) => crate::geom::Face::YMin,
+            (_, false) => crate::geom::Face::YMax,
+        };
+        let wall = if sign > 0.0 { b.min[axis] } else { b.max[axis] };
+        let gap = sign * (u0 - wall);
+        let entry = if solids.domain.is_closed(upstream_face) { (clearance - gap).max(0.5 * spacing) } else { 0.5 * spacing };
+        Ok(Inlet { config, axis, sign, speed, u0, u1, slots, entry, travelled: entry, emitted: 0, filled: false })
     }
 
     /// The imposed velocity [m/s].
@@ -485,13 +506,15 @@ impl Inlet {
         n
     }
 
-    /// The initial fill: layers at `(k + ½) d` from the upstream face through the buffer.
+    /// The initial fill: layers at `entry + k d` from the upstream face through
+    /// the buffer (`(k + ½) d` away from walls).
     pub fn fill(&mut self, spacing: f32, mut emit: impl FnMut(Vec3, Vec3)) {
-        let n = ((self.u1 - self.u0).abs() / spacing).floor() as usize;
+        let len = (self.u1 - self.u0).abs();
+        let n = ((len - self.entry) / spacing + 0.5).floor().max(0.0) as usize;
         for k in 0..n {
-            self.emitted += self.layer((k as f32 + 0.5) * spacing, &mut emit);
+            self.emitted += self.layer(self.entry + k as f32 * spacing, &mut emit);
         }
-        self.travelled = 0.5 * spacing;
+        self.travelled = self.entry;
         self.filled = true;
     }
 
@@ -506,7 +529,7 @@ impl Inlet {
         }
         self.travelled += self.speed * dt;
         // `travelled`: how far the newest layer is from the upstream face
-        while self.travelled >= 1.5 * spacing {
+        while self.travelled >= self.entry + spacing {
             self.travelled -= spacing;
             self.emitted += self.layer(self.travelled, &mut emit);
         }

@@ -314,14 +314,20 @@ pub fn add_density(touches: &[Vec<Touch>], tables: &WallTables, rho0: f32, rho: 
 }
 
 /// DFSPH stage 2: the bodies as moving continuum walls of the DFSPH solvers
-/// (cubic tables): each touching particle gets the bodies' share `Φ` of its
-/// relative density, its gradient `∇Φ` and the bodies' motion term
-/// `Σ v_body · ∇Φ_body`. Shares of several bodies combine as a union,
-/// `Φ = 1 − Π_k (1 − Φ_k)`: the sum for walls on opposite sides of a particle
-/// (exact while `Φ_k` are small), never more than the whole kernel where
-/// bodies overlap (floating bodies piling up in the 5 m/s river doubled the
-/// density of the water trapped between them with a plain sum: a blow-up at
-/// t = 2.8 s with 100 agents, measured).
+/// (cubic tables): each touching particle gets a body's share `Φ` of its
+/// relative density, its gradient `∇Φ` and the body's motion term
+/// `v_body · ∇Φ`, from the body with the largest share (`out.wall`), as
+/// [`add_density`] does for WCSPH. A plain sum doubled the density of water
+/// trapped between floating bodies (a blow-up at t = 2.8 s with 100 agents in
+/// the 5 m/s river, measured). The union `1 − Π(1 − Φ_k)` never exceeds the
+/// whole kernel, but for a particle in a gap between two bodies its gradient
+/// is the small difference of two opposite ones: the solver's factor
+/// `α = 1 / |∇ρ̃|²` grew without bound and the velocity it gave swung the
+/// particle from wall to wall at 7, 22, 27, 55 m/s in four steps (river
+/// crossing, 100 agents, d = 0.2 m, seed 1, measured: two people standing
+/// 5 cm apart on the bank, splash between them). The largest share keeps the
+/// gradient of one wall, well conditioned; it undercounts walls on opposite
+/// sides of a particle, which the projection out of the bodies then holds.
 pub fn moving_walls(
     cols: &[Option<Column>],
     touches: &[Vec<Touch>],
@@ -330,32 +336,36 @@ pub fn moving_walls(
     out: &mut crate::sph::dfsph::MovingWalls,
 ) {
     out.reset(n);
-    for (c, ts) in cols.iter().zip(touches) {
+    for (k, (c, ts)) in cols.iter().zip(touches).enumerate() {
         let Some(c) = c else { continue };
         for t in ts {
             let j = t.j as usize;
-            let (phi, g) = (tables.phi(t.q), -t.n * tables.grad(t.q.abs()));
-            let u = out.phi[j];
-            // d(u + φ − uφ) = du (1 − φ) + dφ (1 − u)
-            out.grad[j] = out.grad[j] * (1.0 - phi) + g * (1.0 - u);
-            out.vdot[j] = out.vdot[j] * (1.0 - phi) + c.v.dot(g) * (1.0 - u);
-            out.phi[j] = u + phi - u * phi;
+            let phi = tables.phi(t.q);
+            if phi > out.phi[j] {
+                let g = -t.n * tables.grad(t.q.abs());
+                out.phi[j] = phi;
+                out.grad[j] = g;
+                out.vdot[j] = c.v.dot(g);
+                out.wall[j] = k as u32;
+            }
         }
     }
 }
 
 /// DFSPH stage 8, after both pressure solves: the impulse the bodies' walls gave
-/// their water through the solvers, `J = Σ_j m (dt_v κ_v,j + dt κ_j) A(q) n w_j`
-/// [N·s] (`w_j = Π_{l≠k} (1 − Φ_l)`, body k's part of the union gradient of
-/// [`moving_walls`], so the bodies' impulses add up to what the water got), balanced so that momentum stays exact: with `physical` loads the body
-/// feels its prescribed load, already in `loads` (the water's total is −load), so
-/// −J is spread back over the touching particles as a velocity change; with
-/// `paper` loads the body takes −J / dt on top of eq. 11.
+/// their water through the solvers, `J = Σ_j m (dt_v κ_v,j + dt κ_j) A(q) n`
+/// [N·s] over the particles whose wall share is this body's (`wall`, see
+/// [`moving_walls`]), so the bodies' impulses add up to what the water got,
+/// balanced so that momentum stays exact: with `physical` loads the body feels
+/// its prescribed load, already in `loads` (the water's total is −load), so −J
+/// is spread back over the water round its legs as a velocity change (see
+/// [`physical::settle_contact`]); with `paper` loads the body takes −J / dt on
+/// top of eq. 11.
 #[allow(clippy::too_many_arguments)]
 pub fn settle_dfsph_contacts(
     touches: &[Vec<Touch>],
     tables: &WallTables,
-    union_phi: &[f32],
+    wall: &[u32],
     model: &AgentModel,
     kappa: &[f32],
     kappa_v: &[f32],
@@ -372,13 +382,14 @@ pub fn settle_dfsph_contacts(
         let mut jimp = DVec3::ZERO;
         for t in ts {
             let j = t.j as usize;
+            if wall[j] != i as u32 {
+                continue;
+            }
             let k = dt_v * kappa_v[j] + dt * kappa[j];
-            let own = 1.0 - tables.phi(t.q);
-            let w = if own > 1e-6 { ((1.0 - union_phi[j]) / own).min(1.0) } else { 1.0 };
-            jimp += (t.n * (mass * k * tables.grad(t.q.abs()) * w)).as_dvec3();
+            jimp += (t.n * (mass * k * tables.grad(t.q.abs()))).as_dvec3();
         }
         match model.body.buoyancy {
-            BuoyancyModel::Physical => physical::settle_contact(ts, jimp, mass, vel),
+            BuoyancyModel::Physical => physical::settle_contact(i, jimp, dt, mass, vel, loads),
             BuoyancyModel::Paper => paper::settle_contact(i, jimp, dt, loads),
         }
     }
@@ -391,6 +402,9 @@ pub struct Loads {
     pub force: Vec<DVec3>,
     /// Its upward (Archimedes) part, for the normal force [N].
     pub lift: Vec<f64>,
+    /// The water round each body's legs (sorted indices, spray left out; see
+    /// `sense`): where the `physical` model hands back what the contacts moved.
+    pub water: Vec<Vec<u32>>,
 }
 
 /// Everything the coupling needs from the water parameters.
@@ -492,7 +506,7 @@ pub fn exchange(
             (out, force, lift)
         })
         .collect();
-    let mut loads = Loads { force: vec![DVec3::ZERO; n], lift: vec![0.0; n] };
+    let mut loads = Loads { force: vec![DVec3::ZERO; n], lift: vec![0.0; n], water: Vec::with_capacity(n) };
     for (i, (out, f, lift)) in per.into_iter().enumerate() {
         for (j, a) in out {
             acc[j as usize] += a;
@@ -502,6 +516,7 @@ pub fn exchange(
         agents.sensed_depth[i] = sensed[i].0;
         agents.sensed_flow[i] = sensed[i].1;
     }
+    loads.water = sensed.into_iter().map(|s| s.2).collect();
     loads
 }
 
@@ -651,9 +666,14 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
 ///   got exactly the opposite in stage 3), so the projection must not add to it
 ///   (it did, 3,900 corrections in 450 steps of the channel test, a second drag
 ///   on top of the first); the momentum the penetrating particles lose is
-///   handed, evenly, to the body's other water within `h` (the flow round the
-///   body carries it on), so the projection changes neither the body's nor the
-///   water's momentum. With no such water it goes to the body.
+///   handed, evenly, to the water round the body's legs (`water[i]`, the set
+///   that took the load's reaction and the DFSPH contact impulse: see
+///   [`Loads::water`]), so the projection changes neither the body's nor the
+///   water's momentum. The three corrections then largely cancel on the same
+///   particles; handed to the water within `h` of the surface instead, the
+///   stopped water's momentum sped up its neighbours, which climbed the body
+///   at 6 m/s out of a 4.8 m/s flow (river crossing, 100 agents, d = 0.2 m,
+///   measured). With no such water it goes to the body.
 /// - `paper`: the body takes the horizontal part (the ground the vertical):
 ///   the contact is the load there.
 ///
@@ -666,6 +686,7 @@ pub fn project_out(
     pos: &mut [Vec3],
     vel: &mut [Vec3],
     kind: &[u8],
+    water: &[Vec<u32>],
     mass: f32,
     h: f32,
 ) -> usize {
@@ -683,7 +704,6 @@ pub fn project_out(
                 hits.push(j)
             }
         });
-        let mut around = Vec::new();
         for j in hits {
             let (q, n) = c.sdf(pos[j]);
             if q < 0.0 {
@@ -695,17 +715,16 @@ pub fn project_out(
                     dp -= (dv * mass).as_dvec3();
                 }
                 moved += 1;
-            } else if q < h {
-                around.push(j);
             }
         }
         if dp == DVec3::ZERO {
             continue;
         }
+        let around = water.get(i).map_or(&[][..], |w| &w[..]);
         if physical && !around.is_empty() {
             let dv = (dp / (around.len() as f64 * mass as f64)).as_vec3();
-            for j in around {
-                vel[j] += dv;
+            for &j in around {
+                vel[j as usize] += dv;
             }
         } else {
             let m = agents.mass[i];
