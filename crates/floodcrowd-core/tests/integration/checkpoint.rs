@@ -46,11 +46,13 @@ fn a_restored_world_continues_bit_identically() {
         let cfg = scene(solver, 2);
         let mut a = build(&cfg);
         a.advance_to(0.3, None).unwrap();
+        let t_checkpoint = a.time;
         let bytes = a.checkpoint();
         a.advance_to(0.7, None).unwrap();
         let mut b = build(&cfg);
         b.restore(&bytes).unwrap();
-        assert_eq!(b.time, 0.3_f64.max(b.time));
+        assert_eq!(b.time, t_checkpoint, "{solver}: the clock restored");
+        assert!((t_checkpoint - 0.3).abs() < 1e-9, "{solver}: advance_to landed at {t_checkpoint}");
         b.advance_to(0.7, None).unwrap();
         assert!(a.step_count > 20, "{solver}: the run went on ({} steps)", a.step_count);
         assert!(a.budget.emitted > 0, "{solver}: the emitter ran");
