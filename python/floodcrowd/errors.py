@@ -4,6 +4,8 @@ what would be valid."""
 
 from __future__ import annotations
 
+import contextlib
+
 from floodcrowd._floodcrowd import (  # noqa: F401  (re-exported)
     BlowUpError,
     FloodcrowdError,
@@ -45,21 +47,48 @@ def exit_status(e: KeyboardInterrupt) -> int:
     return 128 + getattr(e, "signum", 2)
 
 
+_held: dict = {"depth": 0, "pending": None}
+
+
+@contextlib.contextmanager
+def stop_deferred():
+    """Hold a stop signal (SIGINT, SIGTERM, SIGHUP, as installed by
+    :func:`handle_stop_signals`) until the block ends, then raise it: what the
+    block writes (one output frame of a run: water, agents, hazard fields,
+    block, checkpoint) is written whole. A stop that landed between a frame's
+    water and its agents left a run whose last water frame had no trajectory
+    row (measured under load, tests/test_interrupt.py)."""
+    _held["depth"] += 1
+    try:
+        yield
+    finally:
+        _held["depth"] -= 1
+        if _held["depth"] == 0 and _held["pending"] is not None:
+            e, _held["pending"] = _held["pending"], None
+            raise e
+
+
 def handle_stop_signals() -> None:
-    """Turn SIGTERM and SIGHUP into :class:`Terminated` in the main thread (the
-    core releases the GIL between chunks of steps, so they land within a chunk).
-    A signal the process was started with ignored stays ignored (``nohup``
-    ignores SIGHUP so that a run outlives its terminal; a shell's background job
-    ignores SIGINT), as Python itself does for SIGINT."""
+    """Turn SIGTERM and SIGHUP into :class:`Terminated` and SIGINT into
+    ``KeyboardInterrupt`` in the main thread (the core releases the GIL between
+    chunks of steps, so they land within a chunk), held while a
+    :func:`stop_deferred` block runs. A signal the process was started with
+    ignored stays ignored (``nohup`` ignores SIGHUP so that a run outlives its
+    terminal; a shell's background job ignores SIGINT), as Python itself does
+    for SIGINT."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         return
 
-    def raise_terminated(signum, frame):
-        raise Terminated(signum)
+    def stop(signum, frame):
+        e = KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
+        if _held["depth"] > 0:
+            _held["pending"] = e
+            return
+        raise e
 
-    for s in (signal.SIGTERM, signal.SIGHUP):
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         if signal.getsignal(s) is not signal.SIG_IGN:
-            signal.signal(s, raise_terminated)
+            signal.signal(s, stop)

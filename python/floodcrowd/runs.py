@@ -68,6 +68,7 @@ from typing import Optional
 import numpy as np
 
 import floodcrowd
+from floodcrowd.errors import stop_deferred
 from floodcrowd.simulation import Simulation, State, outcome
 
 
@@ -161,6 +162,10 @@ class RunRecorder:
         of trajectories and (every ``run.checkpoint_interval`` s) a checkpoint."""
         if k <= self.last_frame:  # a resumed run's first frame is already written
             return
+        with stop_deferred():  # a stop lands between frames, never inside one
+            self._frame(sim, k)
+
+    def _frame(self, sim: Simulation, k: int) -> None:
         w = sim.world
         if self.has_water:
             self._water_frame(w, k)
