@@ -48,6 +48,22 @@ def test_river_holds_its_depth_and_speed(scenarios_dir):
     assert r.quality["max_speed"] <= r.quality["speed_bound"], r.quality
 
 
+def test_the_density_solve_converges_in_every_step_of_a_river_held_by_buffers(scenarios_dir):
+    # the inlet's layers enter at the rest distance from the closed face behind it:
+    # 0.75 d from it (before) they summed 1.41 rho0 with the face's samples, a
+    # compression that the imposed velocity cannot undo, and one step in ten ran
+    # the density solve to its cap (100 iterations, measured at d = 0.2 m)
+    sc = load_scenario(scenarios_dir / "river.toml", overrides=["water.spacing=0.2", "run.duration=1.5"])
+    sim = Simulation(sc)
+    cap = int(sim.config["water"].get("max_iterations", 100))
+    its = []
+    while sim.time < 1.5:
+        sim.world.step()
+        its.append(sim.world.solver_stats()["density_iterations"])
+    assert max(its) < cap, max(its)
+    assert sum(its) / len(its) < 5, sum(its) / len(its)
+
+
 def test_spin_up_runs_the_water_first_and_the_clock_starts_at_zero(scenarios_dir, tmp_path):
     from floodcrowd.runs import load_run, run_to_dir
 
