@@ -4,7 +4,7 @@ from typing import Any, final
 
 import numpy as np
 
-__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'ShallowWater', 'World', '__version__', 'body_schema', 'depth_map', 'estimated_memory', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'xia_incipient']
+__all__ = ['AGENT_STATES', 'BlowUpError', 'FloodcrowdError', 'NavError', 'NavMesh', 'ScenarioError', 'SceneTooLargeError', 'ShallowWater', 'World', '__version__', 'body_schema', 'depth_map', 'estimated_memory', 'ground_heights', 'hazard_rating', 'parameter_schema', 'points_in_ring', 'ring_problem', 'water_rest_distance', 'xia_incipient']
 
 __version__: str
 AGENT_STATES: list[str]
@@ -167,5 +167,7 @@ def parameter_schema() -> list[Any]: ...
 def points_in_ring(ring, points) -> np.ndarray: ...
 
 def ring_problem(ring) -> np.ndarray | None: ...
+
+def water_rest_distance(water_json) -> str: ...
 
 def xia_incipient(height, mass, depth) -> Any: ...

@@ -489,7 +489,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--agents", type=int, default=10, help="river crossing: agents per river")
     v.add_argument("--depths", default=None, help="flume: comma-separated depths [m] (default 0.2,0.4,0.6,0.8,1.0)")
     v.add_argument("--speeds", default=None, help="flume: comma-separated speeds [m/s] (default 0.5,1,1.5,2,3,4)")
-    v.add_argument("--bisect", type=int, default=2, help="flume: bisection runs per depth to refine the onset")
+    v.add_argument("--bisect", type=int, default=3, help="flume: bisection runs per depth to refine the onset (3: the bracket is 1/8 of the grid step)")
     v.set_defaults(func=cmd_validate)
     pa = sub.add_parser("paths", help="path-planning studies")
     pa_sub = pa.add_subparsers(dest="paths_command", required=True)

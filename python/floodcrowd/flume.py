@@ -22,10 +22,20 @@ Karvonen et al. 2000: d·v = 0.6–2.1 m²/s at instability).
 
 Resolution: spacing ``d = D / layers`` (default 5 layers, at least
 ``min_spacing``, 0.05 m: 4 layers at 0.2 m), so every depth is resolved alike.
+
+The water's width: SPH water rests the Akinci rest distance ``c`` from a wall
+(1.10 d for DFSPH's cubic spline), so a lattice between two side walls is
+``2 c − d`` (1.2 d) narrower than the walls are apart, and an inlet between
+walls ``B`` apart delivers ``U D (B − 1.2 d)``: at d = 0.2 m in a 4 m flume the
+flume carried 6 % less than the imposed discharge and the approach flow read
+0.93–0.97 m at 1 m (measured). The walls therefore stand ``c − d/2`` outside
+the flume's water width ``B`` on each side, as the bed's samples stand below
+the water's volume (docs/water.md), and the inlet delivers ``U D B``.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import asdict, dataclass
@@ -34,6 +44,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from floodcrowd._floodcrowd import water_rest_distance
 from floodcrowd.scenario import loads_scenario
 from floodcrowd.simulation import Simulation
 
@@ -47,6 +58,17 @@ ADULT_DV_BAND = (0.6, 2.1)
 """d·v at instability of the adult flume tests compiled by Cox (REFERENCES §1.2) [m²/s]."""
 
 
+def water_width(spacing: float, body: dict = BODY) -> float:
+    """The flume's water width [m] for water ``spacing`` [m]: at least 32 body
+    radii (a blockage of 1/16) and wide enough that the body's sensing circle,
+    4 R from its axis, and its kernel stay clear of the side walls. At 16
+    radii the body held the approach flow back: 0.975 m/s measured upstream in
+    a 0.6 m, 1 m/s flume (1.002 at 32 radii), 0.731 at 0.8 m and 0.75 m/s
+    (0.743), and more of the grid choked (measured, d = D/5)."""
+    h, r = 2.0 * spacing, body["radius"]
+    return max(32.0 * r, 2.0 * (max(4.0 * r, r + h) + h + spacing))
+
+
 def flume_text(
     depth: float,
     speed: float,
@@ -58,17 +80,18 @@ def flume_text(
     width: Optional[float] = None,
 ) -> str:
     """The TOML text of one flume cell: ``depth`` [m], ``speed`` [m/s], water
-    ``spacing`` [m], flume ``width`` [m] (default: at least 16 body radii, a
-    blockage of 1/8: a narrower flume speeds the flow past the body up by
-    W/(W − 2R) and chokes more of the grid, see :func:`choked`; and wide enough
-    that the body's sensing circle, 4 R from its axis, and its kernel stay
-    clear of the side walls)."""
+    ``spacing`` [m], the flume's water ``width`` [m] (default
+    :func:`water_width`; a narrower flume speeds the flow past the body up by
+    W/(W − 2R) and chokes more of the grid, see :func:`choked`); its side walls
+    stand the walls' room outside it (see the module docs)."""
     h = 2.0 * spacing
-    r = body["radius"]
-    width = width or max(16.0 * r, 2.0 * (max(4.0 * r, r + h) + h + spacing))
+    width = width or water_width(spacing, body)
+    # the side walls stand the walls' room (c − d/2) outside the water's width
+    walls = width + 2.0 * (water_rest_distance(json.dumps({"spacing": spacing, "solver": "dfsph"})) - 0.5 * spacing)
     buf = max(0.4, 3.0 * spacing)
     length = max(4.0, 2.0 * buf + 10.0 * h + 2.0)
-    xm, ym = 0.5 * length, 0.5 * width
+    xm, ym = 0.5 * length, 0.5 * walls
+    width = walls
     st = f"\nsensing_time = {sensing_time}" if sensing_time is not None else ""
     return f"""
 [meta]
@@ -184,8 +207,7 @@ def run_cell(
     sc = loads_scenario(flume_text(depth, speed, d, duration, spin_up, body), source=f"flume_{depth}_{speed}.toml")
     sim = Simulation(sc, threads)
     cell = FlumeCell(depth, speed, d, xia_onset=xia_onset(depth, body))
-    dom = sc.domain
-    width = dom.max[1] - dom.min[1]
+    width = water_width(d, body)
     cell.choked = choked(depth, speed, width, body["radius"])
     samples, upstream = [], []
     start = [None]
@@ -244,7 +266,7 @@ def run_cell(
 def flume(
     depths: Sequence[float] = DEPTHS,
     speeds: Sequence[float] = SPEEDS,
-    bisect: int = 2,
+    bisect: int = 3,
     layers: int = 5,
     min_spacing: float = 0.05,
     duration: float = 3.0,

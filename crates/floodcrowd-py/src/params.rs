@@ -32,8 +32,20 @@ fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDic
     Ok(out)
 }
 
+/// The Akinci rest distance [m] of the water that `water_json` describes (a
+/// `[water]` table as JSON text, e.g. `{"spacing": 0.1, "solver": "dfsph"}`):
+/// how far from a wall the water's first layer rests (docs/water.md, "Where
+/// water is placed").
+#[pyfunction]
+fn water_rest_distance(water_json: &str) -> PyResult<f32> {
+    let p: floodcrowd_core::sph::WaterParams =
+        serde_json::from_str(water_json).map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("water parameters: {e}")))?;
+    Ok(p.rest_distance())
+}
+
 /// Add this module's functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parameter_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(water_rest_distance, m)?)?;
     Ok(())
 }
