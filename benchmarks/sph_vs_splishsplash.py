@@ -82,7 +82,10 @@ def ours_dfsph(size: str, until: float, threads: int) -> dict:
             "density_tolerance": 1e-4,
             "divergence_tolerance": 1e-3,
             "viscosity": 10.0,
-            "time_step": {"mode": "adaptive", "cfl": 0.2, "max_dt": 0.005, "min_dt": 1e-4},
+            "time_step": "adaptive",
+            "cfl": 0.2,
+            "max_dt": 0.005,
+            "min_dt": 1e-4,
         },
     )
     w.step()  # warm-up, as the anchor's first step
@@ -111,7 +114,7 @@ def ours_dfsph(size: str, until: float, threads: int) -> dict:
 
 
 def ours(size: str, steps: int, threads: int) -> dict:
-    w, load = _world(size, threads, {"stiffness": 400.0, "time_step": {"mode": "fixed", "dt": 0.0005}})
+    w, load = _world(size, threads, {"stiffness": 400.0, "time_step": 0.0005})
     n = w.num_particles
     w.step()  # warm-up, as the anchor's first step
     t0 = time.perf_counter()

@@ -20,7 +20,7 @@ WATER_SCENARIOS = [
     ("dam_break", 0.025, 0.4),
     ("river", 0.2, 2.0),
     ("river_crossing", 0.2, 2.0),
-    ("flood_path_planning", 0.3, 2.0),
+    ("flood_path_planning", 0.125, 5.0),  # the flood enters at t = 3 s; 4 layers (at 0.2 m, 2.5 layers: 0.7 % above the surface)
     ("level_drop", 0.15, 2.0),
     ("whirlpool", 0.1, 2.0),
 ]

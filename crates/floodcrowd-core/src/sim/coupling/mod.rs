@@ -669,11 +669,9 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
 ///   handed, evenly, to the water round the body's legs (`water[i]`, the set
 ///   that took the load's reaction and the DFSPH contact impulse: see
 ///   [`Loads::water`]), so the projection changes neither the body's nor the
-///   water's momentum. The three corrections then largely cancel on the same
-///   particles; handed to the water within `h` of the surface instead, the
-///   stopped water's momentum sped up its neighbours, which climbed the body
-///   at 6 m/s out of a 4.8 m/s flow (river crossing, 100 agents, d = 0.2 m,
-///   measured). With no such water it goes to the body.
+///   water's momentum; the three corrections (the load's reaction, the DFSPH
+///   contact impulse and this) fall on the same particles, where they largely
+///   cancel. With no such water it goes to the body.
 /// - `paper`: the body takes the horizontal part (the ground the vertical):
 ///   the contact is the load there.
 ///
