@@ -710,6 +710,7 @@ impl World {
             self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, &w.kind, dt);
             if let Some(l) = loads {
                 coupling::settle_dfsph_contacts(
+                    &self.agents,
                     &self.touches,
                     &self.dfsph_tables,
                     &self.moving_walls.wall,

@@ -363,6 +363,7 @@ pub fn moving_walls(
 /// top of eq. 11.
 #[allow(clippy::too_many_arguments)]
 pub fn settle_dfsph_contacts(
+    agents: &Agents,
     touches: &[Vec<Touch>],
     tables: &WallTables,
     wall: &[u32],
@@ -389,7 +390,7 @@ pub fn settle_dfsph_contacts(
             jimp += (t.n * (mass * k * tables.grad(t.q.abs()))).as_dvec3();
         }
         match model.body.buoyancy {
-            BuoyancyModel::Physical => physical::settle_contact(i, jimp, dt, mass, vel, loads),
+            BuoyancyModel::Physical => physical::settle_contact(i, jimp, dt, mass, vel, loads, hand_back_cap(agents, i)),
             BuoyancyModel::Paper => paper::settle_contact(i, jimp, dt, loads),
         }
     }
@@ -541,6 +542,37 @@ fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], f: DVec3, mass
     out.extend(all.into_iter().map(|j| (j, a)));
 }
 
+/// Hand an impulse `p` [N s] back, evenly, to the water `around` a body (the
+/// velocity changes go onto `vel`), at most `cap` [m/s] per particle; returns
+/// what is left, for the body [N s]. The cap is the speed of the water
+/// relative to the body: the impulse came from stopping water that moved at
+/// most that fast against it. Without it, a person at the water's edge (few
+/// particles round the legs, many stopped on the upstream face) shot those
+/// few downstream at 18–25 m/s out of a 5 m/s river (d = 0.1 m, 100 agents,
+/// measured).
+pub(super) fn hand_back(vel: &mut [Vec3], around: &[u32], p: DVec3, mass: f32, cap: f64) -> DVec3 {
+    if around.is_empty() || p == DVec3::ZERO {
+        return p;
+    }
+    let m = around.len() as f64 * mass as f64;
+    let mut dv = p / m;
+    let s = dv.length();
+    if s > cap {
+        dv *= cap / s;
+    }
+    let d = dv.as_vec3();
+    for &j in around {
+        vel[j as usize] += d;
+    }
+    p - dv * m
+}
+
+/// The largest velocity change [m/s] that [`hand_back`] gives the water round
+/// body `i`: its sensed flow relative to the body, at least 0.1 m/s.
+pub(super) fn hand_back_cap(agents: &Agents, i: usize) -> f64 {
+    (agents.sensed_flow[i] - agents.vel[i]).truncate().length().max(0.1)
+}
+
 /// Sample points round the legs at which depth and flow are sensed.
 pub const SENSE_POINTS: usize = 16;
 
@@ -671,7 +703,9 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
 ///   [`Loads::water`]), so the projection changes neither the body's nor the
 ///   water's momentum; the three corrections (the load's reaction, the DFSPH
 ///   contact impulse and this) fall on the same particles, where they largely
-///   cancel. With no such water it goes to the body.
+///   cancel. What would change that water's velocity by more than its speed
+///   relative to the body (see [`hand_back`]), and all of it where there is
+///   no such water, goes to the body.
 /// - `paper`: the body takes the horizontal part (the ground the vertical):
 ///   the contact is the load there.
 ///
@@ -719,14 +753,10 @@ pub fn project_out(
             continue;
         }
         let around = water.get(i).map_or(&[][..], |w| &w[..]);
-        if physical && !around.is_empty() {
-            let dv = (dp / (around.len() as f64 * mass as f64)).as_vec3();
-            for &j in around {
-                vel[j as usize] += dv;
-            }
-        } else {
+        let rest = if physical { hand_back(vel, around, dp, mass, hand_back_cap(agents, i)) } else { dp };
+        if rest != DVec3::ZERO {
             let m = agents.mass[i];
-            agents.vel[i] += DVec3::new(dp.x, dp.y, 0.0) / m;
+            agents.vel[i] += DVec3::new(rest.x, rest.y, 0.0) / m;
         }
     }
     moved

@@ -4,7 +4,7 @@
 //! at the legs, and the momentum of water put back out of a body goes to other
 //! water, not to the body (issue 13: no double count).
 
-use super::{spread, Loads, Touch, WaterSide};
+use super::{hand_back, spread, Loads, Touch, WaterSide};
 use crate::agents::{body, AgentModel, Agents};
 use glam::{DVec3, Vec3};
 
@@ -35,21 +35,14 @@ pub(super) fn body_load(
 
 /// DFSPH contact impulse `jimp` [N s] of body `i`'s wall share: the body's
 /// load is prescribed, so the impulse goes back, evenly, to the water round its
-/// legs (`loads.water[i]`, spray left out). Spread over the touching particles
-/// instead, the push that stopped one particle at the wall became a kick on the
-/// others: a spray particle barely inside the kernel got half of its partner's
-/// stop, 13 → 26 m/s in two steps (river crossing, 100 agents, d = 0.2 m,
-/// measured). With no water round the legs (spray against a person on dry
-/// ground) the body takes the impulse, as under `paper`.
-pub(super) fn settle_contact(i: usize, jimp: DVec3, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads) {
-    let water = &loads.water[i];
-    if water.is_empty() {
-        loads.force[i] -= jimp / dt as f64;
-        return;
-    }
-    let mut out = Vec::with_capacity(water.len());
-    spread(&mut out, &[], water, -jimp, mass);
-    for (j, dv) in out {
-        vel[j as usize] += dv;
-    }
+/// legs (`loads.water[i]`, spray left out), at most `cap` [m/s] per particle
+/// ([`super::hand_back`]). Spread over the touching particles instead, the push
+/// that stopped one particle at the wall became a kick on the others: a spray
+/// particle barely inside the kernel got half of its partner's stop, 13 → 26
+/// m/s in two steps (river crossing, 100 agents, d = 0.2 m, measured). What the
+/// water cannot take (all of it with no water round the legs: spray against a
+/// person on dry ground) the body takes, as under `paper`.
+pub(super) fn settle_contact(i: usize, jimp: DVec3, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads, cap: f64) {
+    let rest = hand_back(vel, &loads.water[i], -jimp, mass, cap);
+    loads.force[i] += rest / dt as f64;
 }
