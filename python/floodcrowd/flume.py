@@ -91,7 +91,6 @@ def flume_text(
     buf = max(0.4, 3.0 * spacing)
     length = max(4.0, 2.0 * buf + 10.0 * h + 2.0)
     xm, ym = 0.5 * length, 0.5 * walls
-    width = walls
     st = f"\nsensing_time = {sensing_time}" if sensing_time is not None else ""
     return f"""
 [meta]
@@ -106,7 +105,7 @@ spin_up = {spin_up}
 
 [domain]
 min = [0.0, 0.0, 0.0]
-max = [{length}, {width}, {depth + 2.0}]
+max = [{length}, {walls}, {depth + 2.0}]
 closed = ["x-", "y-", "y+", "z-"]
 
 [water]
@@ -115,18 +114,18 @@ spacing = {spacing}
 
 [[water.blocks]]
 min = [0.0, 0.0, 0.0]
-max = [{length}, {width}, {depth}]
+max = [{length}, {walls}, {depth}]
 velocity = [{speed}, 0.0, 0.0]
 
 [[water.inlets]]
 min = [0.0, 0.0, -0.1]
-max = [{buf}, {width}, {depth + 0.5}]
+max = [{buf}, {walls}, {depth + 0.5}]
 velocity = [{speed}, 0.0, 0.0]
 surface = {depth}
 
 [[water.outlets]]
 min = [{length - buf}, 0.0, -0.1]
-max = [{length}, {width}, {depth + 1.0}]
+max = [{length}, {walls}, {depth + 1.0}]
 velocity = [{speed}, 0.0, 0.0]
 
 [agent_model]
