@@ -200,13 +200,16 @@ def run_cell(
     threads: Optional[int] = None,
     body: dict = BODY,
     spacing: Optional[float] = None,
+    width: Optional[float] = None,
 ) -> FlumeCell:
-    """Run one cell of the flume grid (see the module docs)."""
+    """Run one cell of the flume grid (see the module docs); ``spacing`` [m]
+    and the water's ``width`` [m] default to ``depth / layers`` (at least
+    ``min_spacing``) and :func:`water_width`."""
     d = spacing or max(min_spacing, depth / layers)
-    sc = loads_scenario(flume_text(depth, speed, d, duration, spin_up, body), source=f"flume_{depth}_{speed}.toml")
+    width = width or water_width(d, body)
+    sc = loads_scenario(flume_text(depth, speed, d, duration, spin_up, body, width=width), source=f"flume_{depth}_{speed}.toml")
     sim = Simulation(sc, threads)
     cell = FlumeCell(depth, speed, d, xia_onset=xia_onset(depth, body))
-    width = water_width(d, body)
     cell.choked = choked(depth, speed, width, body["radius"])
     samples, upstream = [], []
     start = [None]

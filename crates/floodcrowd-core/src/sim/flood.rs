@@ -300,7 +300,12 @@ impl World {
                 (d, flow, drag + DVec3::Z * lift, lift)
             })
             .collect();
-        let mut loads = coupling::Loads { force: Vec::with_capacity(per.len()), lift: Vec::with_capacity(per.len()), water: Vec::new() };
+        let mut loads = coupling::Loads {
+            force: Vec::with_capacity(per.len()),
+            lift: Vec::with_capacity(per.len()),
+            reaction: Vec::new(),
+            water: Vec::new(),
+        };
         for (i, (d, flow, f, lift)) in per.into_iter().enumerate() {
             self.agents.sensed_depth[i] = d;
             self.agents.sensed_flow[i] = flow;

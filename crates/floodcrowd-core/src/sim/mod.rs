@@ -705,6 +705,10 @@ impl World {
         let params = &self.params;
         let mass = params.particle_mass();
         let w = &mut self.water;
+        let mut loads = loads;
+        if let Some(l) = loads.as_deref_mut() {
+            coupling::hand_back_reactions(&self.agents, &self.agent_model, dt, mass, &mut w.vel, l);
+        }
         if params.solver == SolverKind::Dfsph {
             w.vel.par_iter_mut().zip(w.acc.par_iter()).for_each(|(v, a)| *v += *a * dt);
             self.dfsph.density_solve(&self.neighbors, params, &mut w.vel, &mut w.kappa, &w.kind, dt);

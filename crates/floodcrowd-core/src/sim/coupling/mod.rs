@@ -20,9 +20,10 @@
 //! - `physical`: the body's total load from the water is prescribed, Archimedes
 //!   `ρ g V_f(d)` (Xia body law) upward plus drag `½ ρ C_d A_wet |u − v|(u − v)`;
 //!   the water gets the opposite of that total, so the difference between it and
-//!   the contact forces above is spread evenly over the water round the body
-//!   (the particles touching it and those of its sensing ring). Momentum stays exact; the contact forces shape
-//!   the flow around the body, the prescribed load is what the body feels.
+//!   the contact forces above is handed, evenly, to the water round the legs
+//!   (`hand_back`, capped per particle; what the water cannot take the body
+//!   keeps). Momentum stays exact; the contact forces shape the flow around
+//!   the body, the prescribed load is what the body feels.
 //! - `paper`: the contact forces plus eq. 11 read as
 //!   `m_i ν_b Σ_j (m_j/ρ_j)(v_j − v_i) 45/(π h⁶)(h − q_j)`, with the opposite on each `j`.
 //!
@@ -396,6 +397,18 @@ pub fn settle_dfsph_contacts(
     }
 }
 
+/// Stage 8, before the pressure solve (DFSPH) or the integration (WCSPH), once
+/// the step `dt` [s] is known: hand each body's load reaction to the water round
+/// its legs (`physical` loads; see [`physical::hand_back_reaction`]).
+pub fn hand_back_reactions(agents: &Agents, model: &AgentModel, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads) {
+    if model.body.buoyancy != BuoyancyModel::Physical {
+        return;
+    }
+    for i in 0..loads.reaction.len() {
+        physical::hand_back_reaction(i, dt, mass, vel, loads, hand_back_cap(agents, i));
+    }
+}
+
 /// What the water did to each body in one step.
 #[derive(Debug, Clone, Default)]
 pub struct Loads {
@@ -403,6 +416,10 @@ pub struct Loads {
     pub force: Vec<DVec3>,
     /// Its upward (Archimedes) part, for the normal force [N].
     pub lift: Vec<f64>,
+    /// `physical`: the force [N] the water round each body still has to get
+    /// so that it gets the opposite of the body's load (handed over in stage 8,
+    /// [`hand_back_reactions`]); zero under `paper` (its terms act directly).
+    pub reaction: Vec<DVec3>,
     /// The water round each body's legs (sorted indices, spray left out; see
     /// `sense`): where the `physical` model hands back what the contacts moved.
     pub water: Vec<Vec<u32>>,
@@ -450,8 +467,9 @@ impl WaterSide<'_> {
     }
 }
 
-/// One body's exchange: accelerations for its water particles, its load [N], its lift [N].
-type BodyExchange = (Vec<(u32, Vec3)>, DVec3, f64);
+/// One body's exchange: accelerations for its water particles, its load [N],
+/// its lift [N], the reaction still to hand to the water [N].
+type BodyExchange = (Vec<(u32, Vec3)>, DVec3, f64, DVec3);
 
 /// Stage 3 and 6: sense depth and flow at every body, compute the water's
 /// loads on the bodies and add the opposite to the water's accelerations.
@@ -479,7 +497,7 @@ pub fn exchange(
     let per: Vec<BodyExchange> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let Some(c) = cols[i] else { return (Vec::new(), DVec3::ZERO, 0.0) };
+            let Some(c) = cols[i] else { return (Vec::new(), DVec3::ZERO, 0.0, DVec3::ZERO) };
             let ts = &touches[i];
             let mut out: Vec<(u32, Vec3)> = Vec::with_capacity(ts.len());
             let mut f_c = DVec3::ZERO; // total force the contact puts on the water [N]
@@ -498,48 +516,30 @@ pub fn exchange(
             // (d = 0.1 m, t = 2.4 s; swept bodies at d = 0.2 m, t = 4.3 s): left for
             // a load filter that keeps the relative velocity current (issue 13 note)
             let (depth, flow) = (&sensed[i].0, sensed[i].1);
-            let ring = &sensed[i].2;
             let v_body = agents.vel[i];
-            let (force, lift) = match model.body.buoyancy {
-                BuoyancyModel::Physical => physical::body_load(agents, i, *depth, flow, v_body, f_c, ts, ring, w, model, &mut out),
-                BuoyancyModel::Paper => paper::body_load(agents, i, c.v, f_c, ts, w, model, &mut out),
+            let (force, lift, reaction) = match model.body.buoyancy {
+                BuoyancyModel::Physical => physical::body_load(agents, i, *depth, flow, v_body, f_c, w, model),
+                BuoyancyModel::Paper => {
+                    let (f, l) = paper::body_load(agents, i, c.v, f_c, ts, w, model, &mut out);
+                    (f, l, DVec3::ZERO)
+                }
             };
-            (out, force, lift)
+            (out, force, lift, reaction)
         })
         .collect();
-    let mut loads = Loads { force: vec![DVec3::ZERO; n], lift: vec![0.0; n], water: Vec::with_capacity(n) };
-    for (i, (out, f, lift)) in per.into_iter().enumerate() {
+    let mut loads = Loads { force: vec![DVec3::ZERO; n], lift: vec![0.0; n], reaction: vec![DVec3::ZERO; n], water: Vec::with_capacity(n) };
+    for (i, (out, f, lift, reaction)) in per.into_iter().enumerate() {
         for (j, a) in out {
             acc[j as usize] += a;
         }
         loads.force[i] = f;
         loads.lift[i] = lift;
+        loads.reaction[i] = reaction;
         agents.sensed_depth[i] = sensed[i].0;
         agents.sensed_flow[i] = sensed[i].1;
     }
     loads.water = sensed.into_iter().map(|s| s.2).collect();
     loads
-}
-
-/// Spread a force `f` [N] evenly over the water round a body: the particles
-/// touching it and those of the shell within `R + 2h` of its axis (the water
-/// at the legs, which the body slows; not the sensed water 4 R out, which
-/// would then read the body's own wake as the approach flow). A first version weighted the touching particles by their
-/// kernel share only: a wading body whose ring held the river but whose wall
-/// touched one spray particle put the whole drag reaction (about 1 kN) on that
-/// particle, 33 m/s in one step (measured: 100 agents, d = 0.125 m, t = 2.7 s).
-fn spread(out: &mut Vec<(u32, Vec3)>, ts: &[Touch], ring: &[u32], f: DVec3, mass: f32) {
-    if f == DVec3::ZERO {
-        return;
-    }
-    let mut all: Vec<u32> = ts.iter().map(|t| t.j).chain(ring.iter().copied()).collect();
-    all.sort_unstable();
-    all.dedup();
-    if all.is_empty() {
-        return;
-    }
-    let a = (f / (all.len() as f64 * mass as f64)).as_vec3();
-    out.extend(all.into_iter().map(|j| (j, a)));
 }
 
 /// Hand an impulse `p` [N s] back, evenly, to the water `around` a body (the
@@ -626,7 +626,7 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
     let h2 = h * h;
     let mut sums = [ColumnSum::default(); K];
     // the water right round the legs (within 2 h of the surface, below the head):
-    // where the load's reaction goes (see `spread`), not the sensed water 4 R out
+    // where the load's reaction goes (see `hand_back`), not the sensed water 4 R out
     let mut ring = Vec::new();
     let shell2 = (c.r + 2.0 * h) * (c.r + 2.0 * h);
     let e = rs + h;

@@ -1,16 +1,21 @@
 //! The `physical` load model (SPEC §S4): Archimedes on the submerged volume
 //! (Xia et al. 2014 body-volume law) plus quadratic drag on the wetted column;
-//! the water gets the exact opposite of the whole load, spread over the water
+//! the water gets the exact opposite of the whole load, handed to the water
 //! at the legs, and the momentum of water put back out of a body goes to other
-//! water, not to the body (issue 13: no double count).
+//! water, not to the body (issue 13: no double count). All three transfers to
+//! the water (the load's reaction, the DFSPH contact impulse, the projected
+//! water's momentum) go through [`hand_back`], onto the same particles with the
+//! same cap.
 
-use super::{hand_back, spread, Loads, Touch, WaterSide};
+use super::{hand_back, Loads, WaterSide};
 use crate::agents::{body, AgentModel, Agents};
 use glam::{DVec3, Vec3};
 
-/// The load on body `i` [N] and its upward part [N] from the depth [m] and flow
-/// [m/s] sensed this step; pushes onto `out` the accelerations [m/s²] that give
-/// the water the opposite (`f_c`: what the contact forces already put on it).
+/// The load on body `i` [N], its upward part [N] and the reaction [N] that the
+/// water still has to get, from the depth [m] and flow [m/s] sensed this step
+/// (`f_c`: what the contact forces already put on the water [N]; the water gets
+/// `−target` in all, so the reaction is `−(target + f_c)`; it is handed over in
+/// [`hand_back_reaction`], once the step is known).
 pub(super) fn body_load(
     agents: &Agents,
     i: usize,
@@ -18,19 +23,29 @@ pub(super) fn body_load(
     flow: DVec3,
     v_body: DVec3,
     f_c: DVec3,
-    touches: &[Touch],
-    ring: &[u32],
     w: &WaterSide,
     model: &AgentModel,
-    out: &mut Vec<(u32, Vec3)>,
-) -> (DVec3, f64) {
+) -> (DVec3, f64, DVec3) {
     let lift = body::buoyancy(agents.height[i], agents.mass[i], depth, w.rho0 as f64) * (w.g as f64 / body::G);
     let drag = body::drag(agents.radius[i], agents.height[i], depth, flow, v_body, w.rho0 as f64, model.body.drag_coefficient);
     let target = drag + DVec3::Z * lift;
-    // the water gets −target in all: −f_c is already on the body, spread the rest
-    let corr = target + f_c;
-    spread(out, touches, ring, -corr, w.mass);
-    (target, lift)
+    (target, lift, -(target + f_c))
+}
+
+/// Give the water round body `i`'s legs (`loads.water[i]`) the load's reaction
+/// `loads.reaction[i]` over the step `dt` [s], as a velocity change of at most
+/// `cap` [m/s] per particle ([`hand_back`]); what it cannot take the body
+/// keeps, so momentum stays exact. Before, the reaction was an acceleration
+/// spread, uncapped, over the touching particles and the ring: spray touching
+/// a wading body's wall took its share of a 1 kN drag like the river did.
+pub(super) fn hand_back_reaction(i: usize, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads, cap: f64) {
+    let r = loads.reaction[i];
+    if r == DVec3::ZERO {
+        return;
+    }
+    let rest = hand_back(vel, &loads.water[i], r * dt as f64, mass, cap);
+    loads.force[i] += rest / dt as f64;
+    loads.reaction[i] = DVec3::ZERO;
 }
 
 /// DFSPH contact impulse `jimp` [N s] of body `i`'s wall share: the body's
