@@ -88,15 +88,15 @@ def test_spin_up_runs_the_water_first_and_the_clock_starts_at_zero(scenarios_dir
 def test_check_rejects_an_emitter_buried_in_the_terrain(scenarios_dir, tmp_path):
     from floodcrowd.cli import main
 
-    text = (scenarios_dir / "level_drop.toml").read_text()
-    sc = load_scenario(scenarios_dir / "level_drop.toml")
+    text = (scenarios_dir / "whirlpool.toml").read_text()
+    sc = load_scenario(scenarios_dir / "whirlpool.toml")
     e = sc.water.emitters[0]
     # move the patch down so that most of it lies below the channel bed
     low = e.center[2] - 0.8 * e.height - 0.3
     text = text.replace(f"center = [{e.center[0]}, {e.center[1]}, {e.center[2]}]", f"center = [{e.center[0]}, {e.center[1]}, {low}]")
     bad = tmp_path / "buried.toml"
     bad.write_text(text)
-    assert bad.read_text() != (scenarios_dir / "level_drop.toml").read_text(), "the edit did not apply"
+    assert bad.read_text() != (scenarios_dir / "whirlpool.toml").read_text(), "the edit did not apply"
     with pytest.raises(ScenarioError) as ei:
         load_scenario(bad).check_world()
     msg = str(ei.value)
