@@ -489,7 +489,7 @@ pub fn exchange(
     let sensed: Vec<(f64, DVec3, Vec<u32>)> = (0..n)
         .into_par_iter()
         .map(|i| match cols[i] {
-            Some(c) => sense(&c, i, cols, agents.pos[i].z as f32, grid, w),
+            Some(c) => sense(&c, agents.pos[i].z as f32, grid, w),
             None => (0.0, DVec3::ZERO, Vec::new()),
         })
         .collect();
@@ -607,10 +607,8 @@ const STILL: f32 = 0.05;
 /// the body is not (separated, its surface lowered by the shear layers): the
 /// mean all round read 0.35 m at 1.1 m/s in a 0.4 m, 1 m/s flume, the upstream
 /// half 0.40 m at 1.01 m/s (measured, d = 0.08 m). In still water (mean flow
-/// below 0.05 m/s) the whole circle counts. Points on no open ground count
-/// for nothing: a wall, a building, beyond the domain, behind a building, or
-/// in or next to another person (`me`: this body's index in `cols`).
-fn sense(c: &Column, me: usize, cols: &[Option<Column>], foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, Vec<u32>) {
+/// below 0.05 m/s) the whole circle counts.
+fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, Vec<u32>) {
     use crate::hazard::column::{w2, ColumnSum};
     const K: usize = SENSE_POINTS;
     let h = w.h;
@@ -621,13 +619,7 @@ fn sense(c: &Column, me: usize, cols: &[Option<Column>], foot: f32, grid: &CellG
     for (k, p) in pts.iter_mut().enumerate() {
         let a = std::f32::consts::TAU * k as f32 / K as f32;
         *p = Vec2::new(c.cx + rs * a.cos(), c.cy + rs * a.sin());
-        // a point in or next to another person (within its radius + h) is no
-        // open water: its column reads the hole that body makes (people
-        // crossing the calm river side by side, 1 m apart, read 0.16-0.25 m in
-        // 0.25 m of water, measured at d = 0.05 m)
-        let in_body =
-            cols.iter().enumerate().any(|(o, oc)| o != me && oc.is_some_and(|oc| (Vec2::new(oc.cx, oc.cy) - *p).length() < oc.r + h));
-        ground[k] = (w.ground)(p.x, p.y).filter(|_| !in_body && (w.clear)(axis, *p));
+        ground[k] = (w.ground)(p.x, p.y).filter(|_| (w.clear)(axis, *p));
     }
     let z_lo = ground.iter().flatten().cloned().fold(foot, f32::min) - h;
     let v0 = w.spacing * w.spacing * w.spacing;
