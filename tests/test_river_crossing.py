@@ -10,7 +10,10 @@ from floodcrowd.studies import river_crossing
 
 @pytest.fixture(scope="module")
 def runs():
-    calm = river_crossing(0.3, 0.5, agents=2, spacing=0.15, duration=11.0, length=6.0, name="calm")
+    # one person in the calm river: its rating is compared with the river's own,
+    # and a second walker's wake (the water it drags along, real motion of the
+    # water but not the river's) read 0.6-0.7 m/s beside it in the 0.5 m/s river
+    calm = river_crossing(0.3, 0.5, agents=1, spacing=0.15, duration=11.0, length=6.0, name="calm")
     fast = river_crossing(0.5, 5.0, agents=2, spacing=0.15, duration=4.0, length=6.0, name="fast")
     return calm, fast
 

@@ -489,7 +489,7 @@ pub fn exchange(
     let sensed: Vec<(f64, DVec3, Vec<u32>)> = (0..n)
         .into_par_iter()
         .map(|i| match cols[i] {
-            Some(c) => sense(&c, agents.pos[i].z as f32, grid, w),
+            Some(c) => sense(&c, i, cols, agents.pos[i].z as f32, grid, w),
             None => (0.0, DVec3::ZERO, Vec::new()),
         })
         .collect();
@@ -607,8 +607,10 @@ const STILL: f32 = 0.05;
 /// the body is not (separated, its surface lowered by the shear layers): the
 /// mean all round read 0.35 m at 1.1 m/s in a 0.4 m, 1 m/s flume, the upstream
 /// half 0.40 m at 1.01 m/s (measured, d = 0.08 m). In still water (mean flow
-/// below 0.05 m/s) the whole circle counts.
-fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, Vec<u32>) {
+/// below 0.05 m/s) the whole circle counts. Points on no open ground count
+/// for nothing: a wall, a building, beyond the domain, behind a building, or
+/// in or next to another person (`me`: this body's index in `cols`).
+fn sense(c: &Column, me: usize, cols: &[Option<Column>], foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, Vec<u32>) {
     use crate::hazard::column::{w2, ColumnSum};
     const K: usize = SENSE_POINTS;
     let h = w.h;
@@ -620,6 +622,25 @@ fn sense(c: &Column, foot: f32, grid: &CellGrid, w: &WaterSide) -> (f64, DVec3, 
         let a = std::f32::consts::TAU * k as f32 / K as f32;
         *p = Vec2::new(c.cx + rs * a.cos(), c.cy + rs * a.sin());
         ground[k] = (w.ground)(p.x, p.y).filter(|_| (w.clear)(axis, *p));
+    }
+    // a point in or next to another person (within its radius + h of its
+    // axis) is no open water: its column reads the hole that body makes
+    // (people crossing the calm river side by side, about 1 m apart, read
+    // 0.16-0.25 m in 0.25 m of water and rated 0.16-0.28 for FD2320's 0.25,
+    // measured at d = 0.05 m; 0.22-0.27 without those points). Such points
+    // count for nothing, unless that would leave no point at all (a person
+    // inside a crowd still senses the water the crowd stands in). Leaving out
+    // a wider margin (its radius + this body's + h, against the water a
+    // walker pushes) rated 0.22-0.34: fewer points, more noise.
+    let near_other: [bool; K] = std::array::from_fn(|k| {
+        cols.iter().enumerate().any(|(o, oc)| o != me && oc.is_some_and(|oc| (Vec2::new(oc.cx, oc.cy) - pts[k]).length() < oc.r + h))
+    });
+    if (0..K).any(|k| ground[k].is_some() && !near_other[k]) {
+        for k in 0..K {
+            if near_other[k] {
+                ground[k] = None;
+            }
+        }
     }
     let z_lo = ground.iter().flatten().cloned().fold(foot, f32::min) - h;
     let v0 = w.spacing * w.spacing * w.spacing;
