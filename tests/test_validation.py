@@ -57,3 +57,24 @@ def test_river_keeps_water_out_of_the_terrain_and_balances():
     # the river flows downstream at about the inflow speed
     v = sim.water.velocities
     assert 3.0 < np.median(v[:, 0]) < 6.5
+
+
+def test_convergence_pools_the_agents_of_every_seed():
+    """`validate convergence --seeds N`: each resolution runs once per seed and
+    its verdicts pool their agents; the pooled share is the mean of the
+    per-seed shares (equal group sizes) and the pooled median HR is the median
+    over every agent of every run."""
+    from floodcrowd.validate import convergence
+
+    over = ["agents[0].count=3", "run.spin_up=0.5"]
+    pooled = convergence("river_crossing", spacings=[0.2], duration=3.0, overrides=over, seeds=[0, 1])["resolutions"][0]
+    one = [convergence("river_crossing", spacings=[0.2], duration=3.0, overrides=over + [f"run.seed={s}"])["resolutions"][0] for s in (0, 1)]
+    assert pooled["agents"] == 6 and pooled["seeds"] == [0, 1]
+    assert abs(pooled["share_lost_footing"] - np.mean([r["share_lost_footing"] for r in one])) < 1e-12
+    # the pooled mean first loss weighs each run's mean by its number of losses
+    n = [round(r["share_lost_footing"] * 3) for r in one]
+    if sum(n):
+        want = sum(k * r["mean_first_loss_s"] for k, r in zip(n, one) if k) / sum(n)
+        assert abs(pooled["mean_first_loss_s"] - want) < 1e-9, (pooled, one)
+    else:
+        assert pooled["mean_first_loss_s"] is None

@@ -246,9 +246,11 @@ def _validate_convergence(args) -> int:
     import math
 
     d = args.spacing  # the finest spacing (default the scenario's): 2 d, √2 d and d are run
-    r = convergence(name, spacings=[2 * d, math.sqrt(2) * d, d] if d else None, duration=args.duration, threads=args.threads)
+    seeds = list(range(args.seeds)) if args.seeds and args.seeds > 1 else None
+    r = convergence(name, spacings=[2 * d, math.sqrt(2) * d, d] if d else None, duration=args.duration, threads=args.threads, seeds=seeds)
     f = lambda v, p=2: "-" if v is None else f"{v:.{p}f}"  # noqa: E731
-    print(f"{name}: verdicts by resolution (coarse to fine)")
+    pooled = f"; seeds 0-{args.seeds - 1} pooled, {r['resolutions'][0].get('agents')} agents per resolution" if seeds else ""
+    print(f"{name}: verdicts by resolution (coarse to fine{pooled})")
     print("| d [m] | particles | lost footing | mean first loss [s] | median highest HR | wall [s] |")
     print("|---|---|---|---|---|---|")
     for row in r["resolutions"]:
@@ -269,7 +271,7 @@ def _validate_bottleneck(args) -> int:
 
     out = Path(args.output)
     out.mkdir(parents=True, exist_ok=True)
-    results = [bottleneck(seed) for seed in range(args.seeds)]
+    results = [bottleneck(seed) for seed in range(args.seeds or 5)]
     rows = ["| seed | crossings | steady flow J [p/s] | last crossing [s] | worst overlap [R] | wall [s] |", "|---|---|---|---|---|---|"]
     for r in results:
         rows.append(f"| {r.seed} | {len(r.crossings)} | {r.flow:.2f} | {r.crossings[-1]:.1f} | {r.worst_overlap:.3f} | {r.wall_s:.1f} |")
@@ -485,7 +487,12 @@ def build_parser() -> argparse.ArgumentParser:
         "convergence: the largest allowed change (0.10)",
     )
     v.add_argument("--solver", default=None, choices=["paper", "wcsph", "dfsph"], help="dam break: the water solver (default the scenario's, paper)")
-    v.add_argument("--seeds", type=int, default=5, help="bottleneck: seeds to run")
+    v.add_argument(
+        "--seeds",
+        type=int,
+        default=None,
+        help="bottleneck: seeds to run (default 5); convergence: run each resolution with seeds 0..N-1, pooling their agents (default: once)",
+    )
     v.add_argument("--agents", type=int, default=10, help="river crossing: agents per river")
     v.add_argument("--depths", default=None, help="flume: comma-separated depths [m] (default 0.2,0.4,0.6,0.8,1.0)")
     v.add_argument("--speeds", default=None, help="flume: comma-separated speeds [m/s] (default 0.5,1,1.5,2,3,4)")

@@ -263,17 +263,24 @@ in ten for the share, half a second, an HR of 0.1), so that 0 vs 0.05 is a
 change of 0.5, not infinity."""
 
 
-def scenario_verdicts(sim: Simulation) -> dict:
-    """Share of agents that lost footing, mean time of the first loss [s] (None
-    if nobody did), median of the agents' highest hazard rating."""
+def _verdict_samples(sim: Simulation) -> tuple[list[float], int, list[float]]:
+    """The first-loss times [s], the number of agents and their highest hazard ratings."""
     inst = sim.agents.instabilities()
-    t = [i["time"] for i in inst if i is not None]
-    hr = np.asarray(sim.agents.max_hazard)
+    return [i["time"] for i in inst if i is not None], len(inst), [float(v) for v in np.asarray(sim.agents.max_hazard)]
+
+
+def _verdicts(t: list, n: int, hr: list) -> dict:
     return {
-        "share_lost_footing": len(t) / max(len(inst), 1),
+        "share_lost_footing": len(t) / max(n, 1),
         "mean_first_loss_s": float(np.mean(t)) if t else None,
         "median_max_hazard": float(np.median(hr)) if len(hr) else None,
     }
+
+
+def scenario_verdicts(sim: Simulation) -> dict:
+    """Share of agents that lost footing, mean time of the first loss [s] (None
+    if nobody did), median of the agents' highest hazard rating."""
+    return _verdicts(*_verdict_samples(sim))
 
 
 def relative_change(a, b, floor: float) -> float:
@@ -291,10 +298,16 @@ def convergence(
     duration: Optional[float] = None,
     threads: Optional[int] = None,
     overrides: Sequence[str] = (),
+    seeds: Optional[Sequence[int]] = None,
 ) -> dict:
     """The same scenario at several spacings (default: its own d, d √2 and 2 d,
     run coarse to fine), with the verdicts per resolution and the largest
-    relative change of a verdict between the two finest (``max_change_finest``)."""
+    relative change of a verdict between the two finest (``max_change_finest``).
+    With ``seeds`` each resolution runs once per seed (``run.seed``) and the
+    verdicts pool the agents of all its runs (the share over every agent, the
+    mean over every first loss, the median over every agent's highest HR): ten
+    agents make one person 10 % of the share, so a change below 10 % needs more
+    people than one run has. Default: the scenario's own seed, once."""
     import time
 
     from floodcrowd.scenario import scenario_path
@@ -306,11 +319,25 @@ def convergence(
     rows = []
     for d in spacings:
         over = list(overrides) + [f"water.spacing={d:.6g}"] + ([f"run.duration={duration}"] if duration else [])
-        sc = load_scenario(path, overrides=over)
-        sim = Simulation(sc, threads)
-        t0 = time.perf_counter()
-        sim.run(progress=False)
-        rows.append({"spacing_m": d, "particles": sim.world.num_particles, "wall_s": time.perf_counter() - t0, **scenario_verdicts(sim)})
+        t_all, n_all, hr_all, wall, particles = [], 0, [], 0.0, 0
+        for seed in seeds or [None]:
+            sc = load_scenario(path, overrides=over + ([f"run.seed={seed}"] if seed is not None else []))
+            sim = Simulation(sc, threads)
+            t0 = time.perf_counter()
+            sim.run(progress=False)
+            wall += time.perf_counter() - t0
+            particles = sim.world.num_particles
+            t, n, hr = _verdict_samples(sim)
+            t_all += t
+            n_all += n
+            hr_all += hr
+        row = {"spacing_m": d, "particles": particles, "wall_s": wall, **_verdicts(t_all, n_all, hr_all)}
+        if seeds:
+            row["seeds"] = list(seeds)
+            row["agents"] = n_all
+        rows.append(row)
+    if len(rows) < 2:  # one resolution: its verdicts, no change to measure
+        return {"scenario": str(scenario), "resolutions": rows, "changes_finest": {}, "max_change_finest": None}
     fine, finer = rows[-2], rows[-1]
     changes = {k: relative_change(fine[k], finer[k], f) for k, f in VERDICT_FLOORS.items()}
     return {"scenario": str(scenario), "resolutions": rows, "changes_finest": changes, "max_change_finest": max(changes.values())}
