@@ -632,9 +632,14 @@ fn sense(c: &Column, me: usize, cols: &[Option<Column>], foot: f32, grid: &CellG
     // inside a crowd still senses the water the crowd stands in). Leaving out
     // a wider margin (its radius + this body's + h, against the water a
     // walker pushes) rated 0.22-0.34: fewer points, more noise.
-    let near_other: [bool; K] = std::array::from_fn(|k| {
-        cols.iter().enumerate().any(|(o, oc)| o != me && oc.is_some_and(|oc| (Vec2::new(oc.cx, oc.cy) - pts[k]).length() < oc.r + h))
-    });
+    // the others whose margin reaches the sample circle, found once (not per point)
+    let near: Vec<(Vec2, f32)> = cols
+        .iter()
+        .enumerate()
+        .filter_map(|(o, oc)| oc.filter(|_| o != me).map(|oc| (Vec2::new(oc.cx, oc.cy), oc.r + h)))
+        .filter(|&(q, m)| (q - axis).length() < rs + m)
+        .collect();
+    let near_other: [bool; K] = std::array::from_fn(|k| near.iter().any(|&(q, m)| (q - pts[k]).length() < m));
     if (0..K).any(|k| ground[k].is_some() && !near_other[k]) {
         for k in 0..K {
             if near_other[k] {

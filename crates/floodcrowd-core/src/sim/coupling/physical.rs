@@ -39,13 +39,16 @@ pub(super) fn body_load(
 /// spread, uncapped, over the touching particles and the ring: spray touching
 /// a wading body's wall took its share of a 1 kN drag like the river did.
 pub(super) fn hand_back_reaction(i: usize, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads, cap: f64) {
-    let r = loads.reaction[i];
-    if r == DVec3::ZERO {
-        return;
-    }
-    let rest = hand_back(vel, &loads.water[i], r * dt as f64, mass, cap);
+    let r = std::mem::take(&mut loads.reaction[i]);
+    hand_over(i, r * dt as f64, dt, mass, vel, loads, cap);
+}
+
+/// Hand the impulse `p` [N s] to the water round body `i`'s legs
+/// ([`hand_back`], at most `cap` [m/s] per particle); the body keeps what the
+/// water cannot take, as a force over `dt` [s] on top of its load.
+fn hand_over(i: usize, p: DVec3, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads, cap: f64) {
+    let rest = hand_back(vel, &loads.water[i], p, mass, cap);
     loads.force[i] += rest / dt as f64;
-    loads.reaction[i] = DVec3::ZERO;
 }
 
 /// DFSPH contact impulse `jimp` [N s] of body `i`'s wall share: the body's
@@ -58,6 +61,5 @@ pub(super) fn hand_back_reaction(i: usize, dt: f32, mass: f32, vel: &mut [Vec3],
 /// water cannot take (all of it with no water round the legs: spray against a
 /// person on dry ground) the body takes, as under `paper`.
 pub(super) fn settle_contact(i: usize, jimp: DVec3, dt: f32, mass: f32, vel: &mut [Vec3], loads: &mut Loads, cap: f64) {
-    let rest = hand_back(vel, &loads.water[i], -jimp, mass, cap);
-    loads.force[i] += rest / dt as f64;
+    hand_over(i, -jimp, dt, mass, vel, loads, cap);
 }
