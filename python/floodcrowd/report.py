@@ -6,7 +6,7 @@ HTML page (the PNGs embedded), SPEC §S9:
 - state timeline (how many agents are in each state at each frame);
 - trajectories over the terrain map, coloured by state;
 - a map of the highest hazard rating met (agents' HR, binned on a grid);
-- water-depth snapshots (the water's SPH volume per map cell, from the frames).
+- water-depth snapshots (the water's volume per map cell, cloud-in-cell, from the frames).
 """
 
 from __future__ import annotations

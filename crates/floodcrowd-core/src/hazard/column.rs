@@ -75,9 +75,19 @@ pub fn water_mask(pos: &[Vec3], h: f32, min_neighbours: usize) -> Vec<bool> {
 }
 
 /// Per-cell column averages on a `nx × ny` grid of cells of edge `cell` [m] from
-/// `origin` (row-major, x fastest): water depth [m] (kept particles × `d³` over
-/// the cell's area) and mean velocity [m/s], counting only the particles with
-/// `keep[k]` (see [`water_mask`]). Returns (depth, velocity, kept count).
+/// `origin` (row-major, x fastest): water depth [m] and mean velocity [m/s],
+/// counting only the particles with `keep[k]` (see [`water_mask`]). Returns
+/// (depth, velocity, kept count).
+///
+/// Each particle's volume `d³` is spread over a square one cell wide centred on
+/// it (cloud-in-cell: bilinear weights to the four nearest cell centres), so the
+/// depth is the cell average of a smoothed column and a particle lattice gives
+/// its depth whatever its alignment with the map. Binned to the one cell it is
+/// in, a lattice of spacing `cell / 2` whose points sit on cell edges puts one,
+/// two or three columns in a cell by rounding (stripes of half and 1.5 times the
+/// depth). Weight that would fall beyond the grid's edge stays in the edge cell,
+/// so the grid holds all the volume. The velocity is the weighted mean; the
+/// count is of the particles inside each cell.
 #[allow(clippy::too_many_arguments)]
 pub fn cell_columns(
     pos: &[Vec3],
@@ -90,7 +100,17 @@ pub fn cell_columns(
     ny: usize,
 ) -> (Vec<f32>, Vec<Vec3>, Vec<u32>) {
     let nc = nx * ny;
-    let (mut count, mut vsum) = (vec![0u32; nc], vec![Vec3::ZERO; nc]);
+    let (mut count, mut wsum, mut vsum) = (vec![0u32; nc], vec![0.0f32; nc], vec![Vec3::ZERO; nc]);
+    // the two cells along one axis that share a particle at cell coordinate q,
+    // and the first one's weight (an edge cell keeps what lies beyond it)
+    let split = |q: f32, n: usize| -> (usize, usize, f32) {
+        let s = q - 0.5;
+        let i0 = s.floor();
+        let f = s - i0;
+        let a = (i0.max(0.0) as usize).min(n - 1);
+        let b = ((i0 + 1.0).max(0.0) as usize).min(n - 1);
+        (a, b, 1.0 - f)
+    };
     for k in 0..pos.len() {
         if !keep[k] {
             continue;
@@ -101,14 +121,21 @@ pub fn cell_columns(
         }
         // a particle on the far edge of the grid belongs to its last cell
         let (i, j) = ((q.x as usize).min(nx - 1), (q.y as usize).min(ny - 1));
-        {
-            count[j * nx + i] += 1;
-            vsum[j * nx + i] += vel[k];
+        count[j * nx + i] += 1;
+        let ((i0, i1, fx), (j0, j1, fy)) = (split(q.x, nx), split(q.y, ny));
+        for (c, w) in [
+            (j0 * nx + i0, fx * fy),
+            (j0 * nx + i1, (1.0 - fx) * fy),
+            (j1 * nx + i0, fx * (1.0 - fy)),
+            (j1 * nx + i1, (1.0 - fx) * (1.0 - fy)),
+        ] {
+            wsum[c] += w;
+            vsum[c] += w * vel[k];
         }
     }
     let v0 = d * d * d / (cell * cell);
-    let depth = count.iter().map(|&c| c as f32 * v0).collect();
-    let velocity = (0..nc).map(|c| if count[c] > 0 { vsum[c] / count[c] as f32 } else { Vec3::ZERO }).collect();
+    let depth = wsum.iter().map(|&w| w * v0).collect();
+    let velocity = (0..nc).map(|c| if wsum[c] > 0.0 { vsum[c] / wsum[c] } else { Vec3::ZERO }).collect();
     (depth, velocity, count)
 }
 
@@ -165,5 +192,42 @@ mod tests {
         assert_eq!(count, vec![75; 4]);
         assert!(depth.iter().all(|&x| (x - 0.3).abs() < 1e-5), "{depth:?}");
         assert!(v.iter().all(|&x| x == Vec3::X));
+    }
+
+    #[test]
+    fn a_lattice_on_the_cell_edges_gives_its_depth_in_every_cell() {
+        // spacing d, map cells 2d, lattice points on the cell edges (up to
+        // rounding): binned to one cell this gave 0.5, 1 and 1.5 times the depth
+        let d = 0.08f32;
+        let (nx, ny, layers) = (12usize, 12usize, 9);
+        let mut pos = Vec::new();
+        for i in 0..(2 * nx) {
+            for j in 0..(2 * ny) {
+                for k in 0..layers {
+                    pos.push(Vec3::new(1.8 + i as f32 * d, 1.8 + j as f32 * d, -0.7 + k as f32 * d));
+                }
+            }
+        }
+        let keep = vec![true; pos.len()];
+        let vel = vec![Vec3::X; pos.len()];
+        let want = layers as f32 * d;
+        // lattice points on the cell edges: every cell inside holds the depth
+        let (depth, _, _) = cell_columns(&pos, &vel, &keep, d, Vec2::new(1.8, 1.8), 2.0 * d, nx, ny);
+        for i in 1..nx - 1 {
+            for j in 1..ny - 1 {
+                let x = depth[j * nx + i];
+                assert!((x - want).abs() < 1e-3 * want, "cell ({i}, {j}): {x} vs {want}");
+            }
+        }
+        // the lattice's area (d² round each point) covering the grid exactly:
+        // every cell, the edge cells (which keep what lies beyond) included
+        let (depth, _, _) = cell_columns(&pos, &vel, &keep, d, Vec2::new(1.76, 1.76), 2.0 * d, nx, ny);
+        for (c, &x) in depth.iter().enumerate() {
+            assert!((x - want).abs() < 1e-3 * want, "cell {c}: {x} vs {want}");
+        }
+        // and the grid holds all the volume
+        let total: f32 = depth.iter().sum::<f32>() * (2.0 * d) * (2.0 * d);
+        let vol = pos.len() as f32 * d * d * d;
+        assert!((total - vol).abs() < 1e-4 * vol, "{total} vs {vol}");
     }
 }
