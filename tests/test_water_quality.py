@@ -102,3 +102,23 @@ def test_check_rejects_an_emitter_buried_in_the_terrain(scenarios_dir, tmp_path)
     msg = str(ei.value)
     assert "water.emitters[0]" in msg and "buried.toml" in msg and "mostly inside" in msg, msg
     assert main(["check", str(bad)]) == 2
+
+
+def test_check_rejects_an_outlet_against_a_closed_face(scenarios_dir, tmp_path):
+    """An outlet's water leaves through its downstream face; against a closed
+    domain face it is pushed into a wall at the imposed speed (a trial of the
+    level-drop channel blew up at step 7 that way)."""
+    from floodcrowd.cli import main
+
+    text = (scenarios_dir / "river.toml").read_text()
+    old = 'closed = ["x-", "y-", "y+", "z-"]'
+    assert old in text
+    bad = tmp_path / "shut.toml"
+    bad.write_text(text.replace(old, 'closed = ["x-", "x+", "y-", "y+", "z-"]'))
+    with pytest.raises(ScenarioError) as ei:
+        load_scenario(bad).check_world()
+    msg = str(ei.value)
+    assert "water.outlets[0]" in msg and "shut.toml" in msg and '"x+"' in msg and "domain.closed" in msg, msg
+    assert main(["check", str(bad)]) == 2
+    # the shipped river (x+ open) passes
+    load_scenario(scenarios_dir / "river.toml").check_world()
