@@ -102,9 +102,15 @@ pub fn step_agents(agents: &mut Agents, dirs: &[DVec2], buoyancy: &[f64], inp: &
                     f -= dir * fric.min(fmax);
                 }
             }
-            let v_new = if f.length_squared() < 1e-18 { vh * decay } else { vh + f * (dt / mass) };
+            let mut v_new = if f.length_squared() < 1e-18 { vh * decay } else { vh + f * (dt / mass) };
             let mut x_new = x + v_new * dt;
             x_new.z = (inp.ground)(x_new.x, x_new.y);
+            // the body follows the ground: its vertical velocity is the ground's
+            // rise along the step, which the water sees as the wall's motion (a
+            // person stepping off the level-drop ledge sank 2 cm a step, 3.4 m/s,
+            // into the sheet at the foot of the fall while the DFSPH walls called
+            // the body still vertically, and the squeezed water blew up)
+            v_new.z = (x_new.z - x.z) / dt;
             (x_new, v_new)
         })
         .collect();

@@ -294,7 +294,7 @@ impl World {
         let (agents, meshes, agent_mesh, walls) = build_agents(&config, &solids, &model, method)?;
         let mut water = water;
         // the bodies are where the people stand: no water starts inside them
-        coupling::remove_water_in_bodies(&agents, &mut water, h, d);
+        coupling::remove_water_in_bodies(&agents, &mut water, h, d, &solids);
         let n0 = water.len() as u64;
         Ok(World {
             swe,
@@ -552,7 +552,7 @@ impl World {
         let w = &mut self.water;
         self.neighbors.build(&self.grid, &w.pos, &self.boundary, h);
         t.lap(&mut self.timers, "neighbours");
-        let cols = if has_agents { coupling::columns(&self.agents, h) } else { Vec::new() };
+        let cols = if has_agents { coupling::columns(&self.agents, h, &self.solids) } else { Vec::new() };
         if has_agents {
             if !self.inlets.is_empty() {
                 // buffer water within 2 h of a body is released as free water: a
@@ -777,8 +777,18 @@ impl World {
         let water = loads.as_mut().map(|l| std::mem::take(&mut l.water)).unwrap_or_default();
         self.agent_step(dt as f64, loads);
         let w = &mut self.water;
-        self.last_projected =
-            coupling::project_out(&mut self.agents, &self.agent_model, &self.grid, &mut w.pos, &mut w.vel, &w.kind, &water, mass, h);
+        self.last_projected = coupling::project_out(
+            &mut self.agents,
+            &self.agent_model,
+            &self.grid,
+            &mut w.pos,
+            &mut w.vel,
+            &w.kind,
+            &water,
+            mass,
+            h,
+            &self.solids,
+        );
         t.lap(&mut self.timers, "agents");
     }
 
@@ -859,7 +869,7 @@ impl World {
         }
         let rho0 = params.rest_density;
         let clock = if self.spinning { 0.0 } else { self.time };
-        let bodies = if self.agents.is_empty() { Vec::new() } else { coupling::columns(&self.agents, h) };
+        let bodies = if self.agents.is_empty() { Vec::new() } else { coupling::columns(&self.agents, h, &self.solids) };
         let in_body = |x: Vec3| coupling::in_a_body(&bodies, x, d);
         // a new layer (an inlet's or an emitter's) never lands inside a person or
         // on water already there (an emitter's pool; free water in an inlet's box,
@@ -973,7 +983,7 @@ impl World {
         self.agents = agents;
         let steps = r?;
         self.budget.removed_by_bodies +=
-            coupling::remove_water_in_bodies(&self.agents, &mut self.water, self.params.h(), self.params.spacing);
+            coupling::remove_water_in_bodies(&self.agents, &mut self.water, self.params.h(), self.params.spacing, &self.solids);
         self.time = 0.0;
         self.next_hazard = 0.0;
         self.hazard = None;

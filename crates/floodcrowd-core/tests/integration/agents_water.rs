@@ -28,10 +28,10 @@ fn the_sph_pressure_on_a_resolved_body_in_still_water_is_archimedes() {
         let mut w = super::common::world(cfg);
         let h = w.params.h() as f64;
         w.agents.state[0] = AgentState::Safe;
-        let foot = 0.35 + 2.0 * h; // the column's bottom is 2 h below the foot
+        let foot = 0.35 + 2.0 * h; // held above the ground, the column's bottom is 2 h below the foot
         w.agents.pos[0].z = foot;
         // the body is placed after the water: clear what it overlaps, then settle
-        floodcrowd_core::sim::coupling::remove_water_in_bodies(&w.agents, &mut w.water, w.params.h(), d);
+        floodcrowd_core::sim::coupling::remove_water_in_bodies(&w.agents, &mut w.water, w.params.h(), d, &w.solids);
         w.advance_to(1.0, None).unwrap();
         // average over 2 s, more than one period of the tank's sloshing (about 1.5 s)
         // that placing the body starts
@@ -120,7 +120,7 @@ fn two_way_coupling_conserves_momentum_without_gravity() {
 
 /// The largest depth of any water particle inside any body [m] (0 when none is inside).
 fn deepest_inside(w: &World) -> f32 {
-    let cols = columns(&w.agents, w.params.h());
+    let cols = columns(&w.agents, w.params.h(), &w.solids);
     let mut worst = 0.0f32;
     for c in cols.iter().flatten() {
         for &p in &w.water.pos {
@@ -182,4 +182,46 @@ fn a_coupled_run_is_the_same_on_one_and_two_threads() {
     assert_eq!(a.1, b.1, "agent positions differ");
     assert_eq!(a.2, b.2, "agent velocities differ");
     assert_eq!(a.3, b.3);
+}
+
+/// A person at a ledge (the bed falls 0.6 m at x = 2 m) is a pillar down to the
+/// lower bed, not a column whose bottom face hangs 2 h below the feet over the
+/// water at the foot of the fall: stepping off, that face sank with the feet
+/// (3.4 m/s, level_drop on DFSPH at d = 0.06 m) onto the sheet there and
+/// squeezed it against the bed until it blew up. The bottom stays put while
+/// the feet go down the ledge, and a body held above the ground keeps its
+/// bottom 2 h below its feet (the resolved-buoyancy test above).
+#[test]
+fn a_body_at_a_ledge_reaches_the_lower_bed() {
+    let (nx, ny, cell) = (41usize, 21usize, 0.1f32);
+    let heights: Vec<f32> = (0..ny).flat_map(|_| (0..nx).map(|i| if (i as f32) * cell < 2.0 { 0.0 } else { -0.6 })).collect();
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, -1.0], "max": [4.0, 2.0, 2.0]}, "closed": ["x-", "x+", "y-", "y+", "z-"]},
+        "terrain": {"origin": [0.0, 0.0], "cell": cell, "nx": nx, "ny": ny, "heights": heights},
+        "water": {"spacing": 0.05, "solver": "dfsph"},
+        "blocks": [{"min": [2.0, 0.0, -0.6], "max": [4.0, 2.0, -0.48]}],
+        "agents": [{"position": [1.85, 1.0], "height": 1.7, "mass": 70.0, "radius": 0.25}],
+        "threads": 1,
+    });
+    let mut w = super::common::world(cfg);
+    let h = w.params.h();
+    let lower = -0.6f32;
+    assert!(w.agents.pos[0].z.abs() < 1e-6, "standing on the ledge: {}", w.agents.pos[0].z);
+    let c = columns(&w.agents, h, &w.solids)[0].unwrap();
+    assert!(c.z0 <= lower - 2.0 * h + 1e-5, "at the ledge the bottom {} must reach 2 h below the lower bed {}", c.z0, lower - 2.0 * h);
+    // the sheet under the overhanging part was cleared when the person was placed
+    assert!(w.water.pos.iter().all(|&p| c.sdf(p).0 >= 0.0), "water left inside the pillar");
+    // down the ledge: the feet sink, the bottom does not move
+    for x in [1.9, 1.95, 2.0, 2.05, 2.1] {
+        w.agents.pos[0] = DVec3::new(x, 1.0, w.solids.ground_height(x as f32, 1.0) as f64);
+        let cx = columns(&w.agents, h, &w.solids)[0].unwrap();
+        assert!((cx.z0 - c.z0).abs() < 1e-5, "x = {x}: bottom {} moved from {}", cx.z0, c.z0);
+    }
+    // on flat ground (and held above it) the bottom is 2 h below the feet
+    w.agents.pos[0] = DVec3::new(1.0, 1.0, 0.0);
+    let flat = columns(&w.agents, h, &w.solids)[0].unwrap();
+    assert!((flat.z0 + 2.0 * h).abs() < 1e-5, "flat ground: {}", flat.z0);
+    w.agents.pos[0] = DVec3::new(3.0, 1.0, 0.3);
+    let held = columns(&w.agents, h, &w.solids)[0].unwrap();
+    assert!((held.z0 - (0.3 - 2.0 * h)).abs() < 1e-5, "held above the lower bed: {}", held.z0);
 }

@@ -36,6 +36,7 @@ mod paper;
 mod physical;
 
 use crate::agents::{AgentModel, AgentState, Agents, BuoyancyModel};
+use crate::geom::Solids;
 use crate::grid::CellGrid;
 use glam::{DVec3, Vec2, Vec3};
 use rayon::prelude::*;
@@ -211,19 +212,36 @@ pub struct Touch {
 }
 
 /// The columns of every body still in the world (exited agents are gone).
-pub fn columns(agents: &Agents, h: f32) -> Vec<Option<Column>> {
+///
+/// A standing body's column reaches from 2 h below the lowest ground under its
+/// footprint (the axis and 8 points on its rim, `solids`) to the head, so it
+/// meets the ground everywhere round it and has no bottom face in the water. A person at a
+/// ledge is a pillar down to the lower bed, round which the water under the
+/// overhanging part flows. With the bottom at 2 h below the feet, a person
+/// stepping off the level-drop ledge (0.6 m) lowered that face at 3.4 m/s
+/// onto the sheet at the foot of the fall and squeezed it against the bed (a
+/// blow-up at 66 m/s, DFSPH at d = 0.06 m, measured).
+pub fn columns(agents: &Agents, h: f32, solids: &Solids) -> Vec<Option<Column>> {
     (0..agents.len())
         .map(|i| {
             (agents.state[i] != AgentState::Exited).then(|| {
                 let p = agents.pos[i];
-                Column {
-                    cx: p.x as f32,
-                    cy: p.y as f32,
-                    r: agents.radius[i] as f32,
-                    z0: p.z as f32 - 2.0 * h,
-                    z1: (p.z + agents.height[i]) as f32,
-                    v: agents.vel[i].as_vec3(),
-                }
+                let (cx, cy, r) = (p.x as f32, p.y as f32, agents.radius[i] as f32);
+                let foot = p.z as f32;
+                // standing (the feet on the ground at the axis): down to the lowest
+                // ground round it; held above the ground (a body put there, as the
+                // resolved-buoyancy test does), the bottom stays 2 h below the feet
+                let low = if foot <= solids.ground_height(cx, cy) + 0.25 * h {
+                    (0..8)
+                        .map(|k| {
+                            let a = k as f32 * std::f32::consts::FRAC_PI_4;
+                            solids.ground_height(cx + r * a.cos(), cy + r * a.sin())
+                        })
+                        .fold(foot, f32::min)
+                } else {
+                    foot
+                };
+                Column { cx, cy, r, z0: low - 2.0 * h, z1: (p.z + agents.height[i]) as f32, v: agents.vel[i].as_vec3() }
             })
         })
         .collect()
@@ -237,11 +255,11 @@ pub fn in_a_body(cols: &[Option<Column>], p: Vec3, d: f32) -> bool {
 
 /// Remove the water inside the bodies ([`in_a_body`]), as when the people are
 /// placed; returns how many particles went.
-pub fn remove_water_in_bodies(agents: &Agents, water: &mut crate::sph::WaterParticles, h: f32, d: f32) -> u64 {
+pub fn remove_water_in_bodies(agents: &Agents, water: &mut crate::sph::WaterParticles, h: f32, d: f32, solids: &Solids) -> u64 {
     if agents.is_empty() {
         return 0;
     }
-    let cols = columns(agents, h);
+    let cols = columns(agents, h, solids);
     let inside: Vec<bool> = water.pos.par_iter().map(|&p| in_a_body(&cols, p, d)).collect();
     let n = inside.iter().filter(|&&b| b).count() as u64;
     water.remove_flagged(&inside);
@@ -747,8 +765,9 @@ pub fn project_out(
     water: &[Vec<u32>],
     mass: f32,
     h: f32,
+    solids: &Solids,
 ) -> usize {
-    let cols = columns(agents, h);
+    let cols = columns(agents, h, solids);
     let eps = 1e-4 * h;
     let mut moved = 0;
     let physical = model.body.buoyancy == BuoyancyModel::Physical;
