@@ -147,3 +147,13 @@ def test_the_whirlpool_strategy_gets_more_people_out_of_the_whirlpool_area():
     ), (on, off)
     for r in (on, off):
         assert r["worst_overlap_R"] <= 0.10 and r["positions_inside_buildings"] == 0 and not r["over_capacity"]
+
+
+def test_the_level_drop_strategy_keeps_people_out_of_the_water_beyond_the_fall():
+    # scenario 4 at d = 0.15 m (2.7 layers; about 25 s for both runs): the same
+    # verdict as the shipped d = 0.06 m (0/8 against 7/8 beyond the fall)
+    on, off = study("level_drop", overrides=["water.spacing=0.15"])
+    assert on["reacted_to_drop"] > 0 and off["reacted_to_drop"] == 0, (on, off)
+    assert on["beyond_x"] == 0 and off["beyond_x"] >= off["agents"] // 2, (on, off)
+    for r in (on, off):
+        assert r["worst_overlap_R"] <= 0.10 and r["positions_inside_buildings"] == 0, r
