@@ -215,9 +215,9 @@ pub struct Touch {
 ///
 /// A standing body's column reaches from 2 h below the lowest ground under its
 /// footprint (the axis and 8 points on its rim, `solids`) to the head, so it
-/// meets the ground everywhere round it and has no bottom face in the water. A person at a
-/// ledge is a pillar down to the lower bed, round which the water under the
-/// overhanging part flows. With the bottom at 2 h below the feet, a person
+/// meets the ground everywhere round it and has no bottom face in the water. A
+/// person at a ledge is a pillar down to the lower bed, round which the water
+/// under the overhanging part flows. With the bottom at 2 h below the feet, a person
 /// stepping off the level-drop ledge (0.6 m) lowered that face at 3.4 m/s
 /// onto the sheet at the foot of the fall and squeezed it against the bed (a
 /// blow-up at 66 m/s, DFSPH at d = 0.06 m, measured).
