@@ -114,7 +114,13 @@ def test_sigkill_keeps_every_block_written(tmp_path):
     assert run.events() is not None
 
 
-RESUME_SCENE = SCENE.replace("duration = 30.0", "duration = 1.2").replace("block_frames = 5", "block_frames = 5\ncheckpoint_interval = 0.3")
+# the resume check at d = 0.02 m (750 particles): bit-identity does not depend
+# on the resolution, and at 0.01 m the three runs took 114 s of the suite
+RESUME_SCENE = (
+    SCENE.replace("duration = 30.0", "duration = 1.2")
+    .replace("block_frames = 5", "block_frames = 5\ncheckpoint_interval = 0.3")
+    .replace("spacing = 0.01", "spacing = 0.02")
+)
 
 
 @pytest.fixture(scope="module")
