@@ -114,7 +114,7 @@ class AgentView:
 
     @property
     def velocities(self) -> np.ndarray:
-        """Velocities [m/s], ``[(A, 3) f64]``."""
+        """Velocities [m/s], ``[(A, 3) f64]`` (z: the ground's rise along the last step over its length)."""
         return self._w.agent_velocities()
 
     @property
