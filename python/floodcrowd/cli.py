@@ -293,23 +293,49 @@ def _validate_bottleneck(args) -> int:
 
 
 def _validate_river(args) -> int:
+    from floodcrowd._floodcrowd import hazard_rating
+    from floodcrowd.scenario import load_scenario
     from floodcrowd.studies import format_crossing, river_crossing, write_crossing_csv
 
-    spacing = args.spacing or 0.1
+    # each river at 5 particle layers (issue 12) unless --spacing sets both
+    calm_d, fast_d = (args.spacing, args.spacing) if args.spacing else (0.05, 0.1)
     runs = [
-        river_crossing(0.25, 0.5, agents=args.agents, spacing=spacing, name="calm: 0.25 m at 0.5 m/s", threads=args.threads),
-        river_crossing(0.5, 5.0, agents=args.agents, spacing=spacing, name="fast: 0.5 m at 5 m/s", threads=args.threads),
+        river_crossing(0.25, 0.5, agents=args.agents, spacing=calm_d, name="calm: 0.25 m at 0.5 m/s", threads=args.threads),
+        river_crossing(0.5, 5.0, agents=args.agents, spacing=fast_d, name="fast: 0.5 m at 5 m/s", threads=args.threads),
     ]
     print(format_crossing(runs))
-    for r in runs:
+    for r, d in zip(runs, (calm_d, fast_d)):
         print(
             f"{r.name}: {r.crossed}/{len(r.rows)} crossed, {r.unstable} lost their footing "
-            f"({r.particles} water particles at d = {spacing} m, {r.simulated_s:.0f} s simulated in {r.wall_s:.0f} s wall)"
+            f"({r.particles} water particles at d = {d} m, {r.simulated_s:.0f} s simulated in {r.wall_s:.0f} s wall)"
         )
+    calm, fast = runs
+    # the calm river's highest hazard ratings against FD2320 at the imposed depth
+    # and speed, with the scenario's land use (issue 13: within 10 %)
+    land = load_scenario(_builtin("river_crossing")).agent_model.land_use
+    ref = float(hazard_rating(calm.depth, calm.speed, land))
+    hr = np.array([row["max_hazard"] for row in calm.rows], dtype=float)
+    err = np.abs(hr / ref - 1.0)
+    within = int((err <= 0.10).sum())
+    print(
+        f"calm: highest HR {hr.min():.2f}-{hr.max():.2f} against FD2320 {ref:.3f} at the imposed "
+        f"{calm.depth} m and {calm.speed} m/s ({land}): {within}/{len(hr)} within 10 % (worst {100 * err.max():.0f} %)"
+    )
     csv_path = write_crossing_csv(runs, Path(args.output) / "river_crossing.csv")
     print(f"table: {csv_path}")
-    calm, fast = runs
-    return 0 if calm.unstable == 0 and fast.unstable == len(fast.rows) else 1
+    if args.json:
+        figures = {
+            "runs": [
+                {"name": r.name, "depth_m": r.depth, "speed_m_s": r.speed, "spacing_m": d, "particles": r.particles, "rows": r.rows}
+                for r, d in zip(runs, (calm_d, fast_d))
+            ],
+            "calm_hr_reference": ref,
+            "calm_hr_error_max": float(err.max()),
+            "calm_hr_within_10pct": within,
+        }
+        Path(args.json).write_text(json.dumps(figures, indent=2))
+    ok = calm.unstable == 0 and fast.unstable == len(fast.rows) and within == len(hr)
+    return 0 if ok else 1
 
 
 def cmd_report(args) -> int:
@@ -475,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("case", choices=["dam-break", "bottleneck", "river-crossing", "river-flow", "convergence", "flume", "swe"])
     v.add_argument("scenario", nargs="?", default=None, help="river-flow, convergence: the scenario (default river_crossing)")
     v.add_argument("--duration", type=float, default=None, help="river-flow (default 8 s), convergence (default the scenario's): simulated time [s]")
-    v.add_argument("--json", default=None, metavar="PATH", help="river-flow, convergence, flume: write the figures as JSON")
+    v.add_argument("--json", default=None, metavar="PATH", help="river-flow, river-crossing, convergence, flume: write the figures as JSON")
     v.add_argument("-o", "--output", default="runs/validation", help="where the plot and figures go")
     v.add_argument("--spacing", type=float, default=None, help="override the particle spacing [m]; convergence: the finest (2 d, √2 d and d are run)")
     v.add_argument("--threads", type=int, default=None)
