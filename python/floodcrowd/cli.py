@@ -294,7 +294,6 @@ def _validate_bottleneck(args) -> int:
 
 def _validate_river(args) -> int:
     from floodcrowd._floodcrowd import hazard_rating
-    from floodcrowd.scenario import load_scenario
     from floodcrowd.studies import format_crossing, river_crossing, write_crossing_csv
 
     # each river at 5 particle layers (issue 12) unless --spacing sets both
@@ -312,7 +311,7 @@ def _validate_river(args) -> int:
     calm, fast = runs
     # the calm river's highest hazard ratings against FD2320 at the imposed depth
     # and speed, with the scenario's land use (issue 13: within 10 %)
-    land = load_scenario(_builtin("river_crossing")).agent_model.land_use
+    land = calm.land_use
     ref = float(hazard_rating(calm.depth, calm.speed, land))
     hr = np.array([row["max_hazard"] for row in calm.rows], dtype=float)
     err = np.abs(hr / ref - 1.0)

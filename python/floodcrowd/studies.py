@@ -131,6 +131,7 @@ class CrossingResult:
     depth: float  # water depth set in the channel [m]
     speed: float  # river speed [m/s]
     rows: list[dict] = field(default_factory=list)  # one per agent
+    land_use: str = "urban"  # the scenario's FD2320 land use
     particles: int = 0
     wall_s: float = 0.0
     simulated_s: float = 0.0
@@ -186,7 +187,15 @@ def river_crossing(
     t0 = time.perf_counter()
     sim.run(until=duration, progress=False)
     wall = time.perf_counter() - t0
-    res = CrossingResult(name or f"{depth} m at {speed} m/s", depth, speed, particles=sim.world.num_particles, wall_s=wall, simulated_s=duration)
+    res = CrossingResult(
+        name or f"{depth} m at {speed} m/s",
+        depth,
+        speed,
+        particles=sim.world.num_particles,
+        wall_s=wall,
+        simulated_s=duration,
+        land_use=sc.agent_model.land_use,
+    )
     bodies = sim.agents.bodies
     states = sim.agents.states
     ev = sim.agents.events()

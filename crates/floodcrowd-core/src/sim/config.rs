@@ -255,7 +255,7 @@ impl WorldConfig {
             return Err(FloodcrowdError::invalid("water.inlets", self.inlets.len(), "at most 200 inlets"));
         }
         for (i, o) in self.outlets.iter().enumerate() {
-            o.validate(i)?;
+            o.validate(i, &self.domain, self.water.h())?;
         }
         for (i, s) in self.sinks.iter().enumerate() {
             if !s.aabb().is_valid() {

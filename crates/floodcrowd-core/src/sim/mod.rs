@@ -263,27 +263,12 @@ impl World {
                 .collect::<Result<Vec<_>>>()?;
             Ok((boundary, water, emitters, inlets))
         })?;
-        let outlets =
-            config.outlets.iter().enumerate().map(|(i, o)| o.validate(i).map(|(a, s)| (o.clone(), a, s))).collect::<Result<Vec<_>>>()?;
-        // an outlet's water leaves through its downstream face: a closed domain
-        // face within h of it holds the water there, at the imposed speed, against
-        // a wall (the level-drop trial with x+ closed blew up at step 7)
-        for (i, (o, axis, sign)) in outlets.iter().enumerate() {
-            let b = solids.domain.bounds;
-            let (face, wall, name, side) = match (*axis, *sign > 0.0) {
-                (0, true) => (o.max.x, b.max.x, crate::geom::Face::XMax, "x+"),
-                (0, false) => (o.min.x, b.min.x, crate::geom::Face::XMin, "x-"),
-                (_, true) => (o.max.y, b.max.y, crate::geom::Face::YMax, "y+"),
-                (_, false) => (o.min.y, b.min.y, crate::geom::Face::YMin, "y-"),
-            };
-            if solids.domain.is_closed(name) && (wall - face).abs() < h {
-                return Err(FloodcrowdError::invalid(
-                    format!("water.outlets[{i}].velocity"),
-                    format!("{} (downstream face at {face} m, against the closed domain face \"{side}\" at {wall} m)", o.velocity),
-                    format!("an outlet whose water can leave: open the face (take \"{side}\" out of domain.closed) or end the outlet more than h = {h} m before it"),
-                ));
-            }
-        }
+        let outlets = config
+            .outlets
+            .iter()
+            .enumerate()
+            .map(|(i, o)| o.validate(i, &solids.domain, h).map(|(a, s)| (o.clone(), a, s)))
+            .collect::<Result<Vec<_>>>()?;
         let model = config.agent_model.clone();
         let method: Method = model
             .routing

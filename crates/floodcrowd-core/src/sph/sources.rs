@@ -4,7 +4,7 @@
 //! remove and count the particles entering them).
 
 use crate::error::{FloodcrowdError, Result};
-use crate::geom::{Aabb, Solids};
+use crate::geom::{Aabb, Domain, Face, Solids};
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -554,14 +554,32 @@ pub struct OutletConfig {
 }
 
 impl OutletConfig {
-    /// Check the configuration; errors name `water.outlets[index]`.
-    pub fn validate(&self, index: usize) -> Result<(usize, f32)> {
+    /// Check the configuration in its `domain` for support radius `h` [m];
+    /// errors name `water.outlets[index]`. The water leaves through the box's
+    /// downstream face: a closed domain face within `h` of it holds the water
+    /// there, at the imposed speed, against a wall (the level-drop trial with
+    /// x+ closed blew up at step 7), so that is refused.
+    pub fn validate(&self, index: usize, domain: &Domain, h: f32) -> Result<(usize, f32)> {
         let f = |name: &str| format!("water.outlets[{index}].{name}");
-        let axis_sign = horizontal_axis(self.velocity, &f("velocity"))?;
+        let (axis, sign) = horizontal_axis(self.velocity, &f("velocity"))?;
         if !Aabb::new(self.min, self.max).is_valid() {
             return Err(FloodcrowdError::invalid(f("min"), format!("min {} max {}", self.min, self.max), "a box with positive size"));
         }
-        Ok(axis_sign)
+        let b = domain.bounds;
+        let (face, wall, closed, side) = match (axis, sign > 0.0) {
+            (0, true) => (self.max.x, b.max.x, Face::XMax, "x+"),
+            (0, false) => (self.min.x, b.min.x, Face::XMin, "x-"),
+            (_, true) => (self.max.y, b.max.y, Face::YMax, "y+"),
+            (_, false) => (self.min.y, b.min.y, Face::YMin, "y-"),
+        };
+        if domain.is_closed(closed) && (wall - face).abs() < h {
+            return Err(FloodcrowdError::invalid(
+                f("velocity"),
+                format!("{} (downstream face at {face} m, against the closed domain face \"{side}\" at {wall} m)", self.velocity),
+                format!("an outlet whose water can leave: open the face (take \"{side}\" out of domain.closed) or end the outlet more than h = {h} m before it"),
+            ));
+        }
+        Ok((axis, sign))
     }
 
     /// Is `p` inside the buffer box?
