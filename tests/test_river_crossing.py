@@ -32,7 +32,9 @@ def test_fast_river_knocks_everyone_over_in_the_river(runs):
     _, fast = runs
     assert fast.crossed == 0 and fast.unstable == len(fast.rows), fast.rows
     for r in fast.rows:
-        assert r["final_state"] in ("unstable", "swept", "exited", "wading", "walking")
+        # knocked over in a 5 m/s river nobody walks out: those the water took out
+        # of the reach are carried away, not evacuated
+        assert r["final_state"] in ("unstable", "swept", "carried_away", "wading", "walking"), r
         # where it happened: on ground the river covers (the channel's bed and
         # lower banks, below its 0.5 m surface), not on the dry bank they started on
         x, y, z = r["lost_footing_at"]

@@ -23,7 +23,15 @@ from floodcrowd._floodcrowd import depth_map
 from floodcrowd.runs import Run, load_run
 from floodcrowd.simulation import STATES
 
-STATE_COLORS = {"walking": "#2b8cbe", "wading": "#41ab5d", "unstable": "#fd8d3c", "swept": "#e31a1c", "safe": "#6a51a3", "exited": "#969696"}
+STATE_COLORS = {
+    "walking": "#2b8cbe",
+    "wading": "#41ab5d",
+    "unstable": "#fd8d3c",
+    "swept": "#e31a1c",
+    "safe": "#6a51a3",
+    "exited": "#969696",
+    "carried_away": "#67000d",
+}
 
 
 def _plt():
@@ -79,7 +87,8 @@ def make_report(run_dir, out: Optional[Path] = None) -> Path:
 
     if traj is not None and len(traj):
         n = int(traj["id"].nunique())
-        arrive = events[events["to"].isin(["safe", "exited"]) & ~events["cause"].str.contains("left the domain")] if events is not None else None
+        # evacuated: safe, or out on their feet (one carried away by the water is not)
+        arrive = events[events["to"].isin(["safe", "exited"])] if events is not None else None
         # evacuated fraction
         fig, ax = plt.subplots(figsize=(6, 3.5))
         t_arr = np.sort(arrive["time"].to_numpy()) if arrive is not None else np.array([])
@@ -102,11 +111,18 @@ def make_report(run_dir, out: Optional[Path] = None) -> Path:
         fig, ax = plt.subplots(figsize=(6, 3.5))
         counts = traj.groupby(["time", "state"], observed=False).size().unstack(fill_value=0)
         times = counts.index.to_numpy()
+        # gone agents leave the trajectory: those carried away are counted from
+        # their events, the rest of the missing ones exited
+        gone = n - counts.sum(axis=1).to_numpy()
+        t_carried = np.sort(events.loc[events["to"] == "carried_away", "time"].to_numpy()) if events is not None else np.array([])
+        carried = np.minimum(np.searchsorted(t_carried, times, side="right"), gone)
         stack = []
         for s in STATES:
             col = counts[s].to_numpy() if s in counts else np.zeros(len(times))
             if s == "exited":
-                col = n - counts.sum(axis=1).to_numpy()  # exited agents leave the trajectory
+                col = gone - carried
+            elif s == "carried_away":
+                col = carried
             stack.append(col)
         ax.stackplot(times, *stack, labels=STATES, colors=[STATE_COLORS[s] for s in STATES])
         ax.set_xlabel("t [s]")

@@ -69,7 +69,7 @@ import numpy as np
 
 import floodcrowd
 from floodcrowd.errors import stop_deferred
-from floodcrowd.simulation import Simulation, State, outcome
+from floodcrowd.simulation import GONE, Simulation, outcome
 
 
 def _git_hash() -> Optional[str]:
@@ -317,7 +317,7 @@ class RunRecorder:
     def _agent_frame(self, sim: Simulation, k: int) -> None:
         a = sim.agents
         p, v, st = a.positions, a.velocities, a.state_codes
-        alive = st != State.EXITED  # exited agents leave the trajectory
+        alive = ~np.isin(st, GONE)  # exited and carried-away agents leave the trajectory
         n = int(alive.sum())
         self.agent_rows.append(
             {

@@ -67,16 +67,20 @@ State = enum.IntEnum("State", {s.upper(): i for i, s in enumerate(STATES)})
 
 #: States of people on their feet (the active force applies).
 UPRIGHT = (State.WALKING, State.WADING)
-#: States of people out of the danger: safe in a zone or out through an exit.
+#: States of people out of the danger: safe in a zone or out on their feet.
 EVACUATED = (State.SAFE, State.EXITED)
-#: States of people still in the scene (not safe, not exited).
+#: States of people no longer in the simulated world (no body, no trajectory
+#: rows): out on their feet (evacuated) or carried away by the water (not).
+GONE = (State.EXITED, State.CARRIED_AWAY)
+#: States of people still in the scene (not safe, not gone).
 ACTIVE = (State.WALKING, State.WADING, State.UNSTABLE, State.SWEPT)
 
 
 def outcome(sim: "Simulation") -> dict:
     """The agents' outcome in the one vocabulary of summaries, sweeps, studies
     and reports (docs/outputs.md): ``agents``; the count in each state;
-    ``evacuated`` (safe or exited) and ``evacuated_fraction``; ``lost_footing``
+    ``evacuated`` (safe or exited on their feet; not ``carried_away``, carried
+    out of the area by the water) and ``evacuated_fraction``; ``lost_footing``
     (agents that lost their stability at least once: toppled or swept, Xia
     2014); ``mean_time_to_safety_s`` and ``max_time_to_safety_s`` [s] (NaN when
     nobody arrived); ``max_hazard_met`` (largest HR any agent met)."""
@@ -124,7 +128,7 @@ class AgentView:
 
     @property
     def states(self) -> np.ndarray:
-        """State names ``[(A,) str]``: walking, wading, unstable, swept, safe, exited."""
+        """State names ``[(A,) str]``: walking, wading, unstable, swept, safe, exited, carried_away."""
         return np.asarray(STATES, dtype=object)[self._w.agent_states()]
 
     @property
@@ -177,7 +181,8 @@ class AgentView:
 
     @property
     def arrival_times(self) -> np.ndarray:
-        """When each agent became safe or exited [s], NaN if not yet, ``[(A,) f64]``."""
+        """When each agent became safe or exited on its feet [s], NaN if not yet (and
+        for one carried away), ``[(A,) f64]``."""
         return self._w.agent_arrival_times()
 
     @property
@@ -322,8 +327,10 @@ class Simulation:
                         bar.update(min(round(self.time, 6), bar.total) - bar.n)  # never past the total (float sums)
                         post = f"{sps:.0f} steps/s, {self.world.num_particles} particles"
                         if self.world.num_agents:
-                            c = np.bincount(self.world.agent_states(), minlength=6)
-                            post += f"; agents safe {c[4]}, unstable {c[2]}, swept {c[3]}, exited {c[5]}"
+                            c = np.bincount(self.world.agent_states(), minlength=len(STATES))
+                            post += f"; agents safe {c[State.SAFE]}, unstable {c[State.UNSTABLE]}, swept {c[State.SWEPT]}, exited {c[State.EXITED]}"
+                            if c[State.CARRIED_AWAY]:
+                                post += f", carried away {c[State.CARRIED_AWAY]}"
                         bar.set_postfix_str(post)
                     if on_progress:
                         on_progress(Progress(self.time, until, self.step_count, sps, self.world.num_particles))

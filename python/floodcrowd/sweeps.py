@@ -226,7 +226,17 @@ def member_row(sim, wall_s: float) -> dict:
     return {
         **{
             k: o[k]
-            for k in ("agents", "safe", "exited", "evacuated_fraction", "mean_time_to_safety_s", "max_time_to_safety_s", "lost_footing", "max_hazard_met")
+            for k in (
+                "agents",
+                "safe",
+                "exited",
+                "carried_away",
+                "evacuated_fraction",
+                "mean_time_to_safety_s",
+                "max_time_to_safety_s",
+                "lost_footing",
+                "max_hazard_met",
+            )
         },
         "simulated_time_s": float(sim.time),
         "steps": int(sim.step_count),

@@ -103,7 +103,7 @@ impl PyWorld {
         dvec3_array(py, &self.inner.agents.vel)
     }
 
-    /// Agent states as codes `[(A,) u8]`: 0 walking, 1 wading, 2 unstable, 3 swept, 4 safe, 5 exited.
+    /// Agent states as codes `[(A,) u8]`: 0 walking, 1 wading, 2 unstable, 3 swept, 4 safe, 5 exited, 6 carried_away.
     fn agent_states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
         PyArray1::from_vec(py, self.inner.agents.state.iter().map(|&s| s as u8).collect())
     }
@@ -363,7 +363,7 @@ impl PyWorld {
             .collect()
     }
 
-    /// When each agent became safe or exited [s] (NaN while it has not) `[(A,) f64]`.
+    /// When each agent became safe or exited on its feet [s] (NaN while it has not, and for one carried away) `[(A,) f64]`.
     fn agent_arrival_times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.inner.agents.arrival_time.iter().map(|t| t.unwrap_or(f64::NAN)).collect())
     }

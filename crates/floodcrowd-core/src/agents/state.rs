@@ -152,14 +152,24 @@ pub enum AgentState {
     Swept = 3,
     /// Reached a safe goal.
     Safe = 4,
-    /// Left the simulation (an exit goal, or the domain).
+    /// Left the simulation on its feet (an exit goal, or over the domain's edge): evacuated.
     Exited = 5,
+    /// Carried out of the simulated area while not on its feet (toppled or swept,
+    /// through an outlet buffer or over the domain's edge): gone, not evacuated.
+    CarriedAway = 6,
 }
 
 impl AgentState {
     /// Every state, in code order (the codes of the bindings and the run directory).
-    pub const ALL: [AgentState; 6] =
-        [AgentState::Walking, AgentState::Wading, AgentState::Unstable, AgentState::Swept, AgentState::Safe, AgentState::Exited];
+    pub const ALL: [AgentState; 7] = [
+        AgentState::Walking,
+        AgentState::Wading,
+        AgentState::Unstable,
+        AgentState::Swept,
+        AgentState::Safe,
+        AgentState::Exited,
+        AgentState::CarriedAway,
+    ];
 
     /// Lower-case name.
     pub fn name(self) -> &'static str {
@@ -170,11 +180,16 @@ impl AgentState {
             AgentState::Swept => "swept",
             AgentState::Safe => "safe",
             AgentState::Exited => "exited",
+            AgentState::CarriedAway => "carried_away",
         }
     }
-    /// Still moving about in the world (not safe, not exited).
+    /// Still moving about in the world (not safe, not gone).
     pub fn is_active(self) -> bool {
-        !matches!(self, AgentState::Safe | AgentState::Exited)
+        !matches!(self, AgentState::Safe | AgentState::Exited | AgentState::CarriedAway)
+    }
+    /// Out of the simulated world (exited or carried away): no body, no trajectory.
+    pub fn is_gone(self) -> bool {
+        matches!(self, AgentState::Exited | AgentState::CarriedAway)
     }
     /// On its feet and walking (active force applies).
     pub fn is_upright(self) -> bool {

@@ -42,8 +42,14 @@ pub fn update_states(
             }
         };
         if let Some(why) = leaves(agents.pos[i], st) {
-            change(agents, AgentState::Exited, why.into());
-            agents.arrival_time[i] = Some(time);
+            // on its feet it has walked out (evacuated, an arrival); knocked over or
+            // swept, the water has carried it off (not evacuated, no arrival)
+            if st.is_upright() {
+                change(agents, AgentState::Exited, why.into());
+                agents.arrival_time[i] = Some(time);
+            } else {
+                change(agents, AgentState::CarriedAway, why.into());
+            }
             continue;
         }
         // hysteresis: in water from wet_depth on, out of it only below half of it
@@ -122,4 +128,30 @@ pub fn update_states(
         }
     }
     recovered
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::AgentSpec;
+
+    /// Leaving the simulated area on one's feet is an evacuation (exited, an
+    /// arrival time); carried out of it knocked over or swept is not (carried
+    /// away, no arrival): a summary must not count the fast river's casualties
+    /// as evacuees.
+    #[test]
+    fn leaving_on_foot_is_an_exit_and_carried_out_is_not_an_arrival() {
+        let mut a = Agents::default();
+        for _ in 0..4 {
+            a.push(&AgentSpec::at([11.0, 0.0]), 0.0);
+        }
+        a.state = vec![AgentState::Walking, AgentState::Wading, AgentState::Unstable, AgentState::Swept];
+        let out = |p: DVec3, _: AgentState| (p.x > 10.0).then_some("left the domain");
+        let mut events = Vec::new();
+        update_states(&mut a, &AgentModel::default(), LandUse::Urban, 2.0, 0.01, &out, &mut [], &mut events);
+        assert_eq!(a.state, vec![AgentState::Exited, AgentState::Exited, AgentState::CarriedAway, AgentState::CarriedAway]);
+        assert_eq!(a.arrival_time, vec![Some(2.0), Some(2.0), None, None]);
+        assert_eq!(events.len(), 4);
+        assert!(a.state.iter().all(|s| s.is_gone() && !s.is_active()));
+    }
 }

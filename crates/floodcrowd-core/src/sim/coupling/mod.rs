@@ -35,7 +35,7 @@
 mod paper;
 mod physical;
 
-use crate::agents::{AgentModel, AgentState, Agents, BuoyancyModel};
+use crate::agents::{AgentModel, Agents, BuoyancyModel};
 use crate::geom::Solids;
 use crate::grid::CellGrid;
 use glam::{DVec3, Vec2, Vec3};
@@ -224,7 +224,7 @@ pub struct Touch {
 pub fn columns(agents: &Agents, h: f32, solids: &Solids) -> Vec<Option<Column>> {
     (0..agents.len())
         .map(|i| {
-            (agents.state[i] != AgentState::Exited).then(|| {
+            (!agents.state[i].is_gone()).then(|| {
                 let p = agents.pos[i];
                 let (cx, cy, r) = (p.x as f32, p.y as f32, agents.radius[i] as f32);
                 let foot = p.z as f32;
