@@ -298,9 +298,19 @@ def _validate_river(args) -> int:
 
     # each river at 5 particle layers (issue 12) unless --spacing sets both
     calm_d, fast_d = (args.spacing, args.spacing) if args.spacing else (0.05, 0.1)
+    # the crossers in one line on the bank, args.apart apart (0: at random in a 12 m reach)
+    if not args.apart >= 0:
+        print(f"error: --apart {args.apart}: give a distance between the crossers >= 0 m (0: at random)", file=sys.stderr)
+        return 2
+    apart = args.apart if args.apart > 0 else None
+    # a free-slip bed, as the flume's: a flat bed with the scenario's friction
+    # (boundary_viscosity 0.5 Pa·s) carries no uniform river, its middle slows
+    # (the calm river from 0.45 to 0.32 m/s in 8 s halfway along a 32 m reach,
+    # measured); a real river runs down the slope that its friction takes
+    bed = ["water.boundary_viscosity=0"]
     runs = [
-        river_crossing(0.25, 0.5, agents=args.agents, spacing=calm_d, name="calm: 0.25 m at 0.5 m/s", threads=args.threads),
-        river_crossing(0.5, 5.0, agents=args.agents, spacing=fast_d, name="fast: 0.5 m at 5 m/s", threads=args.threads),
+        river_crossing(0.25, 0.5, args.agents, calm_d, name="calm: 0.25 m at 0.5 m/s", threads=args.threads, apart=apart, overrides=bed),
+        river_crossing(0.5, 5.0, args.agents, fast_d, name="fast: 0.5 m at 5 m/s", threads=args.threads, apart=apart, overrides=bed),
     ]
     print(format_crossing(runs))
     for r, d in zip(runs, (calm_d, fast_d)):
@@ -325,7 +335,7 @@ def _validate_river(args) -> int:
     if args.json:
         figures = {
             "runs": [
-                {"name": r.name, "depth_m": r.depth, "speed_m_s": r.speed, "spacing_m": d, "particles": r.particles, "rows": r.rows}
+                {"name": r.name, "depth_m": r.depth, "speed_m_s": r.speed, "spacing_m": d, "apart_m": apart, "particles": r.particles, "rows": r.rows}
                 for r, d in zip(runs, (calm_d, fast_d))
             ],
             "calm_hr_reference": ref,
@@ -519,6 +529,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="bottleneck: seeds to run (default 5); convergence: run each resolution with seeds 0..N-1, pooling their agents (default: once)",
     )
     v.add_argument("--agents", type=int, default=10, help="river crossing: agents per river")
+    v.add_argument(
+        "--apart",
+        type=float,
+        default=3.0,
+        help="river crossing: the crossers stand in one line on the bank this far apart [m] and set off together, each "
+        "in water the others have not disturbed (the reach grows to fit); 0: at random on the bank of a 12 m reach",
+    )
     v.add_argument("--depths", default=None, help="flume: comma-separated depths [m] (default 0.2,0.4,0.6,0.8,1.0)")
     v.add_argument("--speeds", default=None, help="flume: comma-separated speeds [m/s] (default 0.5,1,1.5,2,3,4)")
     v.add_argument("--bisect", type=int, default=3, help="flume: bisection runs per depth to refine the onset (3: the bracket is 1/8 of the grid step)")

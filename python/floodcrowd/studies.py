@@ -18,7 +18,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from floodcrowd.scenario import SCENARIO_DIR, load_scenario, scenario_path
-from floodcrowd.simulation import ACTIVE, EVACUATED, Simulation, State, outcome
+from floodcrowd.simulation import ACTIVE, EVACUATED, GONE, Simulation, State, outcome
 
 DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
 
@@ -156,13 +156,33 @@ def river_crossing(
     name: Optional[str] = None,
     threads: Optional[int] = None,
     spin_up: Optional[float] = None,
+    apart: Optional[float] = None,
+    overrides: Sequence[str] = (),
 ) -> CrossingResult:
     """The river-crossing scenario with the river ``depth`` [m] flowing at
     ``speed`` [m/s] (initial block, inlet and outlet buffers), ``agents`` people,
-    water ``spacing`` [m], a reach ``length`` [m] (the agents spawn along its
-    middle), ``spin_up`` [s] of water alone first (default: the scenario's)."""
+    water ``spacing`` [m], a reach ``length`` [m] (the agents spawn at random on
+    the near bank along its middle), ``spin_up`` [s] of water alone first
+    (default: the scenario's); ``overrides`` (``KEY=VALUE``, as ``--set``) go
+    last.
+
+    With ``apart`` [m] the people stand instead in one line on the near bank
+    (y = 2.5 m), one every ``apart`` metres from x = 2.5 m, and set off together;
+    the reach is lengthened to 2.5 m past the last of them (``length`` is then a
+    minimum). Crossing side by side, each walks in water the others have not
+    touched: what one does to the river drifts downstream at ``speed`` and
+    reaches the next one's path ``apart / speed`` seconds later, after that one
+    has passed (6 s for 3 m in the calm 0.5 m/s river)."""
     import time
 
+    import tomllib
+
+    path = SCENARIO_DIR / "river_crossing.toml"
+    if apart is not None:
+        if not apart > 0:
+            raise ValueError(f"river_crossing: apart = {apart} m; give a distance > 0 m between the crossers")
+        xs = [2.5 + apart * k for k in range(agents)]
+        length = max(length, xs[-1] + 2.5)
     over = [
         f"water.spacing={spacing}",
         f"water.blocks[0].max=[{length}, 8.5, {depth}]",
@@ -182,7 +202,16 @@ def river_crossing(
     ]
     if spin_up is not None:
         over.append(f"run.spin_up={spin_up}")
-    sc = load_scenario(SCENARIO_DIR / "river_crossing.toml", overrides=over)
+    over += list(overrides)
+    if apart is None:
+        sc = load_scenario(path, overrides=over)
+    else:
+        data = tomllib.loads(path.read_text())
+        crossers = data["agents"][0]
+        for key in ("spawn", "count", "min_distance"):
+            crossers.pop(key)
+        crossers["positions"] = [[x, 2.5] for x in xs]
+        sc = load_scenario(data, overrides=[o for o in over if not o.startswith(("agents[0].count", "agents[0].spawn"))])
     sim = Simulation(sc, threads)
     t0 = time.perf_counter()
     sim.run(until=duration, progress=False)
@@ -306,7 +335,7 @@ def study(
             act = np.isin(st, ACTIVE)
             worst[0] = max(worst[0], worst_overlap(p[act], r[act]))
             for f in feet:
-                inside[0] += int(points_in_ring(f, np.ascontiguousarray(p[st != State.EXITED], dtype=float)).sum())
+                inside[0] += int(points_in_ring(f, np.ascontiguousarray(p[~np.isin(st, GONE)], dtype=float)).sum())
             for kind, seen in reacted.items():
                 seen |= s.agents.behaviour["reacting"] == kind
             if line is not None:
@@ -346,6 +375,7 @@ def study(
                 "reacted_to_whirlpool": int(reacted[1].sum()),
                 "reacted_to_drop": int(reacted[2].sum()),
                 "lost_footing": o["lost_footing"],
+                "carried_away": o["carried_away"],
                 "worst_overlap_R": worst[0],
                 "positions_inside_buildings": inside[0],
                 "over_capacity": bool((occ > caps).any()) if len(caps) else False,
@@ -369,6 +399,7 @@ def format_study(name: str, runs: list[dict]) -> str:
         ("replans", lambda r: str(r["replans"])),
         ("reacted to a hazard (whirlpool, level drop)", lambda r: f"{r['reacted_to_hazard']} ({r['reacted_to_whirlpool']}, {r['reacted_to_drop']})"),
         ("lost footing", lambda r: str(r["lost_footing"])),
+        ("carried away by the water", lambda r: str(r["carried_away"])),
         ("in the water beyond x", lambda r: "" if r["beyond_x"] is None else f"{r['beyond_x']} (x > {r['line_x']} m)"),
         ("out of the hazard region", lambda r: "" if r["left_region"] is None else f"{r['left_region']}/{r['agents']} (r > {r['region_radius']} m)"),
         ("mean time to leave it [s]", lambda r: "" if r["mean_time_to_leave_region_s"] is None else f"{r['mean_time_to_leave_region_s']:.1f}"),
