@@ -87,6 +87,12 @@ pub struct World {
     sinks: Vec<Aabb>,
     /// True while [`World::spin_up`] runs (emitters run as at t = 0).
     spinning: bool,
+    /// The water of the initial fill that stood where people stand, taken out
+    /// when the world was built: a spin-up (the water alone) runs with it put
+    /// back, or the hole the bodies left collapses (a 1 m flume at d = 0.07 m
+    /// blew up at step 17 of its spin-up, 55 m/s at the bed where the person
+    /// was to stand, measured); dropped at the first step with people.
+    held: Vec<coupling::HeldParticle>,
     grid: CellGrid,
     neighbors: Neighbors,
     scratch: Scratch,
@@ -278,8 +284,11 @@ impl World {
         let land = model.land_use()?;
         let (agents, meshes, agent_mesh, walls) = build_agents(&config, &solids, &model, method)?;
         let mut water = water;
-        // the bodies are where the people stand: no water starts inside them
-        coupling::remove_water_in_bodies(&agents, &mut water, h, d, &solids);
+        // ids are unique over the run: new water numbers on from the whole fill
+        let next_id = water.id.iter().max().map_or(0, |&m| m + 1);
+        // the bodies are where the people stand: no water starts inside them (it
+        // is held, for a spin-up to put back: the water runs without the people)
+        let held = coupling::take_water_in_bodies(&agents, &mut water, h, d, &solids);
         let n0 = water.len() as u64;
         Ok(World {
             swe,
@@ -309,7 +318,8 @@ impl World {
             method,
             land,
             seed: config.seed,
-            next_id: n0 as u32,
+            next_id,
+            held,
             budget: WaterBudget {
                 initial: n0,
                 removed_by_sink: vec![0; config.sinks.len()],
@@ -388,6 +398,9 @@ impl World {
     }
 
     fn step_inner(&mut self, max_dt: Option<f32>) -> Result<f32> {
+        if !self.spinning && !self.held.is_empty() {
+            self.held = Vec::new(); // the people are in: no spin-up will put it back
+        }
         if self.swe.is_some() {
             let dt = self.swe_step(max_dt)?;
             self.time += dt as f64;
@@ -967,6 +980,15 @@ impl World {
         }
         if duration == 0.0 {
             return Ok(0);
+        }
+        // the water where the people will stand, back in place while they are away
+        if self.step_count == 0 && !self.held.is_empty() {
+            let rho0 = self.params.rest_density;
+            for (x, v, id, kind) in std::mem::take(&mut self.held) {
+                self.water.push(x, v, id, rho0);
+                *self.water.kind.last_mut().unwrap() = kind;
+                self.budget.initial += 1;
+            }
         }
         let agents = std::mem::take(&mut self.agents);
         self.spinning = true;

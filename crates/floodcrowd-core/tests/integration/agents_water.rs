@@ -225,3 +225,66 @@ fn a_body_at_a_ledge_reaches_the_lower_bed() {
     let held = columns(&w.agents, h, &w.solids)[0].unwrap();
     assert!((held.z0 - (0.3 - 2.0 * h)).abs() < 1e-5, "held above the lower bed: {}", held.z0);
 }
+
+/// A spin-up runs the water alone, so it must run the water as if nobody were
+/// there: the water that the fill left out where the people stand is back in
+/// place while it runs (else the hole collapses: a 1 m flume at d = 0.07 m blew
+/// up at step 17 of its spin-up, 55 m/s at the bed where the person was to
+/// stand, measured), and is gone again when the people step in. Checked
+/// against the same pool built without the person, particle by particle.
+#[test]
+fn a_spin_up_runs_the_water_as_if_nobody_stood_in_it() {
+    let (d, depth, size) = (0.05f32, 0.5f32, 1.5f32);
+    let scene = |agents: serde_json::Value| {
+        json!({
+            "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [size, size, 1.5]}, "closed": ["x-", "x+", "y-", "y+", "z-", "z+"]},
+            "water": {"spacing": d, "solver": "dfsph"},
+            "blocks": [{"min": [0.0, 0.0, 0.0], "max": [size, size, depth]}],
+            "agents": agents,
+            "threads": 2,
+        })
+    };
+    let mut alone = super::common::world(scene(json!([])));
+    let mut with = super::common::world(scene(json!([{"position": [0.75, 0.75], "height": 1.7, "mass": 70.0, "radius": 0.25}])));
+    let hole = alone.water.len() - with.water.len();
+    assert!(hole > 300, "the fill leaves {hole} particles out where the person stands");
+    alone.spin_up(0.3).unwrap();
+    with.spin_up(0.3).unwrap();
+    // the same water, but for what the body now takes out again
+    let by_id = |w: &World| w.water.id.iter().zip(&w.water.pos).map(|(&i, &p)| (i, p)).collect::<std::collections::HashMap<_, _>>();
+    let (a, b) = (by_id(&alone), by_id(&with));
+    let worst = b.iter().map(|(i, p)| (*p - a[i]).length()).fold(0.0f32, f32::max);
+    assert!(worst < 0.2 * d, "a particle of the spin-up with the person away moved {worst} m from where it went without them");
+    let fastest = |w: &World| w.water.vel.iter().map(|v| v.length()).fold(0.0f32, f32::max);
+    assert!(
+        fastest(&with) <= 1.05 * fastest(&alone),
+        "the water ran at {} m/s with the person away, {} m/s without them",
+        fastest(&with),
+        fastest(&alone)
+    );
+    assert!(deepest_inside(&with) < 0.5 * d, "water left inside the body after the spin-up");
+    let budget = &with.budget;
+    assert_eq!(budget.initial + budget.emitted - budget.removed(), with.water.len() as u64);
+}
+
+/// Water ids stay unique over a run when the fill left water out where people
+/// stand: new water (an emitter's) numbers on from the whole fill.
+#[test]
+fn new_water_never_takes_the_id_of_water_already_there() {
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [2.0, 1.0, 1.0]}, "closed": ["x-", "x+", "y-", "y+", "z-"]},
+        "water": {"spacing": 0.05, "solver": "dfsph"},
+        "blocks": [{"min": [0.0, 0.0, 0.0], "max": [2.0, 1.0, 0.3]}],
+        "emitters": [{"center": [0.1, 0.5, 0.5], "direction": [1.0, 0.0, 0.0], "width": 0.3, "height": 0.1, "speed": 1.0}],
+        "agents": [{"position": [1.2, 0.5], "height": 1.7, "mass": 70.0, "radius": 0.25}],
+        "threads": 2,
+    });
+    let mut w = super::common::world(cfg);
+    w.advance_to(0.2, None).unwrap();
+    assert!(w.budget.emitted > 0);
+    let mut ids = w.water.id.clone();
+    ids.sort_unstable();
+    let n = ids.len();
+    ids.dedup();
+    assert_eq!(ids.len(), n, "{} water particles share an id", n - ids.len());
+}

@@ -256,14 +256,23 @@ pub fn in_a_body(cols: &[Option<Column>], p: Vec3, d: f32) -> bool {
 /// Remove the water inside the bodies ([`in_a_body`]), as when the people are
 /// placed; returns how many particles went.
 pub fn remove_water_in_bodies(agents: &Agents, water: &mut crate::sph::WaterParticles, h: f32, d: f32, solids: &Solids) -> u64 {
+    take_water_in_bodies(agents, water, h, d, solids).len() as u64
+}
+
+/// A water particle taken out of the world: position [m], velocity [m/s], id, kind.
+pub type HeldParticle = (Vec3, Vec3, u32, u8);
+
+/// As [`remove_water_in_bodies`], returning the particles removed (so that a
+/// spin-up, which runs the water without the people, can put them back).
+pub fn take_water_in_bodies(agents: &Agents, water: &mut crate::sph::WaterParticles, h: f32, d: f32, solids: &Solids) -> Vec<HeldParticle> {
     if agents.is_empty() {
-        return 0;
+        return Vec::new();
     }
     let cols = columns(agents, h, solids);
     let inside: Vec<bool> = water.pos.par_iter().map(|&p| in_a_body(&cols, p, d)).collect();
-    let n = inside.iter().filter(|&&b| b).count() as u64;
+    let held = (0..water.len()).filter(|&j| inside[j]).map(|j| (water.pos[j], water.vel[j], water.id[j], water.kind[j])).collect();
     water.remove_flagged(&inside);
-    n
+    held
 }
 
 /// The water particles within `h` of each body's surface (or inside it),
