@@ -497,7 +497,8 @@ impl World {
         self.last_overlap = separate_bodies(&mut self.agents, model.social.max_overlap, 4, self.swe.is_none());
         let b = solids.domain.bounds;
         // out of the domain, or carried (not walking) to an outlet buffer: out of the
-        // simulated reach (on its feet: exited; carried: carried away, not evacuated). "To" is within a body radius and a kernel of the buffer:
+        // simulated reach (on its feet: exited; carried: carried away, not
+        // evacuated). "To" is within a body radius and a kernel of the buffer:
         // the buffer's velocity is imposed and the body may not push its water (a
         // swept body reaching the level-drop outlet at 2.6 m/s squeezed it against
         // the bed and blew the run up, t = 12.8 s, session 14)
