@@ -17,7 +17,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from floodcrowd.scenario import SCENARIO_DIR, load_scenario, scenario_path
+from floodcrowd.scenario import SCENARIO_DIR, load_scenario, read_toml_text, scenario_path
 from floodcrowd.simulation import ACTIVE, EVACUATED, GONE, Simulation, State, outcome
 
 DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
@@ -194,24 +194,22 @@ def river_crossing(
         f"water.outlets[0].min=[{length - max(0.6, 3 * spacing)}, 3.5, -0.1]",
         f"water.outlets[0].max=[{length}, 8.5, 1.5]",
         f"domain.max=[{length}, 12.0, 3.0]",
-        f"agents[0].count={agents}",
-        f"agents[0].spawn=[[1.5, 2.0], [{length - 1.5}, 2.0], [{length - 1.5}, 3.3], [1.5, 3.3]]",
         f"agents[0].goal_line=[[0.5, 10.0], [{length - 0.5}, 10.0]]",
         f"run.seed={seed}",
         f"run.duration={duration}",
     ]
     if spin_up is not None:
         over.append(f"run.spin_up={spin_up}")
-    over += list(overrides)
-    if apart is None:
-        sc = load_scenario(path, overrides=over)
-    else:
-        data = tomllib.loads(path.read_text())
+    if apart is None:  # at random on the near bank along the reach's middle
+        spawn = f"[[1.5, 2.0], [{length - 1.5}, 2.0], [{length - 1.5}, 3.3], [1.5, 3.3]]"
+        sc = load_scenario(path, overrides=over + [f"agents[0].count={agents}", f"agents[0].spawn={spawn}", *overrides])
+    else:  # one line on the near bank: explicit positions instead of the spawn polygon
+        data = tomllib.loads(read_toml_text(path))
         crossers = data["agents"][0]
         for key in ("spawn", "count", "min_distance"):
             crossers.pop(key)
         crossers["positions"] = [[x, 2.5] for x in xs]
-        sc = load_scenario(data, overrides=[o for o in over if not o.startswith(("agents[0].count", "agents[0].spawn"))])
+        sc = load_scenario(data, overrides=over + list(overrides))
     sim = Simulation(sc, threads)
     t0 = time.perf_counter()
     sim.run(until=duration, progress=False)

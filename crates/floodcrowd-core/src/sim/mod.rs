@@ -983,12 +983,12 @@ impl World {
             return Ok(0);
         }
         // the water where the people will stand, back in place while they are away
-        if self.step_count == 0 && !self.held.is_empty() {
-            let rho0 = self.params.rest_density;
-            for (x, v, id, kind) in std::mem::take(&mut self.held) {
-                self.water.push(x, v, id, rho0);
+        if self.step_count == 0 {
+            let held = std::mem::take(&mut self.held);
+            self.budget.initial += held.len() as u64;
+            for (x, v, id, kind) in held {
+                self.water.push(x, v, id, self.params.rest_density);
                 *self.water.kind.last_mut().unwrap() = kind;
-                self.budget.initial += 1;
             }
         }
         let agents = std::mem::take(&mut self.agents);
