@@ -7,6 +7,7 @@ import logging
 
 import distributed
 import floodcrowd
+import numpy as np
 import pandas as pd
 import pytest
 from floodcrowd.cli import main
@@ -72,9 +73,13 @@ def test_a_grid_sweep_runs_every_member_and_a_rerun_does_no_work(tmp_path, base,
     assert sorted(zip(df["agents[0].count"], df["agents[0].speed"], df["seed"])) == sorted((c, s, seed) for c in (4, 6) for s in (1.0, 1.4) for seed in (3, 4))
     assert (df["agents"] == df["agents[0].count"]).all()
     assert df["evacuated_fraction"].between(0, 1).all() and (df["lost_footing"] == 0).all()
-    # slower walkers take longer to get out, on average over the replicates and counts
-    t = df.groupby("agents[0].speed")["mean_time_to_safety_s"].mean()
-    assert t[1.0] > t[1.4], t
+    # slower walkers take longer to get out, on average over the replicates and counts: the mean time
+    # with those still inside at the end (6 s) counted at 6 s (the mean over those out alone favours the
+    # slow, of whom only the nearest get out in time)
+    f = df["evacuated_fraction"].astype(float)
+    censored = f * df["mean_time_to_safety_s"].astype(float).fillna(0.0) + (1.0 - f) * 6.0
+    t = censored.groupby(df["agents[0].speed"]).mean()
+    assert t[1.0] > t[1.4], df[["agents[0].speed", "evacuated_fraction", "mean_time_to_safety_s"]]
     table = pd.read_parquet(out / "study.parquet")
     assert len(table) == 8 and set(table["status"]) == {"complete"}
     for _, r in table.iterrows():
@@ -158,3 +163,42 @@ def test_sweep_files_are_checked(tmp_path, base):
     )
     pts = spec.points()
     assert pts == spec.points() and len(pts) == 4 and all(0.8 <= p["agents[0].speed"] <= 1.5 for p in pts)
+
+
+def test_a_switchs_effect_is_paired_by_seed():
+    """The effect of a two-valued parameter takes out what a seed does to both
+    members: a seed-to-seed spread 50x the effect leaves the paired interval
+    as SciPy's paired t-test gives it, and the other parameter's points are
+    paired too (never across points)."""
+    from scipy import stats
+
+    from floodcrowd.sweeps import paired_effects
+
+    rng = np.random.default_rng(1)
+    rows = []
+    for seed in range(10):
+        base = rng.normal(0.0, 5.0)  # what the seed does to both
+        noise = rng.normal(0.0, 0.02)  # the switch's effect varies from seed to seed
+        for spd in (1.0, 1.4):
+            for on in (False, True):
+                rows.append(
+                    {
+                        "seed": seed,
+                        "status": "complete",
+                        "s": on,
+                        "v": spd,
+                        "evacuated_fraction": base + spd + (0.1 + noise if on else 0.0),
+                    }
+                )
+    df = pd.DataFrame(rows)
+    (e,) = [x for x in paired_effects(df, ["s", "v"], metrics=("evacuated_fraction",)) if x["key"] == "s"]
+    assert e["values"] == [False, True] and e["pairs"] == 20
+    a = df[~df["s"]].sort_values(["seed", "v"])["evacuated_fraction"].to_numpy()
+    b = df[df["s"]].sort_values(["seed", "v"])["evacuated_fraction"].to_numpy()
+    ref = stats.ttest_rel(b, a).confidence_interval(0.95)
+    assert abs(e["effect"] - float(np.mean(b - a))) < 1e-12
+    assert abs(e["ci"][0] - ref.low) < 1e-9 and abs(e["ci"][1] - ref.high) < 1e-9
+    assert 0.0 < e["ci"][0] < 0.1 < e["ci"][1] < 0.2  # tight round the effect despite the seeds' spread of 5
+    # the speed's effect (1.0 -> 1.4) is paired over seed and switch: exactly 0.4
+    (v,) = [x for x in paired_effects(df, ["s", "v"], metrics=("evacuated_fraction",)) if x["key"] == "v"]
+    assert abs(v["effect"] - 0.4) < 1e-9 and v["ci"][1] - v["ci"][0] < 1e-6

@@ -391,7 +391,7 @@ def cmd_sweep(args) -> int:
         print(f"interrupted ({e or 'SIGINT'}); finished members are in {out}/study.parquet (rerun the same command to resume)", file=sys.stderr)
         return exit_status(e)
     print(f"study: {out}/study.parquet ({df.attrs['ran']} members run, {df.attrs['skipped']} already complete, {df.attrs['wall_s']:.1f} s)")
-    print(format_table(df))
+    print(format_table(df, [q.key for q in spec.parameters]))
     print(f"report: floodcrowd report {out}")
     return 1 if (df["status"] == "failed").any() else 0
 

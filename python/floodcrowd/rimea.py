@@ -99,10 +99,12 @@ def scene(
     duration: float = 300.0,
     stairs=(),
     periodic=(),
+    zones=(),
     seed: int = 0,
     overrides=(),
 ):
-    """A crowd-only scenario on the walkable polygon ``outer`` [m]."""
+    """A crowd-only scenario on the walkable polygon ``outer`` [m]; ``zones``: polygons [m] where people
+    leave the scene on entering (an exit's area beyond its line: a point goal shared by many is a queue of its own)."""
     o = np.asarray(outer, float)
     lo, hi = o.min(axis=0), o.max(axis=0)
     pad = 0.0 if periodic else 1.0
@@ -113,6 +115,7 @@ def scene(
         "navigation": {"outer": [list(map(float, p)) for p in outer], "holes": [[list(map(float, p)) for p in h] for h in holes]},
         "agents": agents,
         "stairs": list(stairs),
+        "safe_zones": [{"polygon": [list(map(float, p)) for p in z], "capacity": 100000, "name": f"exit {k}"} for k, z in enumerate(zones)],
     }
     return load_scenario(data, overrides=list(overrides))
 
@@ -726,23 +729,21 @@ def test_15(quick: bool = False) -> TestResult:
     W = 20.0
     # the start area 6 m × 20 m is the first 6 m of each; the walk counts from its front edge (x = 6 m)
     corner = [[0, 0], [6 + 34 + W, 0], [6 + 34 + W, W + 12], [6 + 34, W + 12], [6 + 34, W], [0, W]]
+    # each case: the walkable polygon, each person's goal from its start's y, the measuring line and the
+    # exit's area beyond it (people leave on entering it: 50 sharing a goal point queued there, 500 on one line's
+    # points 0.04 m apart jammed before it)
     cases = {
-        "short": (box(0, 0, 6 + 44 + 2, W), lambda y: [6 + 44 + 1.5, y], lambda p: p[:, 0] >= 6 + 44),
-        "long": (box(0, 0, 6 + 75.4 + 2, W), lambda y: [6 + 75.4 + 1.5, y], lambda p: p[:, 0] >= 6 + 75.4),
+        "short": (box(0, 0, 6 + 44 + 2, W), lambda y: [6 + 44 + 1.5, y], lambda p: p[:, 0] >= 6 + 44, box(6 + 44 + 0.5, 0, 6 + 44 + 2, W)),
+        "long": (box(0, 0, 6 + 75.4 + 2, W), lambda y: [6 + 75.4 + 1.5, y], lambda p: p[:, 0] >= 6 + 75.4, box(6 + 75.4 + 0.5, 0, 6 + 75.4 + 2, W)),
         # 34 m on, then a 20 m wide leg turning left (north): 10 m beyond the corner on its inside;
         # each keeps its side of the street (from y across the start to W - y across the leg)
-        "corner": (corner, lambda y: [6 + 34 + (W - y), W + 11.5], lambda p: p[:, 1] >= W + 10),
+        "corner": (corner, lambda y: [6 + 34 + (W - y), W + 11.5], lambda p: p[:, 1] >= W + 10, box(6 + 34, W + 10.5, 6 + 34 + W, W + 12)),
     }
     start = np.array(block(n, 0, 0, 6, W, seed=15))
-    bands = np.minimum((start[:, 1] / (W / 10)).astype(int), 9)
     T = {}
-    for name, (outer, goal, line) in cases.items():
-        groups = [
-            {"positions": start[bands == b].tolist(), "goal": goal(float(np.clip(W / 10 * (b + 0.5), 0.5, W - 0.5))), "arrival": "exit"}
-            for b in range(10)
-            if (bands == b).any()
-        ]
-        fr = run(scene(outer, groups, duration=400.0, seed=15), rate=5.0)
+    for name, (outer, goal, line, exit_area) in cases.items():
+        groups = [{"positions": [p.tolist()], "goal": goal(float(np.clip(p[1], 0.5, W - 0.5))), "arrival": "exit"} for p in start]
+        fr = run(scene(outer, groups, duration=400.0, seed=15, zones=[exit_area]), rate=5.0)
         t = crossing_times(fr, line)
         T[name] = float(np.nanmax(t)) if np.isfinite(t).all() else float("nan")
     ok = bool(np.isfinite(list(T.values())).all() and T["short"] <= T["corner"] <= T["long"])

@@ -434,14 +434,93 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
         bar.close()
 
 
-def format_table(df) -> str:
-    """A short text summary of a study table."""
+EFFECT_METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "lost_footing", "carried_away")
+"""The summary figures whose change :func:`paired_effects` reports."""
+
+
+def paired_effects(df, keys: list[str], metrics: tuple[str, ...] = EFFECT_METRICS, level: float = 0.95) -> list[dict]:
+    """The effect of each varied parameter that takes exactly two values (a
+    switch such as ``agent_model.whirlpool_strategy = [false, true]``) on each
+    metric: the members are paired by seed and the other parameters' values,
+    and the effect is the mean over the pairs of (second value's figure −
+    first value's), with its ``level`` confidence interval by Student's t over
+    the pairs (the seeds are the replicates; the pairing takes out what a seed
+    does to both). A pair where either figure is missing (nobody reached
+    safety: no mean time) is left out of that metric. Returns one dict per
+    (parameter, metric): ``key``, ``values`` [first, second], ``metric``,
+    ``pairs``, ``mean_first``, ``mean_second``, ``effect``, ``ci`` [low, high]
+    (NaN with fewer than two pairs)."""
+    from scipy import stats
+
+    done = df[df["status"] == "complete"]
+    out = []
+    for key in keys:
+        if key not in done.columns:
+            continue
+        vals = list(dict.fromkeys(done[key].tolist()))
+        if len(vals) != 2:
+            continue
+        others = [k for k in keys if k != key and k in done.columns]
+        by = ["seed", *others]
+        a = done[done[key] == vals[0]].set_index(by)
+        b = done[done[key] == vals[1]].set_index(by)
+        both = a.index.intersection(b.index)
+        for m in metrics:
+            if m not in done.columns:
+                continue
+            x = a.loc[both, m].astype(float).to_numpy()
+            y = b.loc[both, m].astype(float).to_numpy()
+            ok = np.isfinite(x) & np.isfinite(y)
+            d = y[ok] - x[ok]
+            n = int(ok.sum())
+            if n >= 2:
+                half = float(stats.t.ppf(0.5 + level / 2, n - 1) * d.std(ddof=1) / math.sqrt(n))
+                ci = [float(d.mean()) - half, float(d.mean()) + half]
+            else:
+                ci = [float("nan"), float("nan")]
+            out.append(
+                {
+                    "key": key,
+                    "values": vals,
+                    "metric": m,
+                    "pairs": n,
+                    "mean_first": float(x[ok].mean()) if n else float("nan"),
+                    "mean_second": float(y[ok].mean()) if n else float("nan"),
+                    "effect": float(d.mean()) if n else float("nan"),
+                    "ci": ci,
+                    "level": level,
+                }
+            )
+    return out
+
+
+def format_effects(effects: list[dict]) -> list[str]:
+    """Lines of :func:`paired_effects`' figures, one per (parameter, metric)."""
+    lines = []
+    for e in effects:
+        a, b = (_toml_value(v) for v in e["values"])
+        lo, hi = e["ci"]
+        sig = "" if not np.isfinite(lo) else ("  (the interval excludes 0)" if lo > 0 or hi < 0 else "")
+        lines.append(
+            f"  {e['key']} {a} -> {b}: {e['metric']} {e['mean_first']:.3g} -> {e['mean_second']:.3g}, "
+            f"effect {e['effect']:+.3g} [{lo:+.3g}, {hi:+.3g}] ({e['level']:.0%} CI, {e['pairs']} seeds){sig}"
+        )
+    return lines
+
+
+def format_table(df, keys: Optional[list[str]] = None) -> str:
+    """A short text summary of a study table; with the varied parameters'
+    ``keys``, the paired effect of each two-valued one (:func:`paired_effects`)."""
     done = df[df["status"] == "complete"]
     lines = [f"{len(df)} members: {len(done)} complete, {int((df['status'] == 'failed').sum())} failed, {int((df['status'] == 'not run').sum())} not run"]
     if len(done):
         for k in METRICS:
             v = done[k].astype(float)
             lines.append(f"  {k}: mean {np.nanmean(v):.3g}, min {np.nanmin(v):.3g}, max {np.nanmax(v):.3g}" if np.isfinite(v).any() else f"  {k}: none")
+        effects = paired_effects(df, keys or [])
+        if effects:
+            lines.append("paired effects (by seed):")
+            lines += format_effects(effects)
     for _, r in df[df["status"] == "failed"].iterrows():
         lines.append(f"  member {r['member']} (seed {r['seed']}) failed: {r['error']}")
     return "\n".join(lines)

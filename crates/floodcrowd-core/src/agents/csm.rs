@@ -240,6 +240,30 @@ fn clear_path(walls: &Walls, x: DVec2, end: DVec2, r: f64) -> bool {
     clear
 }
 
+/// The street's directions into and out of the path's corner `c` (legs
+/// `u_in`, `u_out`): where two walls meet within a body or so of `c`, the one
+/// nearer `u_in`'s direction and the other (each signed along its leg), so that
+/// a walker's lane is measured across the street, not across its own diagonal
+/// leg; otherwise the legs' own.
+fn street_directions(u_in: DVec2, u_out: DVec2, c: DVec2, r: f64, walls: &Walls) -> (DVec2, DVec2) {
+    let mut dirs: Vec<DVec2> = Vec::new();
+    walls.in_box(c - DVec2::splat(4.0 * r), c + DVec2::splat(4.0 * r), |a, b| {
+        if (closest_on_segment(a, b, c) - c).length() <= 3.0 * r {
+            if let Some(w) = (b - a).try_normalize() {
+                if dirs.iter().all(|d| d.perp_dot(w).abs() > 0.05) {
+                    dirs.push(w);
+                }
+            }
+        }
+    });
+    if dirs.len() != 2 {
+        return (u_in, u_out);
+    }
+    let (w_in, w_out) = if dirs[0].dot(u_in).abs() >= dirs[1].dot(u_in).abs() { (dirs[0], dirs[1]) } else { (dirs[1], dirs[0]) };
+    let sign = |w: DVec2, u: DVec2| if w.dot(u) < 0.0 { -w } else { w };
+    (sign(w_in, u_in), sign(w_out, u_out))
+}
+
 /// The distance between the segments `p–q` and `a–b` [m].
 fn segment_distance(p: DVec2, q: DVec2, a: DVec2, b: DVec2) -> f64 {
     if crate::geom::polygon::segments_intersect_f64(p, q, a, b) {
@@ -263,10 +287,11 @@ pub fn look_ahead(agents: &Agents, i: usize, walls: &Walls, ahead: usize) -> Opt
     }
     let x = agents.pos[i].truncate();
     let r = agents.radius[i];
-    // (the band of three lines, not `clear_path`: with `clear_path` here, measured,
-    // the small-room sweep's walkers at 1.0 m/s reached safety sooner on average
-    // than at 1.4 m/s within its 6 s, 4.24 against 4.31 s; the two tests are to be
-    // made one, issue 30)
+    // (the band of three lines, not `clear_path`, which also stops at a wall's end
+    // between the lines: measured with `clear_path` here, the 0.8 m door of the
+    // RiMEA door flows passed 1.23 P/(m·s) against 1.35, its longest standstill
+    // 7.3 s against 5.0 s; the scan's reach keeps `clear_path`, which keeps a turned
+    // body out of a corner)
     let reach = |w: DVec2| {
         let Some(n) = (w - x).try_normalize() else { return true };
         let side = n.perp() * r;
@@ -281,8 +306,77 @@ pub fn look_ahead(agents: &Agents, i: usize, walls: &Walls, ahead: usize) -> Opt
             break;
         }
     }
-    let aim = path[j];
+    let mut aim = path[j];
+    // round a corner of the path a walker keeps the lane it has been pushed
+    // into (`corner_lane`): a crowd of 500 all aiming at one 20 m street's
+    // inner corner gathered there, and its walk took longer than the outer
+    // wall's (RiMEA test 15, issue 30)
+    // (the eroded mesh rounds a corner in legs shorter than a metre: the corner
+    // is the first of those waypoints, the turn from the leg before to the leg after)
+    let short = |m: usize| (path[m + 1] - path[m]).length() <= 1.0;
+    let (mut first, mut last) = (j, j);
+    while first >= 2 && short(first - 1) {
+        first -= 1;
+    }
+    while last + 1 < path.len() && short(last) {
+        last += 1;
+    }
+    if first >= 1 && last + 1 < path.len() {
+        if let Some(p) = corner_lane(path[first - 1], path[first], path[last + 1], x, r, walls) {
+            if reach(p) {
+                aim = p;
+            }
+        }
+    }
     (aim - x).try_normalize()
+}
+
+/// The point a walker at `x` (radius `r`) aims at to round the path's corner
+/// `c` (from `a`, on to `b`) in its own lane: `c` moved out along the corner's
+/// outer bisector by the walker's distance `d` outside the street's line into
+/// the corner (the street's directions from the walls there,
+/// [`street_directions`]), as far as the walls leave a body room; `None` when
+/// the walker is within a body of the line, the path does not turn, or there
+/// is no room.
+///
+/// A walker keeps its distance from the corner it turns round: people round a
+/// wide corner side by side on arcs about it rather than all at its inner
+/// edge, and cut it (the point at `d` along the bisector, not the parallel
+/// path's corner at `d / cos(θ/2)`). RiMEA 3.0 test 15 expects the corner's
+/// walk between the inner and the outer walks; aiming all at the inner corner,
+/// 500 people in a 20 m street gathered there and took longer than the outer
+/// wall's walk (issue 30). A lone walker on its planned leg cuts the corner on
+/// the shortest path as before.
+fn corner_lane(a: DVec2, c: DVec2, b: DVec2, x: DVec2, r: f64, walls: &Walls) -> Option<DVec2> {
+    let (u_in, u_out) = street_directions((c - a).try_normalize()?, (b - c).try_normalize()?, c, r, walls);
+    let turn = u_in.perp_dot(u_out);
+    if turn.abs() < 0.05 {
+        return None; // (less than 3°: no corner)
+    }
+    // the outer side of a left turn is the right (and the other way round)
+    let n_in = -u_in.perp() * turn.signum();
+    let n_out = -u_out.perp() * turn.signum();
+    let d = (x - c).dot(n_in);
+    if d <= r {
+        return None;
+    }
+    let bis = (n_in + n_out).try_normalize()?;
+    // as far out as a body fits with a body's width to spare (bisected to 1 %)
+    let fits = |off: f64| clear_path(walls, c, c + bis * (off + r), r);
+    let want = d;
+    if fits(want) {
+        return Some(c + bis * want);
+    }
+    let (mut lo, mut hi) = (0.0, want);
+    while hi - lo > 0.01 * want {
+        let mid = 0.5 * (lo + hi);
+        if fits(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo > r).then(|| c + bis * lo)
 }
 
 #[cfg(test)]
@@ -421,5 +515,36 @@ mod tests {
         let d = first(csm_directions(&a, &index, &Walls::default(), &m, &[DVec2::X, DVec2::X], &[1.34, 1.34], &[true, true]));
         assert_eq!(d[1].length(), 0.0);
         assert!((d[0].length() - 1.0).abs() < 1e-9);
+    }
+
+    /// A 20 m street turning left at the wall corner (40, 20) (RiMEA 15's shape).
+    fn street() -> Walls {
+        let (a, b, c, d, e, f) = (
+            DVec2::new(0.0, 20.0),
+            DVec2::new(40.0, 20.0),
+            DVec2::new(40.0, 40.0),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(60.0, 0.0),
+            DVec2::new(60.0, 40.0),
+        );
+        Walls::new(vec![(a, b), (b, c), (d, e), (e, f)], 2.0)
+    }
+
+    #[test]
+    fn round_a_corner_a_walker_keeps_its_distance_from_it() {
+        let walls = street();
+        let (start, corner, goal) = (DVec2::new(5.0, 19.0), DVec2::new(39.7, 19.7), DVec2::new(45.0, 35.0));
+        // 8.7 m outside the street's inner line: 8.7 m out along the bisector (1, -1)/√2
+        let x = DVec2::new(20.0, 11.0);
+        let p = corner_lane(start, corner, goal, x, 0.25, &walls).expect("a lane");
+        assert!((p - corner).length() - 8.7 < 1e-9 && (p - corner).length() > 8.69, "{p:?}");
+        assert!(((p - corner).normalize() - DVec2::new(1.0, -1.0).normalize()).length() < 1e-9);
+        // on the inner line (within a body of it) the walker rounds the corner itself
+        assert!(corner_lane(start, corner, goal, DVec2::new(20.0, 19.6), 0.25, &walls).is_none());
+        // 19 m out, the lane stops a body short of the outer corner's walls
+        let far = corner_lane(start, corner, goal, DVec2::new(20.0, 0.7), 0.25, &walls).expect("a lane");
+        assert!(far.x < 60.0 - 0.25 && far.y > 0.25 && (far - corner).length() < 19.0, "{far:?}");
+        // a straight path has no corner
+        assert!(corner_lane(start, DVec2::new(20.0, 19.0), DVec2::new(30.0, 19.0), x, 0.25, &walls).is_none());
     }
 }
