@@ -170,9 +170,8 @@ def test_a_switchs_effect_is_paired_by_seed():
     members: a seed-to-seed spread 50x the effect leaves the paired interval
     as SciPy's paired t-test gives it, and the other parameter's points are
     paired too (never across points)."""
-    from scipy import stats
-
     from floodcrowd.sweeps import paired_effects
+    from scipy import stats
 
     rng = np.random.default_rng(1)
     rows = []
