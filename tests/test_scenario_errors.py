@@ -187,3 +187,33 @@ def test_utf8_with_byte_order_mark_is_read(tmp_path):
 def test_shipped_scenarios_are_valid(scenarios_dir):
     for p in scenarios_dir.glob("*.toml"):
         floodcrowd.load_scenario(p)
+
+
+@pytest.mark.parametrize(
+    "desc,a,b,field,fault",
+    [
+        ("unknown CRS", 'crs = "EPSG:32633"', 'crs = "EPSG:999999"', "gis.crs", "pyproj knows none"),
+        ("CRS in degrees", 'crs = "EPSG:32633"', 'crs = "EPSG:4326"', "gis.crs", "not WGS 84"),
+        (
+            "open flood side on a closed face",
+            'east = { kind = "outflow" }',
+            'east = { kind = "outflow" }\nnorth = { kind = "outflow" }',
+            "swe.north.kind",
+            "y+",
+        ),
+    ],
+    ids=["unknown CRS", "CRS in degrees", "open flood side on a closed face"],
+)
+def test_bad_town_inputs_name_the_field(tmp_path, scenarios_dir, desc, a, b, field, fault):
+    """Issue 31: town inputs a new user gets wrong end `check` in one line naming the field (a pyproj traceback and
+    a silently run conflict before)."""
+    import shutil
+
+    shutil.copytree(scenarios_dir / "town", tmp_path / "town")
+    text = (scenarios_dir / "town.toml").read_text()
+    assert a in text
+    p = tmp_path / "town.toml"
+    p.write_text(text.replace(a, b, 1))
+    r = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "check", str(p)], capture_output=True, text=True)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "Traceback" not in r.stderr and field in r.stderr and fault in r.stderr, r.stderr

@@ -4,6 +4,7 @@ plain run with its seed."""
 
 import json
 import logging
+from pathlib import Path
 
 import distributed
 import floodcrowd
@@ -201,3 +202,18 @@ def test_a_switchs_effect_is_paired_by_seed():
     # the speed's effect (1.0 -> 1.4) is paired over seed and switch: exactly 0.4
     (v,) = [x for x in paired_effects(df, ["s", "v"], metrics=("evacuated_fraction",)) if x["key"] == "v"]
     assert abs(v["effect"] - 0.4) < 1e-9 and v["ci"][1] - v["ci"][0] < 1e-6
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parent.parent / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
+def test_shipped_sweeps_load_and_every_member_is_a_valid_scenario(path):
+    """Each sweep file in sweeps/ is valid and each of its members' overrides
+    gives a scenario that `floodcrowd check` accepts (nothing is run)."""
+    from floodcrowd.scenario import load_scenario
+    from floodcrowd.sweeps import base_scenario, load_sweep, members
+
+    spec, p = load_sweep(path)
+    scenario = base_scenario(spec, p)
+    ms = members(spec)
+    assert len(ms) >= 2
+    for m in {tuple(m.overrides[:-1]): m for m in ms}.values():  # one per point
+        load_scenario(scenario, overrides=m.overrides)

@@ -457,6 +457,12 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
         if len(done):
             m, lo, hi = _mean_ci(done[k].astype(float).to_numpy())
             rows.append((METRIC_LABELS[k], f"{m:.3g} (95% CI {lo:.3g} to {hi:.3g})"))
+    # a switch (a parameter with two values): its paired effect by seed on each outcome
+    from floodcrowd.sweeps import format_effects, paired_effects
+
+    effects = paired_effects(df, params)
+    for e, line in zip(effects, format_effects(effects)):
+        rows.append((f"effect of {e['key']} on {e['metric']}", line.split(": ", 1)[1].strip()))
     failed = df[df["status"] == "failed"]
     fail_rows = "".join(f"<tr><td>{int(r['member'])}</td><td>{int(r['seed'])}</td><td>{html.escape(str(r['error']))}</td></tr>" for _, r in failed.iterrows())
     fails = f"<h2>Failed members</h2><table><tr><th>member</th><th>seed</th><th>error</th></tr>{fail_rows}</table>" if len(failed) else ""

@@ -729,6 +729,24 @@ class GisSpec(_Model):
         description="the [[agents]] keys every spawn area's group takes (body values, warning_time, premovement, known_zones, …; not spawn or count)",
     )
 
+    @field_validator("crs")
+    @classmethod
+    def _known_crs(cls, v):
+        """A CRS pyproj knows and measures in metres (an unknown one ended `check` in pyproj's traceback, issue 31)."""
+        if v is None:
+            return v
+        from pyproj import CRS
+        from pyproj.exceptions import CRSError
+
+        try:
+            crs = CRS.from_user_input(v)
+        except CRSError:
+            raise ValueError("a coordinate reference system pyproj knows, in metres (e.g. 'EPSG:32633'); pyproj knows none by this name") from None
+        unit = crs.axis_info[0].unit_name if crs.axis_info else ""
+        if crs.is_geographic or unit not in ("metre", "meter"):
+            raise ValueError(f"a projected CRS in metres (e.g. the UTM zone's EPSG code), not {crs.name} ({unit or 'no unit'})")
+        return v
+
 
 class NavigationSpec(_Model):
     """``[navigation]``: the walkable area (default: the domain's footprint minus the buildings)."""
@@ -1365,6 +1383,20 @@ def check_geometry(sc: Scenario, text: Optional[str] = None) -> None:
             ("emitters", "sinks", "inlets", "outlets"),
             'none with water.model = "swe": the shallow-water flood enters and leaves through the [swe] sides (inflow, level, outflow) and the rain',
         )
+        # an open side of the flood on a face the domain closes: the water would leave where people meet a wall
+        # (accepted and run without a word before, issue 31)
+        if sc.swe is not None:
+            for side, face in (("west", "x-"), ("east", "x+"), ("south", "y-"), ("north", "y+")):
+                kind = getattr(sc.swe, side).kind
+                if kind != "wall" and face in sc.domain.closed:
+                    raise _err(
+                        src,
+                        f"swe.{side}.kind",
+                        kind,
+                        f"'wall' on the face {face} that domain.closed lists, or take {face!r} out of domain.closed "
+                        f"(an open side of the flood is an open face of the domain)",
+                        _line_of(text, ("swe", side)),
+                    )
     lo, hi = np.array(sc.domain.min), np.array(sc.domain.max)
     for i, b in enumerate(sc.buildings):
         from floodcrowd._geometry import ring_problem

@@ -503,7 +503,7 @@ def format_effects(effects: list[dict]) -> list[str]:
         sig = "" if not np.isfinite(lo) else ("  (the interval excludes 0)" if lo > 0 or hi < 0 else "")
         lines.append(
             f"  {e['key']} {a} -> {b}: {e['metric']} {e['mean_first']:.3g} -> {e['mean_second']:.3g}, "
-            f"effect {e['effect']:+.3g} [{lo:+.3g}, {hi:+.3g}] ({e['level']:.0%} CI, {e['pairs']} seeds){sig}"
+            f"effect {e['effect']:+.3g} [{lo:+.3g}, {hi:+.3g}] ({e['level']:.0%} CI over {e['pairs']} pairs){sig}"
         )
     return lines
 

@@ -451,11 +451,16 @@ impl World {
         let n = self.agents.len();
         // tactical layer (SPEC §S11.5): replan agents pushed off their legs
         if !self.meshes.is_empty() {
-            // at most once per target interval each, so that sidestepping in a crowd does not replan every step
+            // at most once per target interval each, so that sidestepping in a crowd does not replan every step;
+            // not while a hazard strategy steers (it took the agent off its leg on purpose: in the whirlpool
+            // 26 replans against 2, each a path back over the drain; the agent replans once it lets go)
             let (tol, every) = (self.agent_model.routing.replan_distance, self.agent_model.perception.target_interval);
             let now = self.time;
-            let off: Vec<usize> =
-                (0..n).filter(|&i| now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)).collect();
+            let off: Vec<usize> = (0..n)
+                .filter(|&i| {
+                    self.agents.reacting[i] == 0 && now - self.agents.last_offpath_plan[i] >= every && self.agents.off_path(i, tol)
+                })
+                .collect();
             for i in off {
                 self.replan(i);
                 self.agents.last_offpath_plan[i] = now;
