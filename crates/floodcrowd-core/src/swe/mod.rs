@@ -159,23 +159,56 @@ impl ShallowWater {
     }
 
     /// Depth [m] and velocity (u, v) [m/s] at (x, y) [m], bilinear between cell
-    /// centres (blocked and dry cells count as dry and still).
+    /// centres over the open cells only: a blocked corner (a building) is left
+    /// out and the other weights are renormalised, so a person beside a wall
+    /// senses the water beside it (issue 31: dropping the blocked corners
+    /// without renormalising, a person 0.3 m from a wall in uniform 1 m of water
+    /// on 5 m cells sensed 0.56 m). A dry open corner counts as dry (depth 0:
+    /// at the flood's edge the depth tapers), but carries no velocity: the
+    /// velocity is renormalised over the wet corners. With all four corners
+    /// blocked, the nearest open cell of the 4 × 4 around the point gives the
+    /// values; none open: dry and still.
     pub fn sample(&self, x: f64, y: f64) -> (f64, f64, f64) {
         let fx = ((x - self.origin[0]) / self.cell - 0.5).clamp(0.0, (self.nx - 1) as f64);
         let fy = ((y - self.origin[1]) / self.cell - 0.5).clamp(0.0, (self.ny - 1) as f64);
         let (i0, j0) = (fx.floor() as usize, fy.floor() as usize);
         let (i1, j1) = ((i0 + 1).min(self.nx - 1), (j0 + 1).min(self.ny - 1));
         let (tx, ty) = (fx - i0 as f64, fy - j0 as f64);
-        let mut out = (0.0, 0.0, 0.0);
+        let dry = self.params.dry_depth;
+        let (mut h, mut wh, mut u, mut v, mut wu) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for (i, j, w) in [(i0, j0, (1.0 - tx) * (1.0 - ty)), (i1, j0, tx * (1.0 - ty)), (i0, j1, (1.0 - tx) * ty), (i1, j1, tx * ty)] {
             let k = j * self.nx + i;
-            if !self.blocked[k] && self.h[k] > self.params.dry_depth {
-                out.0 += w * self.h[k];
-                out.1 += w * self.hu[k] / self.h[k];
-                out.2 += w * self.hv[k] / self.h[k];
+            if self.blocked[k] {
+                continue;
+            }
+            wh += w;
+            if self.h[k] > dry {
+                h += w * self.h[k];
+                u += w * self.hu[k] / self.h[k];
+                v += w * self.hv[k] / self.h[k];
+                wu += w;
             }
         }
-        out
+        if wh > 1e-12 {
+            let (u, v) = if wu > 1e-12 { (u / wu, v / wu) } else { (0.0, 0.0) };
+            return (h / wh, u, v);
+        }
+        // every corner blocked (the point lies in a building's cells): the nearest open cell
+        let (cx, cy) = (fx + 0.5, fy + 0.5); // the point in cell units
+        let mut best: Option<(f64, usize)> = None;
+        for j in j0.saturating_sub(1)..(j0 + 3).min(self.ny) {
+            for i in i0.saturating_sub(1)..(i0 + 3).min(self.nx) {
+                let k = j * self.nx + i;
+                let d2 = (i as f64 + 0.5 - cx).powi(2) + (j as f64 + 0.5 - cy).powi(2);
+                if !self.blocked[k] && best.is_none_or(|(b, _)| d2 < b) {
+                    best = Some((d2, k));
+                }
+            }
+        }
+        match best {
+            Some((_, k)) if self.h[k] > dry => (self.h[k], self.hu[k] / self.h[k], self.hv[k] / self.h[k]),
+            _ => (0.0, 0.0, 0.0),
+        }
     }
 
     /// The unit discharge [m²/s] of each inflow side (west, east, south,
@@ -389,5 +422,39 @@ mod tests {
         let a = same_bits_as_the_full_sweep(a, 4.0);
         let wet_cols = (0..nx).filter(|&i| (0..ny).any(|j| a.h[j * nx + i] > 0.0)).count();
         assert!(wet_cols > 20 && wet_cols < nx - 10, "the test has dry columns to skip: {wet_cols} wet of {nx}");
+    }
+
+    /// Issue 31: in uniform water 1 m deep at 1 m/s, a person beside a
+    /// building senses 1 m at 1 m/s at every distance from its wall, on 5 m
+    /// cells whose centres lie on either side of the wall.
+    #[test]
+    fn beside_a_building_the_sensed_water_is_the_water_there() {
+        let (nx, ny, cell) = (20, 20, 5.0);
+        let mut a = ShallowWater::new(SweParams::default(), nx, ny, cell, [0.0, 0.0], vec![0.0; nx * ny]).unwrap();
+        for k in 0..nx * ny {
+            let (i, j) = (k % nx, k / nx);
+            // a building over cells i in 8..12, j in 8..12: its west wall at x = 40 m
+            if (8..12).contains(&i) && (8..12).contains(&j) {
+                a.blocked[k] = true;
+            } else {
+                a.h[k] = 1.0;
+                a.hu[k] = 1.0;
+            }
+        }
+        for gap in [0.3, 0.5, 1.0, 2.0] {
+            for y in [41.0, 47.5, 52.5, 58.0] {
+                let (h, u, v) = a.sample(40.0 - gap, y);
+                assert!((h - 1.0).abs() < 0.05 && (u - 1.0).abs() < 0.05 && v.abs() < 1e-9, "{gap} m from the wall at y = {y}: {h} m, ({u}, {v}) m/s");
+            }
+        }
+        // 3.5 m into the building's cells (all four corners blocked): the nearest open cell's water;
+        // at its middle, more than a cell from any open one: dry and still
+        assert_eq!(a.sample(43.5, 47.5), (1.0, 1.0, 0.0));
+        assert_eq!(a.sample(50.0, 50.0), (0.0, 0.0, 0.0));
+        // at a wet/dry edge the depth tapers and the velocity is the wet cells'
+        a.h[0] = 0.0;
+        a.hu[0] = 0.0;
+        let (h, u, _) = a.sample(5.0, 2.5);
+        assert!((h - 0.5).abs() < 1e-9 && (u - 1.0).abs() < 1e-9, "{h} {u}");
     }
 }
