@@ -122,3 +122,31 @@ def test_check_rejects_an_outlet_against_a_closed_face(scenarios_dir, tmp_path):
     assert main(["check", str(bad)]) == 2
     # the shipped river (x+ open) passes
     load_scenario(scenarios_dir / "river.toml").check_world()
+
+
+def test_a_dfsph_run_says_when_its_solves_stopped_at_the_cap(tmp_path, capsys):
+    """Issue 31: summary.json's `solver` counts the steps whose solve stopped at
+    water.max_iterations above its tolerance, and the summary line says so. A
+    falling column with 2 iterations allowed cannot reach 0.1 % compression;
+    with the default cap it does."""
+    from conftest import small_box
+    from floodcrowd.cli import _print_summary
+    from floodcrowd.runs import run_to_dir
+
+    s, full = {}, {}
+    for cap in (2, 100):
+        d = small_box(solver="dfsph", max_iterations=cap, min_iterations=1)
+        d["water"].pop("stiffness")
+        full[cap] = run_to_dir(Simulation(load_scenario(d)), tmp_path / f"cap{cap}", progress=False)
+        s[cap] = full[cap]["solver"]
+    low, ok = s[2], s[100]
+    assert low["density_iterations_max"] == 2 and low["capped_steps"] > 0 and 0 < low["capped_steps_share"] <= 1
+    assert low["density_error_max"] > 1e-3
+    assert ok["capped_steps"] == 0 and ok["density_iterations_max"] < 100
+    assert ok["density_iterations_mean"] <= ok["density_iterations_max"] and ok["density_error_max"] <= 1e-3 * 1.01
+    capsys.readouterr()
+    _print_summary(full[2])
+    out = capsys.readouterr().out
+    assert "stopped at water.max_iterations" in out and "SUSPECT" in out, out
+    _print_summary(full[100])
+    assert "every solve converged" in capsys.readouterr().out

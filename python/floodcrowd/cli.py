@@ -85,6 +85,19 @@ def _print_summary(s: dict) -> None:
         from floodcrowd.quality import describe
 
         print(describe(s["water_quality"]))
+    if s.get("solver"):
+        v = s["solver"]
+        capped = (
+            f"; {v['capped_steps']} steps ({100 * v['capped_steps_share']:.1f} %) stopped at water.max_iterations above the tolerance"
+            " -> SUSPECT (raise water.max_iterations or lower the time step)"
+            if v["capped_steps"]
+            else "; every solve converged"
+        )
+        print(
+            f"DFSPH: {v['density_iterations_mean']:.1f} density / {v['divergence_iterations_mean']:.1f} divergence iterations a step "
+            f"(at most {v['density_iterations_max']} / {v['divergence_iterations_max']}), worst density error "
+            f"{100 * v['density_error_max']:.3f} %{capped}"
+        )
     a = s.get("agents") or {}
     if a:
         states = ", ".join(f"{n} {k}" for k, n in a["by_state"].items() if n)

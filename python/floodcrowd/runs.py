@@ -414,12 +414,11 @@ class RunRecorder:
             summary["water_quality"] = self.audit.summary()
         if self.sim.spin_up_info:
             summary["spin_up"] = self.sim.spin_up_info
-        stats = w.solver_stats()
-        if stats["solves"]:
-            summary["dfsph_mean_iterations"] = {
-                "divergence": stats["divergence_iterations_total"] / stats["solves"],
-                "density": stats["density_iterations_total"] / stats["solves"],
-            }
+        solver = solver_summary(w.solver_stats())
+        if solver is not None:
+            summary["solver"] = solver
+            if "water_quality" in summary:  # the audit says when the solver did not converge
+                summary["water_quality"]["dfsph_capped_steps_share"] = solver["capped_steps_share"]
         if error:
             summary["error"] = error
         _write_json(self.dir / "summary.json", summary)
@@ -433,6 +432,27 @@ class RunRecorder:
         )
         _write_json(self.dir / "metadata.json", self.meta)
         return summary
+
+
+def solver_summary(stats: dict) -> Optional[dict]:
+    """The DFSPH solves over the run (issue 31), or None without any: mean and
+    largest iterations, the share of steps whose divergence or density solve
+    stopped at ``water.max_iterations`` with its error above the tolerance
+    (``capped_steps_share``), and the largest mean compression a density solve
+    ended with (``density_error_max``, relative to ρ0)."""
+    n = stats["solves"]
+    if not n:
+        return None
+    return {
+        "solves": n,
+        "divergence_iterations_mean": stats["divergence_iterations_total"] / n,
+        "density_iterations_mean": stats["density_iterations_total"] / n,
+        "divergence_iterations_max": stats["divergence_iterations_max"],
+        "density_iterations_max": stats["density_iterations_max"],
+        "capped_steps": stats["capped_steps"],
+        "capped_steps_share": stats["capped_steps"] / n,
+        "density_error_max": float(stats["density_error_max"]),
+    }
 
 
 def run_to_dir(sim: Simulation, run_dir: Path, progress: bool = True, until: Optional[float] = None) -> dict:

@@ -500,7 +500,10 @@ impl PyWorld {
     }
 
     /// DFSPH solver statistics: iterations of the last step (divergence,
-    /// density), their totals over the run and the number of solves.
+    /// density), their totals and maxima over the run, the number of solves
+    /// (steps), the solves and steps that stopped at the iteration cap with
+    /// the error above the tolerance, and the largest mean compression a
+    /// density solve ended with [-].
     fn solver_stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.inner.dfsph;
         let d = PyDict::new(py);
@@ -509,6 +512,12 @@ impl PyWorld {
         d.set_item("divergence_iterations_total", s.totals.0)?;
         d.set_item("density_iterations_total", s.totals.1)?;
         d.set_item("solves", s.totals.2)?;
+        d.set_item("divergence_iterations_max", s.record.max_iterations.0)?;
+        d.set_item("density_iterations_max", s.record.max_iterations.1)?;
+        d.set_item("divergence_capped", s.record.capped.0)?;
+        d.set_item("density_capped", s.record.capped.1)?;
+        d.set_item("capped_steps", s.record.capped_steps)?;
+        d.set_item("density_error_max", s.record.density_error_max)?;
         Ok(d)
     }
 

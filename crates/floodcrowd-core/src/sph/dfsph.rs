@@ -96,8 +96,25 @@ pub struct Dfsph {
     pub residuals: (f32, f32),
     /// Iterations summed over the run (divergence, density) and the solves counted.
     pub totals: (u64, u64, u64),
+    /// What the solves did over the run (issue 31: the cap was reached silently).
+    pub record: SolveRecord,
     /// The step of the last divergence solve [s] (its κ scales as 1 / dt).
     last_div_dt: f32,
+    /// Did this step's divergence solve stop at the cap above its tolerance?
+    div_capped_now: bool,
+}
+
+/// What the DFSPH solves did over a run (issue 31), for the run's summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SolveRecord {
+    /// Most iterations one solve took (divergence, density).
+    pub max_iterations: (u32, u32),
+    /// Solves that stopped at `max_iterations` with their error still above the tolerance (divergence, density).
+    pub capped: (u64, u64),
+    /// Steps with either solve so stopped.
+    pub capped_steps: u64,
+    /// Largest mean compression a density solve ended with [-] (relative to ρ0).
+    pub density_error_max: f32,
 }
 
 /// What of [`Dfsph`] outlives a step (the rest is scratch), for a checkpoint.
@@ -106,13 +123,20 @@ pub struct DfsphState {
     iterations: (u32, u32),
     residuals: (f32, f32),
     totals: (u64, u64, u64),
+    record: SolveRecord,
     last_div_dt: f32,
 }
 
 impl Dfsph {
     /// The state that outlives a step.
     pub fn state(&self) -> DfsphState {
-        DfsphState { iterations: self.iterations, residuals: self.residuals, totals: self.totals, last_div_dt: self.last_div_dt }
+        DfsphState {
+            iterations: self.iterations,
+            residuals: self.residuals,
+            totals: self.totals,
+            record: self.record,
+            last_div_dt: self.last_div_dt,
+        }
     }
 
     /// Restore what [`Dfsph::state`] returned.
@@ -120,6 +144,7 @@ impl Dfsph {
         self.iterations = s.iterations;
         self.residuals = s.residuals;
         self.totals = s.totals;
+        self.record = s.record;
         self.last_div_dt = s.last_div_dt;
     }
     /// Coefficient of the force limit of the step, `dt ≤ FORCE_DT √(h / max|a|)`
@@ -342,6 +367,9 @@ impl Dfsph {
         self.iterations.0 = r.0;
         self.residuals.0 = r.1;
         self.totals.0 += r.0 as u64;
+        self.record.max_iterations.0 = self.record.max_iterations.0.max(r.0);
+        self.div_capped_now = r.0 >= params.max_iterations && r.1 > params.divergence_tolerance;
+        self.record.capped.0 += self.div_capped_now as u64;
     }
 
     /// Constant-density solver (Alg. 3): correct the predicted velocities so that
@@ -352,6 +380,13 @@ impl Dfsph {
         self.residuals.1 = r.1;
         self.totals.1 += r.0 as u64;
         self.totals.2 += 1;
+        let capped = r.0 >= params.max_iterations && r.1 > params.density_tolerance;
+        let rec = &mut self.record;
+        rec.max_iterations.1 = rec.max_iterations.1.max(r.0);
+        rec.capped.1 += capped as u64;
+        rec.capped_steps += (capped || self.div_capped_now) as u64;
+        rec.density_error_max = rec.density_error_max.max(r.1);
+        self.div_capped_now = false;
     }
 
     /// Pressures [Pa]: the pressure whose gradient made this step's velocity

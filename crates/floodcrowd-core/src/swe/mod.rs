@@ -444,7 +444,10 @@ mod tests {
         for gap in [0.3, 0.5, 1.0, 2.0] {
             for y in [41.0, 47.5, 52.5, 58.0] {
                 let (h, u, v) = a.sample(40.0 - gap, y);
-                assert!((h - 1.0).abs() < 0.05 && (u - 1.0).abs() < 0.05 && v.abs() < 1e-9, "{gap} m from the wall at y = {y}: {h} m, ({u}, {v}) m/s");
+                assert!(
+                    (h - 1.0).abs() < 0.05 && (u - 1.0).abs() < 0.05 && v.abs() < 1e-9,
+                    "{gap} m from the wall at y = {y}: {h} m, ({u}, {v}) m/s"
+                );
             }
         }
         // 3.5 m into the building's cells (all four corners blocked): the nearest open cell's water;
