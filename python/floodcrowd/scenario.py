@@ -741,10 +741,10 @@ class GisSpec(_Model):
         try:
             crs = CRS.from_user_input(v)
         except CRSError:
-            raise ValueError("a coordinate reference system pyproj knows, in metres (e.g. 'EPSG:32633'); pyproj knows none by this name") from None
+            raise ValueError("a metric CRS that pyproj knows (e.g. 'EPSG:32633'); pyproj knows none by this name") from None
         unit = crs.axis_info[0].unit_name if crs.axis_info else ""
         if crs.is_geographic or unit not in ("metre", "meter"):
-            raise ValueError(f"a projected CRS in metres (e.g. the UTM zone's EPSG code), not {crs.name} ({unit or 'no unit'})")
+            raise ValueError(f"a metric CRS, projected in metres (e.g. the UTM zone's EPSG code), not {crs.name} ({unit or 'no unit'})")
         return v
 
 

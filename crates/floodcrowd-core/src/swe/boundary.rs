@@ -38,7 +38,10 @@ impl Hydrograph {
 pub enum SideBc {
     /// A reflecting wall.
     Wall,
-    /// Free outflow: zero gradient of depth and velocity.
+    /// Free outflow: on a bed sloping down towards the side, subcritical
+    /// water leaves at the normal depth of its discharge (Manning, the slope
+    /// of the edge cells' beds), else by zero gradient of depth and velocity
+    /// ([`outflow_ghost`]).
     Outflow,
     /// Inflow discharge [m³/s] over time, spread evenly over the side's open cells.
     Inflow {
@@ -91,6 +94,38 @@ pub fn ghost(bc: &SideBc, h: f64, z: f64, un: f64, ut: f64, t: f64, g: f64) -> (
         // inflow faces take their flux from `inflow_flux`; as a ghost, still water
         SideBc::Inflow { .. } => (h, z, 0.0, ut),
     }
+}
+
+/// The ghost state beyond a free-outflow face from the inside face state
+/// `(h, z, un, ut)` (`un` out of the domain), the bed slope `slope` [-] down
+/// towards the side and Manning's `n` [s/m^(1/3)] (issue 31). Water leaving
+/// subcritically on a slope leaves at the normal depth of its unit discharge
+/// `q = h un`, `h_n = (q n / √S)^{3/5}`, with the velocity from the
+/// outgoing Riemann invariant `un + 2c` (Toro 2001 §9.2.2): a channel fed at
+/// its normal discharge keeps its normal depth to the last cell. (By zero
+/// gradient alone, the edge cell of a channel on a 0.003 slope dammed the
+/// water 1.6-1.8 m deep where the normal depth is 1 m: one characteristic
+/// enters a subcritical outflow, and something must be given on it. Keeping
+/// the surface's slope in the edge cell instead, by extrapolating η beyond
+/// it, drained that cell to a supercritical 0.44-0.62 m on slopes of 0.003
+/// and 0.01.) On a
+/// flat or reverse bed, without friction, for water entering, or leaving
+/// supercritically: zero gradient, as before.
+pub fn outflow_ghost(h: f64, z: f64, un: f64, ut: f64, slope: f64, n: f64, g: f64) -> (f64, f64, f64, f64) {
+    if slope <= 0.0 || n <= 0.0 || un <= 0.0 || h <= 0.0 {
+        return (h, z, un, ut);
+    }
+    let q = h * un;
+    let hn = (q * n / slope.sqrt()).powf(0.6);
+    let cn = (g * hn).sqrt();
+    // a steep channel (its normal flow supercritical) is driven from upstream alone
+    // (decided by the normal flow, not the edge cell's state: near the critical
+    // slope a transient at the edge went supercritical and stayed so)
+    if q / hn >= cn {
+        return (h, z, un, ut);
+    }
+    let ug = un + 2.0 * (g * h).sqrt() - 2.0 * cn;
+    (hn, z, ug.max(0.0), ut)
 }
 
 /// The flux through an inflow face, in the face frame (`dir` = +1: the flow

@@ -205,6 +205,37 @@ impl ShallowWater {
         }
     }
 
+    /// The ghost state beyond a boundary face of the side `(bc, value)`
+    /// (`value`: a free outflow's bed slope down towards the side, [`Self::side_value`])
+    /// from the inside face state `s` with `un` its velocity out of the domain.
+    #[inline]
+    fn ghost(&self, (bc, value): (&SideBc, f64), s: Side, un: f64, t: f64) -> (f64, f64, f64, f64) {
+        let g = self.params.gravity;
+        match bc {
+            SideBc::Outflow => boundary::outflow_ghost(s.h, s.z, un, s.ut, value, self.params.manning, g),
+            _ => boundary::ghost(bc, s.h, s.z, un, s.ut, t, g),
+        }
+    }
+
+    /// The value a boundary face of a side carries: an inflow's unit discharge
+    /// `q` [m²/s]; a free outflow's bed slope down towards the side [-] at the
+    /// edge cell `k` (`step`: the index offset to the cell inside it), from the
+    /// two cells' beds (0 with the inner one blocked or uphill of it).
+    #[inline]
+    fn side_value(&self, bc: &SideBc, q: f64, k: usize, step: isize) -> f64 {
+        match bc {
+            SideBc::Outflow => {
+                let inner = (k as isize + step) as usize;
+                if inner >= self.bed.len() || self.blocked[inner] {
+                    0.0
+                } else {
+                    ((self.bed[inner] - self.bed[k]) / self.cell).max(0.0)
+                }
+            }
+            _ => q,
+        }
+    }
+
     /// The flux through a face between the states below/left (`a`) and
     /// above/right (`b`) of it (None: no water cell there; `lo`/`hi`: the side
     /// condition and inflow unit discharge when that is the domain's edge).
@@ -219,7 +250,7 @@ impl ShallowWater {
                 if let SideBc::Inflow { .. } = hi.0 {
                     return boundary::inflow_flux(hi.1, s.h, -1.0, g);
                 }
-                let (h, z, un, ut) = boundary::ghost(hi.0, s.h, s.z, s.un, s.ut, t, g);
+                let (h, z, un, ut) = self.ghost(hi, s, s.un, t);
                 face_flux(s, Side { h, z, un, ut }, g)
             }
             (None, Some(r)) => {
@@ -227,7 +258,7 @@ impl ShallowWater {
                 if let SideBc::Inflow { .. } = lo.0 {
                     return boundary::inflow_flux(lo.1, s.h, 1.0, g);
                 }
-                let (h, z, un, ut) = boundary::ghost(lo.0, s.h, s.z, -s.un, s.ut, t, g);
+                let (h, z, un, ut) = self.ghost(lo, s, -s.un, t);
                 face_flux(Side { h, z, un: -un, ut }, s, g)
             }
             (None, None) => NONE,
@@ -352,8 +383,10 @@ impl ShallowWater {
             let a = j > 0 && !blocked[(j - 1) * nx + i];
             let c = j < ny && !blocked[j * nx + i];
             if !(a && c) {
-                let lo = if j == 0 { (&self.boundaries.south, ctx.q[2]) } else { (&wall, 0.0) };
-                let hi = if j == ny { (&self.boundaries.north, ctx.q[3]) } else { (&wall, 0.0) };
+                let b = &self.boundaries;
+                let lo = if j == 0 { (&b.south, self.side_value(&b.south, ctx.q[2], i, nx as isize)) } else { (&wall, 0.0) };
+                let hi =
+                    if j == ny { (&b.north, self.side_value(&b.north, ctx.q[3], (ny - 1) * nx + i, -(nx as isize))) } else { (&wall, 0.0) };
                 let f = self.face(a.then(|| below.state(N, i)), c.then(|| here.state(S, i)), lo, hi, false, st.t);
                 out.set(i, f, a);
             }
@@ -444,8 +477,8 @@ impl ShallowWater {
                 let a = i > 0 && !blocked[j * nx + i - 1];
                 let c = i < nx && !blocked[j * nx + i];
                 if !(a && c) {
-                    let lo = if i == 0 { (&b.west, qw) } else { (&wall, 0.0) };
-                    let hi = if i == nx { (&b.east, qe) } else { (&wall, 0.0) };
+                    let lo = if i == 0 { (&b.west, self.side_value(&b.west, qw, j * nx, 1)) } else { (&wall, 0.0) };
+                    let hi = if i == nx { (&b.east, self.side_value(&b.east, qe, j * nx + nx - 1, -1)) } else { (&wall, 0.0) };
                     let f = self.face(a.then(|| here.state(E, i - 1)), c.then(|| here.state(W, i)), lo, hi, true, st.t);
                     xf.set(i, f, a);
                 }
