@@ -39,6 +39,13 @@ def test_validate_swe_writes_the_figures(tmp_path):
     for key in ("ritter_l1_rel", "stoker_l1_rel", "thacker_period_error", "lake_at_rest_max_speed"):
         assert key in fig
     assert fig["ritter_l1_rel"] < 0.005 and fig["stoker_l1_rel"] < 0.005
+    # issue 31: over the disturbed region the error is 2.4-3.5x the whole channel's (half of it never moves);
+    # the shock within two 0.125 m cells; Ritter's 1 mm front lags (1.97 m at 800 cells, converging: 3.50, 2.77)
+    assert fig["ritter_l1_rel_disturbed"] > 2 * fig["ritter_l1_rel"] and fig["ritter_l1_rel_disturbed"] < 0.01
+    assert fig["stoker_l1_rel_disturbed"] < 0.01 and fig["stoker_front_error_m"] < 0.25
+    fr = fig["ritter_front_error_m_per_grid"]
+    assert fr["800"] < fr["400"] < fr["200"] and fr["800"] < 2.5
+    assert fig["thacker_amplitude_error"] < 0.01
     assert (tmp_path / "swe_dam_breaks.png").stat().st_size > 10_000
 
 

@@ -157,10 +157,15 @@ def _validate_swe(args) -> int:
     for name, d in (("Ritter (dry bed)", v.ritter), ("Stoker (wet bed)", v.stoker)):
         errs = ", ".join(f"{n}: {100 * e:.2f} %" for n, e in zip(d.cells, d.l1_rel))
         print(f"  {name}: L1 depth error / mean depth at t = 4 s: {errs} cells; order {', '.join(f'{o:.2f}' for o in d.order)}")
+        dist = ", ".join(f"{n}: {100 * e:.2f} %" for n, e in zip(d.cells, d.l1_rel_disturbed))
+        fronts = ", ".join(f"{n}: {e:.3f} m" for n, e in zip(d.cells, d.front_error_m))
+        what = "front (1 mm deep)" if d is v.ritter else "shock"
+        print(f"    over the disturbed region only: {dist}; {what} position error {fronts}")
     th = v.thacker
     print(
         f"  Thacker's bowl ({th.cells} cells, 3 periods): period {th.period_measured:.4f} s against {th.period:.4f} s "
-        f"({100 * th.period_error:.3f} %), wet/dry front within {th.front_error_max * 1000:.1f} mm ({100 * th.front_error_rel:.2f} % of a)"
+        f"({100 * th.period_error:.3f} %), wet/dry front within {th.front_error_max * 1000:.1f} mm ({100 * th.front_error_rel:.2f} % of a), "
+        f"swing of the centre of mass in the last period {100 * th.amplitude_error:.2f} % off the exact one"
     )
     print(f"  lake at rest over bumps, islands and a building: largest speed {f['lake_at_rest_max_speed']:.2e} m/s after 20 s")
     print(f"plots: {', '.join(map(str, pngs))}")

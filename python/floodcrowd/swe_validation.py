@@ -9,7 +9,9 @@ analytic solutions, each independent of the solver:
 - a lake at rest over a bumpy bed with islands and a building.
 
 The 1D cases run the 2D solver on a channel three cells wide with walls along
-it. L1 errors are relative to the mean exact depth over the domain.
+it. L1 errors are relative to the mean exact depth over the domain, and
+(issue 31) over the disturbed region alone; the fronts' positions and
+Thacker's amplitude are scored too.
 """
 
 from __future__ import annotations
@@ -43,8 +45,9 @@ def ritter_depth(x: np.ndarray, x0: float, h0: float, t: float) -> np.ndarray:
     return np.where(xi <= -c0, h0, np.where(xi >= 2 * c0, 0.0, (2 * c0 - xi) ** 2 / (9 * G)))
 
 
-def stoker_depth(x: np.ndarray, x0: float, hl: float, hr: float, t: float) -> np.ndarray:
-    """Stoker's dam break on a wet bed (left rarefaction, right shock)."""
+def stoker_state(hl: float, hr: float) -> tuple[float, float, float]:
+    """Stoker's middle state of a dam break from ``hl`` over ``hr`` [m]: its depth [m], velocity [m/s] and the
+    shock's speed [m/s], from the rarefaction and shock relations by root finding."""
     from scipy.optimize import brentq
 
     cl = math.sqrt(G * hl)
@@ -57,8 +60,14 @@ def stoker_depth(x: np.ndarray, x0: float, hl: float, hr: float, t: float) -> np
 
     hm = brentq(mismatch, hr * (1 + 1e-12), hl)
     um = 2 * (cl - math.sqrt(G * hm))
+    return hm, um, hm * um / (hm - hr)
+
+
+def stoker_depth(x: np.ndarray, x0: float, hl: float, hr: float, t: float) -> np.ndarray:
+    """Stoker's dam break on a wet bed (left rarefaction, right shock)."""
+    cl = math.sqrt(G * hl)
+    hm, um, s = stoker_state(hl, hr)
     cm = math.sqrt(G * hm)
-    s = hm * um / (hm - hr)  # shock speed
     xi = (x - x0) / t
     return np.select(
         [xi <= -cl, xi <= um - cm, xi <= s],
@@ -71,16 +80,34 @@ def stoker_depth(x: np.ndarray, x0: float, hl: float, hr: float, t: float) -> np
 class DamBreak:
     name: str
     cells: list
-    l1_rel: list  # per grid
+    l1_rel: list  # per grid, relative to the mean exact depth over the whole channel
     order: list  # between consecutive grids
     x: list = field(repr=False)
     h: list = field(repr=False)
     exact: list = field(repr=False)
+    l1_rel_disturbed: list = field(default_factory=list)  # per grid, over the disturbed region only (issue 31)
+    front_error_m: list = field(default_factory=list)  # per grid: |numerical − exact| front (Ritter) or shock (Stoker) [m]
+
+
+def _front(x: np.ndarray, h: np.ndarray, level: float) -> float:
+    """The furthest x [m] where the depth ``h`` crosses ``level`` [m] going downstream (linear between cell centres)."""
+    above = np.nonzero(h >= level)[0]
+    k = int(above[-1]) if len(above) else 0
+    if k + 1 >= len(x):
+        return float(x[-1])
+    return float(x[k] + (x[k + 1] - x[k]) * (h[k] - level) / (h[k] - h[k + 1]))
 
 
 def _dam_break(name: str, hr: float, cells=(200, 400, 800), length: float = 100.0, t: float = 4.0) -> DamBreak:
+    """The dam break from 1 m over ``hr`` [m] at x = 50 m, at ``t`` [s]. Beside the L1 error over the whole channel
+    (half of which never moves), the L1 error over the disturbed region (from the rarefaction's head
+    x0 − c_l t to the front, Ritter, or the shock, Stoker; relative to the mean exact depth there) and the front's
+    position error: Ritter's front where the depth falls to 1 mm (the depth tends to 0 at its tip, so a level is
+    needed: 0.1 % of the depth behind the dam), against where the exact depth does, x0 + (2 c_l − 3 √(g · 1 mm)) t;
+    Stoker's shock where the depth crosses the middle of its two sides, against x0 + s t."""
     hl, x0 = 1.0, 50.0
-    errs, last = [], None
+    cl = math.sqrt(G * hl)
+    errs, dist, fronts, last = [], [], [], None
     for n in cells:
         dx = length / n
         x = (np.arange(n) + 0.5) * dx
@@ -89,10 +116,20 @@ def _dam_break(name: str, hr: float, cells=(200, 400, 800), length: float = 100.
         h = w.h[1]
         exact = ritter_depth(x, x0, hl, t) if hr == 0 else stoker_depth(x, x0, hl, hr, t)
         errs.append(float(np.mean(np.abs(h - exact)) / np.mean(exact)))
+        if hr == 0:
+            # the exact depth reaches 1 mm at ξ = 2 c_l − 3 √(g h) (1.2 m short of the tip at 4 s)
+            level = 1e-3
+            x_front = x0 + (2 * cl - 3 * math.sqrt(G * level)) * t
+        else:
+            hm, _, speed = stoker_state(hl, hr)
+            x_front, level = x0 + speed * t, 0.5 * (hm + hr)
+        region = (x >= x0 - cl * t) & (x <= (x0 + 2 * cl * t if hr == 0 else x_front))
+        dist.append(float(np.mean(np.abs(h[region] - exact[region])) / np.mean(exact[region])))
+        fronts.append(abs(_front(x, h, level) - x_front))
         last = (x, h, exact)
     order = [float(math.log(errs[k] / errs[k + 1], cells[k + 1] / cells[k])) for k in range(len(cells) - 1)]
     x, h, exact = last
-    return DamBreak(name, list(cells), errs, order, x.tolist(), h.tolist(), exact.tolist())
+    return DamBreak(name, list(cells), errs, order, x.tolist(), h.tolist(), exact.tolist(), dist, fronts)
 
 
 # ------------------------------------------------------------ Thacker
@@ -107,6 +144,7 @@ class Thacker:
     t: list = field(repr=False)
     xc: list = field(repr=False)
     xc_exact: list = field(repr=False)
+    amplitude_error: float = float("nan")  # |A/A_exact − 1| of the centre of mass's swing over the last period (issue 31)
 
 
 def thacker(cells: int = 800, a: float = 1.0, h0: float = 0.1, b: float = 0.1, periods: int = 3) -> Thacker:
@@ -146,7 +184,11 @@ def thacker(cells: int = 800, a: float = 1.0, h0: float = 0.1, b: float = 0.1, p
     tt = np.array(ts)
     up = [tt[i] - y[i] * (tt[i + 1] - tt[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] < 0 <= y[i + 1]]
     measured = float(np.mean(np.diff(up))) if len(up) >= 2 else float("nan")
-    return Thacker(cells, period, measured, abs(measured / period - 1), float(max(ferr)), float(max(ferr) / a), ts, xc, xce)
+    # the swing of the centre of mass over the last period against the exact one's (the scheme's damping)
+    last = tt >= tt[-1] - period - 1e-9
+    xa, xe = np.array(xc)[last], np.array(xce)[last]
+    amp = 0.5 * (xa.max() - xa.min()) / (0.5 * (xe.max() - xe.min()))
+    return Thacker(cells, period, measured, abs(measured / period - 1), float(max(ferr)), float(max(ferr) / a), ts, xc, xce, float(abs(amp - 1)))
 
 
 # ------------------------------------------------------------ lake at rest
@@ -189,6 +231,13 @@ class SweValidation:
             "ritter_order": self.ritter.order,
             "stoker_order": self.stoker.order,
             "thacker_front_error_rel": self.thacker.front_error_rel,
+            "thacker_amplitude_error": self.thacker.amplitude_error,
+            # issue 31: over the disturbed region only (the whole channel's L1 halves it: half never moves), and the fronts
+            "ritter_l1_rel_disturbed": self.ritter.l1_rel_disturbed[-1],
+            "stoker_l1_rel_disturbed": self.stoker.l1_rel_disturbed[-1],
+            "ritter_front_error_m": self.ritter.front_error_m[-1],
+            "stoker_front_error_m": self.stoker.front_error_m[-1],
+            "ritter_front_error_m_per_grid": dict(zip(map(str, self.ritter.cells), self.ritter.front_error_m)),
             "thacker_cells": self.thacker.cells,
         }
 
