@@ -2,7 +2,7 @@
 alone: evacuation curves N(t) per safe zone, shelter occupancy against
 capacity, losses of footing by cause, and each agent's time at or above each
 hazard class of FD2320 (Defra/EA 2006: HR ≥ 0.75 "danger for some", ≥ 1.25
-"danger for most", ≥ 2.0 "danger for all").
+"danger for most", > 2.0 "danger for all", as the core classes it).
 
 An agent's zone is the safe zone its "safe" event lies in (the run's
 resolved scenario holds the polygons); a loss of footing's cause is the
@@ -19,8 +19,9 @@ import pandas as pd
 
 from floodcrowd._floodcrowd import points_in_ring
 
-#: FD2320 hazard classes: (label, lower bound of HR)
-HR_CLASSES = (("danger for some", 0.75), ("danger for most", 1.25), ("danger for all", 2.0))
+#: FD2320 hazard classes: (label, lower bound of HR, whether the bound itself belongs to the class), as the core's
+#: `hazard_class` has them (`agents/stability/fd2320.rs`): 0.75 ≤ HR, 1.25 ≤ HR, HR > 2.0 (2.0 is still "most")
+HR_CLASSES = (("danger for some", 0.75, True), ("danger for most", 1.25, True), ("danger for all", 2.0, False))
 
 
 @dataclass
@@ -43,7 +44,7 @@ class PlannerOutputs:
         out = {f"safe_in_{z['name']}": len(z["arrivals"]) for z in self.zones}
         for name, n in self.losses_by_cause.items():
             out[f"lost_footing_{name}"] = n
-        for label, _ in HR_CLASSES:
+        for label, _, _ in HR_CLASSES:
             col = self.time_in_class[label]
             key = label.replace(" ", "_")
             out[f"agents_{key}"] = int((col > 0).sum())
@@ -82,6 +83,7 @@ def planner_outputs(run) -> Optional[PlannerOutputs]:
     dt = 1.0 / float(run.scenario["run"]["output_rate"])
     hz = traj[["id", "hazard"]]
     tic = pd.DataFrame(index=pd.Index(ids, name="agent"))
-    for label, lo in HR_CLASSES:
-        tic[label] = (hz[hz["hazard"] >= lo].groupby("id").size() * dt).reindex(ids, fill_value=0.0).astype(float)
+    for label, lo, closed in HR_CLASSES:
+        inside = hz["hazard"] >= lo if closed else hz["hazard"] > lo
+        tic[label] = (hz[inside].groupby("id").size() * dt).reindex(ids, fill_value=0.0).astype(float)
     return PlannerOutputs(zones, {k: int(v) for k, v in losses.items()}, tic, len(ids), duration)

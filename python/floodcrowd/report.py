@@ -206,12 +206,12 @@ def _planner_figures(run: Run, out: Path, plt) -> list[tuple[str, Path]]:
     axs[0].set_title(f"Losses of footing by cause ({sum(causes.values())} of {p.agents})")
     top = max(float(p.time_in_class.to_numpy().max()) if len(p.time_in_class) else 0.0, 1e-9)
     bins = np.linspace(0.0, top, 16)
-    data = [p.time_in_class[label].to_numpy() for label, _ in HR_CLASSES]
+    data = [p.time_in_class[label].to_numpy() for label, _, _ in HR_CLASSES]
     axs[1].hist(
         [t[t > 0] for t in data],
         bins=bins,
         color=["#fdae61", "#f46d43", "#a50026"],
-        label=[f"HR ≥ {lo} ({label}): {int((t > 0).sum())} agents" for (label, lo), t in zip(HR_CLASSES, data)],
+        label=[f"HR {'≥' if closed else '>'} {lo} ({label}): {int((t > 0).sum())} agents" for (label, lo, closed), t in zip(HR_CLASSES, data)],
     )
     axs[1].set_xlabel("time at or above the class [s]")
     axs[1].set_ylabel("agents")

@@ -81,21 +81,13 @@ pub fn walking_speed(v_dry: f64, age: f64, d: f64, v: f64) -> f64 {
     at(d)
 }
 
-/// The older law `v = 0.53 M^−0.19` (Ishigaki et al. 2009 via Postacchini 2018).
-pub fn ishigaki_speed(d: f64, v: f64) -> f64 {
-    0.53 * specific_force(d, v).powf(-0.19)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn reproduces_the_reference_values() {
-        // REFERENCES §2.2: 1.11 m/s at 0.2 m, 0.86 at 0.4 m, 0.73 at 0.6 m in still water
-        for (d, want) in [(0.2, 1.11), (0.4, 0.86), (0.6, 0.73)] {
-            assert!((ishigaki_speed(d, 0.0) - want).abs() < 0.006, "{d}: {}", ishigaki_speed(d, 0.0));
-        }
+    fn the_specific_force_is_momentum_plus_pressure_per_unit_width() {
+        // M = u² d / g + d² / 2 (per unit width and weight): 0.5 m at 2 m/s
         assert!((specific_force(0.5, 2.0) - (4.0 * 0.5 / 9.81 + 0.125)).abs() < 1e-12);
     }
 

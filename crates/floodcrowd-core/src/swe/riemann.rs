@@ -216,9 +216,22 @@ mod tests {
     }
 
     #[test]
-    fn ritter_front_speed_into_a_dry_bed() {
-        // a dry right side: the right wave speed is u + 2c, mass flows right
-        let f = face_flux4([1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], 9.81);
-        assert!(f[0] > 0.0 && f[1] > 0.0);
+    fn next_to_a_dry_bed_the_front_runs_at_u_plus_2c() {
+        // still water h against a dry bed: HLL with the left wave at -c and the
+        // dry front at u + 2c = 2c (Toro 2001 §10.6) passes the mass flux
+        // (s_R q_L - s_L q_R + s_L s_R (h_R - h_L)) / (s_R - s_L) = 2 c h / 3
+        // (with the front at u + c it would be c h / 2), and the same water
+        // moving at u > 0 fronts at u + 2c
+        let g = 9.81;
+        for h in [0.1f64, 1.0, 2.5] {
+            let c = (g * h).sqrt();
+            let f = face_flux4([h, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], g);
+            assert!((f[0] - 2.0 * c * h / 3.0).abs() < 1e-12 * c * h, "{h}: {}", f[0]);
+            let u = 0.5 * c;
+            let (sl, sr) = (u - c, u + 2.0 * c);
+            let want = (sr * h * u + sl * sr * (0.0 - h)) / (sr - sl);
+            let f = face_flux4([h, 0.0, u, 0.0], [0.0, 0.0, 0.0, 0.0], g);
+            assert!((f[0] - want).abs() < 1e-12 * c * h, "{h}: {} against {want}", f[0]);
+        }
     }
 }
