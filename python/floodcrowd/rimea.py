@@ -996,6 +996,7 @@ def plot(summary: dict, path: Path) -> Path:
     lines = [f"RiMEA 3.0: {summary['rimea_pass']} of {summary['rimea_total']} applicable tests pass"]
     for t in summary["tests"]:
         mark = "n/a " if t["passed"] is None else ("pass" if t["passed"] else "FAIL")
-        lines.append(f"{mark}  {t['key']:>11}  {t['verdict'][:60]}")
+        v = t["verdict"] if len(t["verdict"]) <= 46 else t["verdict"][:45] + "…"  # (the panel's width; rimea.json has it whole)
+        lines.append(f"{mark}  {t['key']:>11}  {v}")
     c.text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=7)
     return save_figure(fig, path, dpi=110)
