@@ -294,7 +294,9 @@ def _check_series(name: str, series: Series, nonnegative_unit: Optional[str]) ->
 
 class SideSpec(_Model):
     """``[swe.west]``, ``[swe.east]``, ``[swe.south]``, ``[swe.north]``: one side
-    of the shallow-water grid: ``wall`` (reflecting), ``outflow`` (free),
+    of the shallow-water grid: ``wall`` (reflecting), ``outflow`` (free: subcritical
+    water on a bed sloping down to the side leaves at the normal depth of its
+    discharge, Manning with the edge cells' slope; else zero gradient),
     ``inflow`` (``discharge`` [[t [s], Q [m³/s]], …] spread over the side's open
     cells) or ``level`` (``level`` [[t [s], surface [m]], …])."""
 
