@@ -46,6 +46,8 @@ def test_validate_swe_writes_the_figures(tmp_path):
     fr = fig["ritter_front_error_m_per_grid"]
     assert fr["800"] < fr["400"] < fr["200"] and fr["800"] < 2.5
     assert fig["thacker_amplitude_error"] < 0.01
+    # the steady flow over a bump (issue 31's bound 1e-3; 4.0e-5 measured at 250 cells)
+    assert fig["bump_sub_l1_rel"] < 1e-3 and fig["bump_sub_discharge_error"] < 0.05
     assert (tmp_path / "swe_dam_breaks.png").stat().st_size > 10_000
 
 

@@ -168,6 +168,11 @@ def _validate_swe(args) -> int:
         f"swing of the centre of mass in the last period {100 * th.amplitude_error:.2f} % off the exact one"
     )
     print(f"  lake at rest over bumps, islands and a building: largest speed {f['lake_at_rest_max_speed']:.2e} m/s after 20 s")
+    if v.bump is not None:
+        print(
+            f"  subcritical flow over a bump (SWASHES, {v.bump.cells} cells): L1 depth error {100 * v.bump.l1_rel:.4f} % of the mean depth, "
+            f"discharge within {v.bump.discharge_error:.4f} m²/s of 4.42"
+        )
     print(f"plots: {', '.join(map(str, pngs))}")
     return 0
 

@@ -6,7 +6,8 @@ analytic solutions, each independent of the solver:
   root finding from the shock and rarefaction relations);
 - Thacker (1981): planar-surface oscillation in a parabolic bowl (its period
   and the wet/dry fronts over 3 periods);
-- a lake at rest over a bumpy bed with islands and a building.
+- a lake at rest over a bumpy bed with islands and a building;
+- subcritical steady flow over a bump (Goutal & Maurel 1997, SWASHES).
 
 The 1D cases run the 2D solver on a channel three cells wide with walls along
 it. L1 errors are relative to the mean exact depth over the domain, and
@@ -191,6 +192,40 @@ def thacker(cells: int = 800, a: float = 1.0, h0: float = 0.1, b: float = 0.1, p
     return Thacker(cells, period, measured, abs(measured / period - 1), float(max(ferr)), float(max(ferr) / a), ts, xc, xce, float(abs(amp - 1)))
 
 
+# ------------------------------------------------------------ steady flow over a bump
+@dataclass
+class Bump:
+    cells: int
+    l1_rel: float  # mean |h − exact| over the mean exact depth
+    discharge_error: float  # largest |hu − q| [m²/s] at the end
+    x: list = field(repr=False)
+    h: list = field(repr=False)
+    exact: list = field(repr=False)
+
+
+def bump_subcritical(cells: int = 250, t_end: float = 200.0) -> Bump:
+    """Subcritical steady flow over a bump (Goutal & Maurel 1997; SWASHES §3.1.1, Delestre et al. 2013): a 25 m
+    channel, bed z = 0.2 − 0.05 (x − 10)² on 8 < x < 12 m, q = 4.42 m²/s in at the west, the surface held at 2 m
+    at the east, no friction. The exact depth conserves the discharge and the energy, h + q²/(2 g h²) + z =
+    2 + q²/(2 g 2²), on its subcritical root. Run from the lake at 2 m to ``t_end`` [s] (steady well before)."""
+    from scipy.optimize import brentq
+
+    length, q, h_out = 25.0, 4.42, 2.0
+    dx = length / cells
+    x = (np.arange(cells) + 0.5) * dx
+    z = np.where((x > 8) & (x < 12), 0.2 - 0.05 * (x - 10) ** 2, 0.0)
+    w, _ = _channel(cells, length, np.maximum(h_out - z, 0.0), bed=z)
+    w.set_state(np.tile(np.maximum(h_out - z, 0.0), (3, 1)), np.tile(np.full(cells, q), (3, 1)), None)
+    sides = {"west": {"kind": "inflow", "discharge": [[0.0, q * 3 * dx]]}, "east": {"kind": "level", "level": [[0.0, h_out]]}}
+    w.set_boundaries(json.dumps({**sides, "south": {"kind": "wall"}, "north": {"kind": "wall"}}))
+    w.advance_to(t_end)
+    h = w.h[1]
+    energy = h_out + q * q / (2 * G * h_out * h_out)
+    hc = (q * q / G) ** (1 / 3)
+    exact = np.array([brentq(lambda d, zz=zz: d + q * q / (2 * G * d * d) + zz - energy, hc, 10.0) for zz in z])
+    return Bump(cells, float(np.mean(np.abs(h - exact)) / np.mean(exact)), float(np.max(np.abs(w.hu[1] - q))), x.tolist(), h.tolist(), exact.tolist())
+
+
 # ------------------------------------------------------------ lake at rest
 def lake_at_rest(steps_time: float = 20.0) -> float:
     """Largest speed [m/s] after ``steps_time`` s of a lake at rest (surface
@@ -219,6 +254,7 @@ class SweValidation:
     stoker: DamBreak
     thacker: Thacker
     lake_at_rest_max_speed: float
+    bump: Optional[Bump] = None
 
     def figures(self) -> dict:
         return {
@@ -232,6 +268,8 @@ class SweValidation:
             "stoker_order": self.stoker.order,
             "thacker_front_error_rel": self.thacker.front_error_rel,
             "thacker_amplitude_error": self.thacker.amplitude_error,
+            "bump_sub_l1_rel": self.bump.l1_rel if self.bump else float("nan"),
+            "bump_sub_discharge_error": self.bump.discharge_error if self.bump else float("nan"),
             # issue 31: over the disturbed region only (the whole channel's L1 halves it: half never moves), and the fronts
             "ritter_l1_rel_disturbed": self.ritter.l1_rel_disturbed[-1],
             "stoker_l1_rel_disturbed": self.stoker.l1_rel_disturbed[-1],
@@ -274,7 +312,7 @@ class SweValidation:
 
 
 def validate_swe() -> SweValidation:
-    return SweValidation(_dam_break("ritter", 0.0), _dam_break("stoker", 0.1), thacker(), lake_at_rest())
+    return SweValidation(_dam_break("ritter", 0.0), _dam_break("stoker", 0.1), thacker(), lake_at_rest(), bump_subcritical())
 
 
 def as_json(v: SweValidation) -> str:
