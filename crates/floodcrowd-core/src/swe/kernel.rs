@@ -219,14 +219,16 @@ impl ShallowWater {
 
     /// The value a boundary face of a side carries: an inflow's unit discharge
     /// `q` [m²/s]; a free outflow's bed slope down towards the side [-] at the
-    /// edge cell `k` (`step`: the index offset to the cell inside it), from the
-    /// two cells' beds (0 with the inner one blocked or uphill of it).
+    /// edge cell `k` (`step`: the index offset to the cell inside it; `cells`:
+    /// the grid's cells along the side's normal), from the two cells' beds (0
+    /// with the inner one blocked or uphill of it, or no inner one).
     #[inline]
-    fn side_value(&self, bc: &SideBc, q: f64, k: usize, step: isize) -> f64 {
+    fn side_value(&self, bc: &SideBc, q: f64, k: usize, step: isize, cells: usize) -> f64 {
         match bc {
             SideBc::Outflow => {
+                // (a grid one cell along the side's normal has no cell inside the edge one)
                 let inner = (k as isize + step) as usize;
-                if inner >= self.bed.len() || self.blocked[inner] {
+                if cells < 2 || inner >= self.bed.len() || self.blocked[inner] {
                     0.0
                 } else {
                     ((self.bed[inner] - self.bed[k]) / self.cell).max(0.0)
@@ -384,9 +386,12 @@ impl ShallowWater {
             let c = j < ny && !blocked[j * nx + i];
             if !(a && c) {
                 let b = &self.boundaries;
-                let lo = if j == 0 { (&b.south, self.side_value(&b.south, ctx.q[2], i, nx as isize)) } else { (&wall, 0.0) };
-                let hi =
-                    if j == ny { (&b.north, self.side_value(&b.north, ctx.q[3], (ny - 1) * nx + i, -(nx as isize))) } else { (&wall, 0.0) };
+                let lo = if j == 0 { (&b.south, self.side_value(&b.south, ctx.q[2], i, nx as isize, ny)) } else { (&wall, 0.0) };
+                let hi = if j == ny {
+                    (&b.north, self.side_value(&b.north, ctx.q[3], (ny - 1) * nx + i, -(nx as isize), ny))
+                } else {
+                    (&wall, 0.0)
+                };
                 let f = self.face(a.then(|| below.state(N, i)), c.then(|| here.state(S, i)), lo, hi, false, st.t);
                 out.set(i, f, a);
             }
@@ -477,8 +482,8 @@ impl ShallowWater {
                 let a = i > 0 && !blocked[j * nx + i - 1];
                 let c = i < nx && !blocked[j * nx + i];
                 if !(a && c) {
-                    let lo = if i == 0 { (&b.west, self.side_value(&b.west, qw, j * nx, 1)) } else { (&wall, 0.0) };
-                    let hi = if i == nx { (&b.east, self.side_value(&b.east, qe, j * nx + nx - 1, -1)) } else { (&wall, 0.0) };
+                    let lo = if i == 0 { (&b.west, self.side_value(&b.west, qw, j * nx, 1, nx)) } else { (&wall, 0.0) };
+                    let hi = if i == nx { (&b.east, self.side_value(&b.east, qe, j * nx + nx - 1, -1, nx)) } else { (&wall, 0.0) };
                     let f = self.face(a.then(|| here.state(E, i - 1)), c.then(|| here.state(W, i)), lo, hi, true, st.t);
                     xf.set(i, f, a);
                 }
