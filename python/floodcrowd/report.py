@@ -350,24 +350,6 @@ METRIC_LABELS = {
 }
 
 
-def _mean_ci(v: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
-    """(mean, low, high): the Student-t confidence interval of the mean of ``v`` (NaNs dropped)."""
-    v = v[np.isfinite(v)]
-    if len(v) == 0:
-        return (np.nan, np.nan, np.nan)
-    m = float(np.mean(v))
-    if len(v) < 2:
-        return (m, m, m)
-    try:
-        from scipy.stats import t
-
-        q = float(t.ppf(0.5 + level / 2, len(v) - 1))
-    except ImportError:  # scipy is optional: the normal quantile
-        q = 1.959964
-    half = q * float(np.std(v, ddof=1)) / np.sqrt(len(v))
-    return (m, m - half, m + half)
-
-
 def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
     """``floodcrowd report STUDY_DIR``: outcome distributions over the members
     and, for each varied parameter, its sensitivity plots (evacuated fraction,
@@ -378,6 +360,7 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
     import pandas as pd
 
     from floodcrowd.sweeps import METRICS
+    from floodcrowd.sweeps import mean_ci as _mean_ci
 
     study_dir = Path(study_dir)
     table = study_dir / "study.parquet"
@@ -458,11 +441,10 @@ def make_study_report(study_dir, out: Optional[Path] = None) -> Path:
             m, lo, hi = _mean_ci(done[k].astype(float).to_numpy())
             rows.append((METRIC_LABELS[k], f"{m:.3g} (95% CI {lo:.3g} to {hi:.3g})"))
     # a switch (a parameter with two values): its paired effect by seed on each outcome
-    from floodcrowd.sweeps import format_effects, paired_effects
+    from floodcrowd.sweeps import effect_text, paired_effects
 
-    effects = paired_effects(df, params)
-    for e, line in zip(effects, format_effects(effects)):
-        rows.append((f"effect of {e['key']} on {e['metric']}", line.split(": ", 1)[1].strip()))
+    for e in paired_effects(df, params):
+        rows.append((f"effect of {e['key']} on {e['metric']}", effect_text(e)))
     failed = df[df["status"] == "failed"]
     fail_rows = "".join(f"<tr><td>{int(r['member'])}</td><td>{int(r['seed'])}</td><td>{html.escape(str(r['error']))}</td></tr>" for _, r in failed.iterrows())
     fails = f"<h2>Failed members</h2><table><tr><th>member</th><th>seed</th><th>error</th></tr>{fail_rows}</table>" if len(failed) else ""

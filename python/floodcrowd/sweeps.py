@@ -434,6 +434,21 @@ def _run_on(client, todo, rows, ms, text, source, study_dir, threads, progress) 
         bar.close()
 
 
+def mean_ci(v: np.ndarray, level: float = 0.95) -> tuple[float, float, float]:
+    """(mean, low, high): the Student-t confidence interval of the mean of ``v`` (NaNs dropped; one value: a
+    zero-width interval)."""
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return (np.nan, np.nan, np.nan)
+    m = float(np.mean(v))
+    if len(v) < 2:
+        return (m, m, m)
+    from scipy.stats import t
+
+    half = float(t.ppf(0.5 + level / 2, len(v) - 1)) * float(np.std(v, ddof=1)) / math.sqrt(len(v))
+    return (m, m - half, m + half)
+
+
 EFFECT_METRICS = ("evacuated_fraction", "mean_time_to_safety_s", "lost_footing", "carried_away")
 """The summary figures whose change :func:`paired_effects` reports."""
 
@@ -450,8 +465,6 @@ def paired_effects(df, keys: list[str], metrics: tuple[str, ...] = EFFECT_METRIC
     (parameter, metric): ``key``, ``values`` [first, second], ``metric``,
     ``pairs``, ``mean_first``, ``mean_second``, ``effect``, ``ci`` [low, high]
     (NaN with fewer than two pairs)."""
-    from scipy import stats
-
     done = df[df["status"] == "complete"]
     out = []
     for key in keys:
@@ -471,13 +484,9 @@ def paired_effects(df, keys: list[str], metrics: tuple[str, ...] = EFFECT_METRIC
             x = a.loc[both, m].astype(float).to_numpy()
             y = b.loc[both, m].astype(float).to_numpy()
             ok = np.isfinite(x) & np.isfinite(y)
-            d = y[ok] - x[ok]
             n = int(ok.sum())
-            if n >= 2:
-                half = float(stats.t.ppf(0.5 + level / 2, n - 1) * d.std(ddof=1) / math.sqrt(n))
-                ci = [float(d.mean()) - half, float(d.mean()) + half]
-            else:
-                ci = [float("nan"), float("nan")]
+            effect, lo, hi = mean_ci(y[ok] - x[ok], level)
+            ci = [lo, hi] if n >= 2 else [float("nan"), float("nan")]
             out.append(
                 {
                     "key": key,
@@ -486,7 +495,7 @@ def paired_effects(df, keys: list[str], metrics: tuple[str, ...] = EFFECT_METRIC
                     "pairs": n,
                     "mean_first": float(x[ok].mean()) if n else float("nan"),
                     "mean_second": float(y[ok].mean()) if n else float("nan"),
-                    "effect": float(d.mean()) if n else float("nan"),
+                    "effect": effect,
                     "ci": ci,
                     "level": level,
                 }
@@ -494,18 +503,19 @@ def paired_effects(df, keys: list[str], metrics: tuple[str, ...] = EFFECT_METRIC
     return out
 
 
+def effect_text(e: dict) -> str:
+    """One of :func:`paired_effects`' figures in words: the metric's means and the effect with its interval."""
+    lo, hi = e["ci"]
+    sig = "" if not np.isfinite(lo) else ("  (the interval excludes 0)" if lo > 0 or hi < 0 else "")
+    return (
+        f"{e['metric']} {e['mean_first']:.3g} -> {e['mean_second']:.3g}, "
+        f"effect {e['effect']:+.3g} [{lo:+.3g}, {hi:+.3g}] ({e['level']:.0%} CI over {e['pairs']} pairs){sig}"
+    )
+
+
 def format_effects(effects: list[dict]) -> list[str]:
     """Lines of :func:`paired_effects`' figures, one per (parameter, metric)."""
-    lines = []
-    for e in effects:
-        a, b = (_toml_value(v) for v in e["values"])
-        lo, hi = e["ci"]
-        sig = "" if not np.isfinite(lo) else ("  (the interval excludes 0)" if lo > 0 or hi < 0 else "")
-        lines.append(
-            f"  {e['key']} {a} -> {b}: {e['metric']} {e['mean_first']:.3g} -> {e['mean_second']:.3g}, "
-            f"effect {e['effect']:+.3g} [{lo:+.3g}, {hi:+.3g}] ({e['level']:.0%} CI over {e['pairs']} pairs){sig}"
-        )
-    return lines
+    return [f"  {e['key']} {' -> '.join(_toml_value(v) for v in e['values'])}: {effect_text(e)}" for e in effects]
 
 
 def format_table(df, keys: Optional[list[str]] = None) -> str:

@@ -363,12 +363,11 @@ fn corner_lane(a: DVec2, c: DVec2, b: DVec2, x: DVec2, r: f64, walls: &Walls) ->
     let bis = (n_in + n_out).try_normalize()?;
     // as far out as a body fits with a body's width to spare (bisected to 1 %)
     let fits = |off: f64| clear_path(walls, c, c + bis * (off + r), r);
-    let want = d;
-    if fits(want) {
-        return Some(c + bis * want);
+    if fits(d) {
+        return Some(c + bis * d);
     }
-    let (mut lo, mut hi) = (0.0, want);
-    while hi - lo > 0.01 * want {
+    let (mut lo, mut hi) = (0.0, d);
+    while hi - lo > 0.01 * d {
         let mid = 0.5 * (lo + hi);
         if fits(mid) {
             lo = mid;

@@ -77,11 +77,12 @@ impl Default for Boundaries {
 
 /// The ghost state beyond a boundary face, in the face's frame, from the
 /// inside face state `(h, z, un, ut)` (`un` pointing out of the domain), at
-/// time `t` [s], gravity `g` [m/s²].
-pub fn ghost(bc: &SideBc, h: f64, z: f64, un: f64, ut: f64, t: f64, g: f64) -> (f64, f64, f64, f64) {
+/// time `t` [s], gravity `g` [m/s²]; a free outflow also takes the bed slope
+/// down towards the side `slope` [-] and Manning's `n` ([`outflow_ghost`]).
+pub fn ghost(bc: &SideBc, (h, z, un, ut): (f64, f64, f64, f64), t: f64, g: f64, slope: f64, n: f64) -> (f64, f64, f64, f64) {
     match bc {
         SideBc::Wall => (h, z, -un, ut),
-        SideBc::Outflow => (h, z, un, ut),
+        SideBc::Outflow => outflow_ghost(h, z, un, ut, slope, n, g),
         SideBc::Level { level } => {
             // the surface held, the velocity from the outgoing Riemann invariant
             // un + 2c (Toro 2001 §9.2.2), an inflow no faster than critical:

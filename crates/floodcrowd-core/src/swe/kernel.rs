@@ -205,18 +205,6 @@ impl ShallowWater {
         }
     }
 
-    /// The ghost state beyond a boundary face of the side `(bc, value)`
-    /// (`value`: a free outflow's bed slope down towards the side, [`Self::side_value`])
-    /// from the inside face state `s` with `un` its velocity out of the domain.
-    #[inline]
-    fn ghost(&self, (bc, value): (&SideBc, f64), s: Side, un: f64, t: f64) -> (f64, f64, f64, f64) {
-        let g = self.params.gravity;
-        match bc {
-            SideBc::Outflow => boundary::outflow_ghost(s.h, s.z, un, s.ut, value, self.params.manning, g),
-            _ => boundary::ghost(bc, s.h, s.z, un, s.ut, t, g),
-        }
-    }
-
     /// The value a boundary face of a side carries: an inflow's unit discharge
     /// `q` [m²/s]; a free outflow's bed slope down towards the side [-] at the
     /// edge cell `k` (`step`: the index offset to the cell inside it; `cells`:
@@ -240,7 +228,7 @@ impl ShallowWater {
 
     /// The flux through a face between the states below/left (`a`) and
     /// above/right (`b`) of it (None: no water cell there; `lo`/`hi`: the side
-    /// condition and inflow unit discharge when that is the domain's edge).
+    /// condition and its value, [`Self::side_value`], when that is the domain's edge).
     #[inline]
     fn face(&self, a: Option<[f64; 4]>, b: Option<[f64; 4]>, lo: (&SideBc, f64), hi: (&SideBc, f64), normal_x: bool, t: f64) -> FaceFlux {
         let g = self.params.gravity;
@@ -252,7 +240,7 @@ impl ShallowWater {
                 if let SideBc::Inflow { .. } = hi.0 {
                     return boundary::inflow_flux(hi.1, s.h, -1.0, g);
                 }
-                let (h, z, un, ut) = self.ghost(hi, s, s.un, t);
+                let (h, z, un, ut) = boundary::ghost(hi.0, (s.h, s.z, s.un, s.ut), t, g, hi.1, self.params.manning);
                 face_flux(s, Side { h, z, un, ut }, g)
             }
             (None, Some(r)) => {
@@ -260,7 +248,7 @@ impl ShallowWater {
                 if let SideBc::Inflow { .. } = lo.0 {
                     return boundary::inflow_flux(lo.1, s.h, 1.0, g);
                 }
-                let (h, z, un, ut) = self.ghost(lo, s, -s.un, t);
+                let (h, z, un, ut) = boundary::ghost(lo.0, (s.h, s.z, -s.un, s.ut), t, g, lo.1, self.params.manning);
                 face_flux(Side { h, z, un: -un, ut }, s, g)
             }
             (None, None) => NONE,
