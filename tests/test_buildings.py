@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from floodcrowd import load_scenario
 from floodcrowd.runs import run_to_dir
 from floodcrowd.simulation import Simulation
@@ -45,7 +46,7 @@ z_max = 4.0
 name = "light"
 polygon = [[24.5, 4.2], [29.5, 4.2], [29.5, 5.5], [24.5, 5.5]]
 capacity = 10
-building = { footprint = [[24.0, 0.0], [30.0, 0.0], [30.0, 4.0], [24.0, 4.0]], collapse_dv = 0.5, collapse_speed = 1.0 }
+building = { footprint = [[24.0, 0.0], [30.0, 0.0], [30.0, 4.0], [24.0, 4.0]], LIGHT }
 
 [[safe_zones]]
 name = "masonry"
@@ -61,15 +62,21 @@ positions = [[25.0, 7.2], [27.0, 7.2], [29.0, 7.2], [28.0, 7.2]]
 """
 
 
-def test_a_building_past_its_criterion_fails_with_its_people_and_a_stronger_one_stands(tmp_path):
+@pytest.mark.parametrize(
+    "light",
+    # the type's criterion (h·v >= 1 m²/s at any speed), or a masonry type
+    # with the scenario's own values in its place
+    ['type = "light"', 'type = "masonry", collapse_dv = 1.0, collapse_speed = 0.0'],
+)
+def test_a_building_past_its_criterion_fails_with_its_people_and_a_stronger_one_stands(tmp_path, light):
     p = tmp_path / "street.toml"
-    p.write_text(STREET)
+    p.write_text(STREET.replace("LIGHT", light))
     run = tmp_path / "run"
     summary = run_to_dir(Simulation(load_scenario(p), threads=1), run, progress=False)
     assert summary == json.loads((run / "summary.json").read_text())
     b = {x["name"]: x for x in summary["buildings"]}
-    # the dam-break front (1.6 m, Ritter: h·v up to 0.3 h0 c0 = 1.9 m²/s) passes
-    # 0.5 m²/s at 1 m/s, far from masonry's 7 m²/s
+    # the dam-break front (1.6 m, Ritter: h·v up to 8/27 h0 c0 = 1.9 m²/s) passes
+    # the light building's 1 m²/s (ARR 2019 H5), far from masonry's 7 m²/s
     assert b["light"]["failed_at_s"] is not None and "failed" in b["light"]["cause"], b
     assert b["masonry"]["failed_at_s"] is None, b
     agents = summary["agents"]
@@ -80,5 +87,5 @@ def test_a_building_past_its_criterion_fails_with_its_people_and_a_stronger_one_
     lost = ev[ev["to"] == "casualty"]
     assert len(lost) == 3 and lost["cause"].str.contains("h·v").all()
     # the failure came when the water at the walls was past the criterion
-    assert (lost["depth"] * lost["flow_speed"] >= 0.5).all() and (lost["flow_speed"] >= 1.0).all()
+    assert (lost["depth"] * lost["flow_speed"] >= 1.0).all()
     assert (lost["time"] == b["light"]["failed_at_s"]).all()

@@ -150,6 +150,9 @@ def test_the_town_is_read_from_its_gis_files():
     # a refuge upstairs in each building of 3 storeys or more (9 and 12 m; [refuges], issue 33), after the shelters
     tall = sum(h >= 9.0 for _, h in town.buildings())
     assert sum(z.refuge for z in sc.safe_zones) == tall == 177 and not any(z.refuge for z in sc.safe_zones[:3])
+    # the GIS layer's type: the 3-storey refuges light, the 4-storey masonry (docs/shelters.md)
+    kinds = {(z.name.split("(")[1], z.building.type) for z in sc.safe_zones if z.refuge}
+    assert kinds == {("3 storeys)", "light"), ("4 storeys)", "masonry")}, kinds
     # the shelters came in WGS 84 and are back on their boxes [m] to a few cm
     for z, (_, b, _) in zip(shelters, town.SHELTERS):
         xy = np.asarray(z.polygon)

@@ -5,7 +5,9 @@ planner would have (no download):
 - ``dem.tif``: the terrain, a float32 GeoTIFF in UTM 33N (EPSG:32633),
   north up, nodes at pixel centres;
 - ``buildings.gpkg``: building footprints (GeoPackage, EPSG:32633) with a
-  ``height`` attribute [m];
+  ``height`` attribute [m] and a ``type``: the houses of 6 and 9 m (2 and 3
+  storeys) are timber-framed (``light``), those of 12 m masonry (a choice of
+  this generated town, so that both kinds of failure occur in it);
 - ``shelters.geojson``: three shelters (GeoJSON, WGS 84 longitude/latitude,
   reprojected when read) with ``capacity`` and ``name``;
 - ``districts.geojson``: the spawn areas (EPSG:32633) with the number of
@@ -125,7 +127,7 @@ def make_town(out_dir, seed: int = 7) -> dict:
     write(
         out / "buildings.gpkg",
         [Polygon(r + ORIGIN) for r, _ in houses],
-        {"height": np.array([h for _, h in houses])},
+        {"height": np.array([h for _, h in houses]), "type": np.array(["masonry" if h >= 12.0 else "light" for _, h in houses], dtype=object)},
         "EPSG:32633",
     )
     to_ll = Transformer.from_crs("EPSG:32633", "EPSG:4326", always_xy=True)

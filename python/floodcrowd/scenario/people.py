@@ -195,9 +195,13 @@ class ControlSpec(_Model):
 # the collapse criteria of a building type (depth x speed [m²/s], least speed
 # [m/s]) at its walls: masonry, concrete and brick houses fail at h·v >= 7 m²/s
 # with v >= 2 m/s (Clausen & Clark 1990, the criterion the Life Safety Model's
-# sudden collapse and most dam-break studies use); "never": a building that
-# stands whatever the flood (docs/shelters.md)
-BUILDING_TYPES: dict[str, Optional[tuple[float, float]]] = {"masonry": (7.0, 2.0), "never": None}
+# sudden collapse and most dam-break studies use); light (timber-framed,
+# lightweight) buildings at h·v >= 1 m²/s, the lower bound of the Australian
+# class H5, "buildings need special engineering design" (ARR 2019 / AIDR 2017,
+# NSW FB03 Figure 1; ../shared/REFERENCES.md §1.4), at any speed; "never": a
+# building that stands whatever the flood (docs/shelters.md)
+BuildingType = Literal["masonry", "light", "never"]
+BUILDING_TYPES: dict[str, Optional[tuple[float, float]]] = {"masonry": (7.0, 2.0), "light": (1.0, 0.0), "never": None}
 
 
 class ZoneBuildingSpec(_Model):
@@ -206,7 +210,9 @@ class ZoneBuildingSpec(_Model):
     walls exceeds its type's criterion (or ``collapse_dv``/``collapse_speed``)."""
 
     footprint: list[Vec2] = Field(min_length=3, description="the building's footprint (x, y) [m]")
-    type: Literal["masonry", "never"] = Field(default="masonry", description="'masonry': fails at h·v >= 7 m²/s, v >= 2 m/s (Clausen & Clark 1990); 'never'")
+    type: BuildingType = Field(
+        default="masonry", description="'masonry': fails at h·v >= 7 m²/s, v >= 2 m/s (Clausen & Clark 1990); 'light': at h·v >= 1 m²/s (ARR 2019 H5); 'never'"
+    )
     collapse_dv: Optional[float] = Field(default=None, gt=0, description="depth × speed at the walls at which it fails [m²/s] (overrides the type's)")
     collapse_speed: Optional[float] = Field(default=None, ge=0, description="least flow speed at the walls for a failure [m/s] (overrides the type's)")
     floor_height: Optional[float] = Field(

@@ -18,13 +18,13 @@ cannot get out", Lumbroso et al. 2023; FEMA P-646).
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import numpy as np
 from pydantic import Field
 
 from floodcrowd.scenario.base import _Model
-from floodcrowd.scenario.people import SafeZoneSpec, ZoneBuildingSpec
+from floodcrowd.scenario.people import BuildingType, SafeZoneSpec, ZoneBuildingSpec
 
 if TYPE_CHECKING:
     from floodcrowd.scenario.schema import Scenario
@@ -41,7 +41,7 @@ class RefugesSpec(_Model):
     min_levels: int = Field(default=2, ge=2, description="storeys a building needs to be a refuge [-]")
     floor_height: float = Field(default=3.0, gt=0, description="height of a storey [m] (a building's storeys from its height when it has no 'levels')")
     density: float = Field(default=round(FEMA_DENSITY, 3), gt=0, le=6, description="people per m² of refuge floor [P/m²] (FEMA 361 §8.2: 10 ft² a person)")
-    type: Literal["masonry", "never"] = Field(default="masonry", description="how a building without a 'type' fails ('masonry': Clausen & Clark 1990)")
+    type: BuildingType = Field(default="masonry", description="how a building without a 'type' fails ('masonry': Clausen & Clark 1990; 'light': ARR 2019 H5)")
     doorstep: float = Field(default=1.5, gt=0, le=10, description="how far from the wall people stand to enter [m]")
 
 

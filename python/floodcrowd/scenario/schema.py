@@ -17,7 +17,7 @@ from floodcrowd.scenario.base import FACES, Vec2, Vec3, _finite, _Model
 from floodcrowd.scenario.declared import AgentModelSpec, HazardSpec, SweSpec, WaterSpec
 from floodcrowd.scenario.files import safe_name
 from floodcrowd.scenario.locate import _err, core_error
-from floodcrowd.scenario.people import _BODY, AgentGroup, ControlSpec, Dist, SafeZoneSpec, StairsSpec
+from floodcrowd.scenario.people import _BODY, AgentGroup, BuildingType, ControlSpec, Dist, SafeZoneSpec, StairsSpec
 from floodcrowd.scenario.refuges import RefugesSpec
 from floodcrowd.scenario.sources import FileSpec, _SweSources, _WaterSources
 from floodcrowd.scenario.spawn import _households, _spawn
@@ -126,7 +126,7 @@ class BuildingSpec(_Model):
     z_min: float = 0.0
     z_max: float
     levels: Optional[int] = Field(default=None, ge=1, description="storeys (default: its height above the ground over [refuges] floor_height)")
-    type: Optional[Literal["masonry", "never"]] = Field(default=None, description="how it fails in a flood (default: [refuges] type)")
+    type: Optional[BuildingType] = Field(default=None, description="how it fails in a flood (default: [refuges] type)")
 
     _fin = field_validator("polygon")(lambda cls, v: _finite(v))
 
@@ -143,7 +143,7 @@ class GisSpec(_Model):
     buildings_layer: Optional[str] = None
     height_field: str = Field(default="height", description="attribute with each building's height [m]")
     levels_field: Optional[str] = Field(default=None, description="attribute with each building's storeys (default: none, from its height)")
-    type_field: Optional[str] = Field(default=None, description="attribute with each building's type, 'masonry' or 'never' (default: none)")
+    type_field: Optional[str] = Field(default=None, description="attribute with each building's type, 'masonry', 'light' or 'never' (default: none)")
     building_height: float = Field(default=10.0, gt=0, description="height of buildings without one [m]")
     safe_zones: Optional[str] = Field(default=None, description="polygon layer file of safe zones (shelters)")
     safe_zones_layer: Optional[str] = None
