@@ -116,6 +116,50 @@ def test_a_shallow_water_run_writes_its_flood_and_keeps_its_volume(tmp_path):
     assert not (out / "water").exists(), "no particle frames"
 
 
+def test_the_flood_goes_to_paraview_with_its_depth_velocity_and_hazard(tmp_path):
+    import subprocess
+    import sys
+
+    import meshio
+
+    out = tmp_path / "run"
+    run_to_dir(Simulation(load_scenario(street(tmp_path, duration=3.0)), threads=1), out, progress=False)
+    res = subprocess.run([sys.executable, "-m", "floodcrowd.cli", "export", str(out), "--vtk"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    # it names what it wrote: the flood's series, no particles
+    assert "flood.pvd" in res.stdout and "water.pvd" not in res.stdout, res.stdout
+    vtk = out / "vtk"
+    assert not (vtk / "water.pvd").exists()
+    run = load_run(out)
+    grid, frames = run.flood_grid(), list(run.flood_frames())
+    files = sorted(vtk.glob("flood_*.vtu"))
+    assert len(files) == len(frames) == 4 and (vtk / "flood.pvd").read_text().count("<DataSet") == 4
+    wet_depth = run.scenario["agent_model"]["wet_depth"]
+    import re
+
+    stamps = [float(x) for x in re.findall(r'timestep="([^"]+)"', (vtk / "flood.pvd").read_text())]
+    for f, stamp, (t, depth, u, v) in zip(files, stamps, frames):
+        assert stamp == pytest.approx(t, abs=1e-5)
+        m = meshio.read(f)
+        d = m.cell_data["depth"][0].astype(float).ravel()  # (meshio: one component as (n, 1))
+        wet = (depth >= wet_depth) & ~grid["blocked"]
+        # every wet cell once, none dry: the frame's volume over the wet cells
+        assert len(d) == wet.sum() and d.sum() * 0.25 == pytest.approx(depth[wet].astype(float).sum() * 0.25, rel=1e-6)
+        # each quad on its own cell: its centre (x, y) is the cell's
+        centre = m.points[m.cells_dict["quad"]][:, :, :2].mean(axis=1)
+        i, j = np.floor(centre[:, 0] / 0.5).astype(int), np.floor(centre[:, 1] / 0.5).astype(int)
+        assert np.allclose(d, depth[j, i], rtol=1e-6)
+        vel = m.cell_data["velocity"][0]
+        assert np.allclose(vel[:, 0], u[j, i].astype(float), atol=1e-3) and np.allclose(vel[:, 1], v[j, i].astype(float), atol=1e-3)
+        # FD2320: HR = d (v + 0.5) + DF with a debris factor of 0, 0.5 or 1
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        df = m.cell_data["hazard_rating"][0].ravel() - d * (speed + 0.5)
+        assert np.all(np.min(np.abs(df[:, None] - [0.0, 0.5, 1.0]), axis=1) < 1e-3), np.unique(df.round(3))
+        # the surface: the nodes of a quad no lower than the bed, no higher than the block's top
+        z = m.points[m.cells_dict["quad"]][:, :, 2]
+        assert z.min() >= -1e-6 and z.max() <= 1.6 + 1e-3
+
+
 def test_a_shallow_water_run_resumes_to_the_same_trajectories(tmp_path):
     from floodcrowd.runs import resume_run
 

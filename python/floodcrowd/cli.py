@@ -437,7 +437,8 @@ def cmd_export(args) -> int:
         return 2
     if args.vtk:
         out = export_vtk(args.run, args.output)
-        print(f"ParaView files: {out} (open water.pvd, agents.pvd and terrain.vtu)")
+        series = ", ".join(sorted(f.name for f in out.glob("*.pvd")))
+        print(f"ParaView files: {out} (open {series + ' and ' if series else ''}terrain.vtu)")
     if args.geotiff:
         from floodcrowd.hazard_maps import export_hazard_geotiffs
 

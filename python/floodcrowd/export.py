@@ -8,8 +8,19 @@ Writes ``RUN/vtk/`` (or ``-o DIR``):
   ``state`` (0 walking … 5 exited, 6 carried_away, 7 casualty, see ``floodcrowd.simulation.STATES``),
   ``velocity`` [m/s], ``depth`` [m], ``flow_speed`` [m/s], ``hazard``, ``id`` and
   the body it ran with, ``radius`` [m] and ``height`` [m] (from ``world.json``);
+- ``flood_NNNNN.vtu`` (a shallow-water or file-flood run, issue 34 item 5):
+  the wet cells of frame N as quads on the water surface (each node at the
+  mean surface of the wet cells round it), with cell data ``depth`` [m],
+  ``velocity`` (u, v, 0) [m/s], ``speed`` [m/s] and ``hazard_rating``
+  (FD2320 HR, the scenario's land use) — the grid's own cell averages, not
+  interpolated;
 - ``terrain.vtu``: the ground as quads (or the domain floor when flat);
-- ``water.pvd``, ``agents.pvd``: the time series, for ParaView's File → Open.
+- ``water.pvd``, ``flood.pvd``, ``agents.pvd``: the time series, for
+  ParaView's File → Open (``water.pvd`` only where the run has particles).
+
+The SPH water is written as its particles: the viewer draws its surface in
+screen space (``viewer/src/fluid.ts``), so no surface mesh is built at record
+time to be written here.
 
 VTK XML UnstructuredGrid, binary arrays inline (base64, UInt32 size header):
 readable by ParaView and by ``meshio``.
@@ -48,9 +59,17 @@ def _array(name: str, a: np.ndarray, ncomp: int = 1) -> str:
     return f'<DataArray type="{t}" Name="{name}" NumberOfComponents="{ncomp}" format="binary">{_b64(a)}</DataArray>'
 
 
-def write_vtu(path: Path, points: np.ndarray, cells: Optional[np.ndarray] = None, cell_type: int = 1, point_data: Optional[dict] = None) -> Path:
+def write_vtu(
+    path: Path,
+    points: np.ndarray,
+    cells: Optional[np.ndarray] = None,
+    cell_type: int = 1,
+    point_data: Optional[dict] = None,
+    cell_data: Optional[dict] = None,
+) -> Path:
     """An UnstructuredGrid: ``points [(N, 3)]``; ``cells [(M, k)]`` vertex indices of
-    VTK type ``cell_type`` (default one vertex per point)."""
+    VTK type ``cell_type`` (default one vertex per point); arrays per point and
+    per cell (``(N,)`` or ``(N, c)``)."""
     pts = np.asarray(points, dtype=np.float32).reshape(-1, 3)
     if cells is None:
         cells = np.arange(len(pts), dtype=np.int64).reshape(-1, 1)
@@ -59,10 +78,11 @@ def write_vtu(path: Path, points: np.ndarray, cells: Optional[np.ndarray] = None
     offsets = np.arange(1, len(cells) + 1, dtype=np.int64) * k
     types = np.full(len(cells), cell_type, dtype=np.uint8)
     pd = "".join(_array(n, v, v.shape[1] if np.ndim(v) == 2 else 1) for n, v in (point_data or {}).items())
+    cd = "".join(_array(n, v, v.shape[1] if np.ndim(v) == 2 else 1) for n, v in (cell_data or {}).items())
     xml = (
         '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt32">'
         f'<UnstructuredGrid><Piece NumberOfPoints="{len(pts)}" NumberOfCells="{len(cells)}">'
-        f"<PointData>{pd}</PointData>"
+        f"<PointData>{pd}</PointData><CellData>{cd}</CellData>"
         f"<Points>{_array('Points', pts, 3)}</Points>"
         f"<Cells>{_array('connectivity', cells.ravel())}{_array('offsets', offsets)}{_array('types', types)}</Cells>"
         "</Piece></UnstructuredGrid></VTKFile>\n"
@@ -98,8 +118,64 @@ def _terrain_mesh(run: Run):
     return pts, quads, h.ravel()
 
 
+def _flood_surface(grid: dict, depth: np.ndarray, wet_depth: float):
+    """The wet cells of a flood frame as quads: nodes [(ny+1)(nx+1), 3] [m] at
+    the mean water surface of the wet cells round each (the bed's mean where
+    none is wet), the quads' node indices [(M, 4)] and the wet mask [(ny, nx)]."""
+    bed = np.asarray(grid["bed"], dtype=np.float64)
+    ny, nx = bed.shape
+    (ox, oy), cell = np.asarray(grid["origin"], dtype=float), float(grid["cell"])
+    wet = (np.asarray(depth) >= wet_depth) & ~np.asarray(grid["blocked"], dtype=bool)
+
+    def round_nodes(a):
+        """Sum of ``a`` [(ny, nx)] over the up to four cells round each node [(ny+1, nx+1)]."""
+        p = np.pad(a, 1)
+        return p[:-1, :-1] + p[1:, :-1] + p[:-1, 1:] + p[1:, 1:]
+
+    n_wet = round_nodes(wet.astype(float))
+    surface = round_nodes(np.where(wet, bed + depth, 0.0))
+    ground = round_nodes(bed) / round_nodes(np.ones_like(bed))
+    z = np.where(n_wet > 0, surface / np.maximum(n_wet, 1.0), ground)
+    X, Y = np.meshgrid(ox + cell * np.arange(nx + 1), oy + cell * np.arange(ny + 1))
+    nodes = np.column_stack([X.ravel(), Y.ravel(), z.ravel()])
+    j, i = np.nonzero(wet)
+    a = j * (nx + 1) + i
+    quads = np.column_stack([a, a + 1, a + nx + 2, a + nx + 1])
+    return nodes, quads, wet
+
+
+def _export_flood(run: Run, grid: dict, out: Path) -> list[tuple[float, str]]:
+    """``flood_NNNNN.vtu`` for each frame of a grid run (module docs)."""
+    from floodcrowd._floodcrowd import hazard_ratings
+
+    am = run.scenario["agent_model"]
+    wet_depth, land = float(am["wet_depth"]), am["land_use"]
+    entries = []
+    for k, (t, depth, u, v) in enumerate(run.flood_frames()):
+        depth = np.asarray(depth, dtype=np.float64)
+        nodes, quads, wet = _flood_surface(grid, depth, wet_depth)
+        d, uu, vv = depth[wet], u[wet].astype(np.float64), v[wet].astype(np.float64)
+        speed = np.hypot(uu, vv)
+        name = f"flood_{k:05d}.vtu"
+        write_vtu(
+            out / name,
+            nodes,
+            quads,
+            cell_type=9,
+            cell_data={
+                "depth": d.astype(np.float32),
+                "velocity": np.column_stack([uu, vv, np.zeros_like(uu)]).astype(np.float32),
+                "speed": speed.astype(np.float32),
+                "hazard_rating": np.asarray(hazard_ratings(d, speed, land), dtype=np.float32),
+            },
+        )
+        entries.append((t, name))
+    return entries
+
+
 def export_vtk(run_dir, out: Optional[Path] = None) -> Path:
-    """Write the ParaView files of a run; returns the output directory."""
+    """Write the ParaView files of a run (module docs); returns the output
+    directory, in which the ``.pvd`` files written are the run's time series."""
     run = load_run(run_dir)
     out = Path(out) if out else run.paths.vtk_dir
     out.mkdir(parents=True, exist_ok=True)
@@ -112,6 +188,10 @@ def export_vtk(run_dir, out: Optional[Path] = None) -> Path:
         water.append((t, name))
     if water:
         write_pvd(out / "water.pvd", water)
+    grid = run.flood_grid()
+    flood = _export_flood(run, grid, out) if grid is not None else []
+    if flood:
+        write_pvd(out / "flood.pvd", flood)
     traj = run.agents()
     bodies = run.bodies()
     if traj is not None and len(traj):
