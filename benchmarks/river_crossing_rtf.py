@@ -5,8 +5,8 @@ Runs ``scenarios/river_crossing.toml`` with ``agents[0].count = 100`` at the
 default resolution (d = 0.1 m, 5 layers in the 0.5 m river), at the demo's
 (0.125 m) and at the preview's (0.2 m), each after its 2 s spin-up, and reports
 per resolution: water particles, simulated seconds per wall second of the run
-after the spin-up (the clock the goals are stated in: ≥ 0.1 at the default,
-≥ 1.0 at preview on 2 cores), steps, mean step, mean DFSPH iterations and the
+after the spin-up (the clock the goals are stated in: issue 34 asks ≥ 0.5 at the default,
+≥ 2.0 at preview on 2 cores), steps, mean step, mean DFSPH iterations and the
 water-quality audit. No output is written (the recorder's cost is not the
 solver's); ``--repeat`` runs each resolution several times and keeps the
 fastest (the 2-vCPU VM's speed varies by up to 2× between minutes).
@@ -14,6 +14,10 @@ fastest (the 2-vCPU VM's speed varies by up to 2× between minutes).
 There is no anchor for the coupled run (no established tool couples SPH water
 with pedestrians); the solver alone is compared with pySPlisHSPlasH in
 ``sph_vs_splishsplash.py``.
+
+The JSON (``--json``) has ``rtf_default``, ``rtf_demo``, ``rtf_preview`` and the
+per-stage wall times of each (``stages_*``, the world's stage names), beside
+the full rows.
 
 Usage: .venv/bin/python benchmarks/river_crossing_rtf.py [--json PATH] [--repeat 1]
 """
@@ -40,11 +44,12 @@ def run_one(spacing: float, duration: float, agents: int, threads: int, seed: in
     sim.spin_up()
     spin_wall = time.perf_counter() - t0
     audit = Audit(bounds(sc, sim.config))
-    steps0, its0 = sim.step_count, sim.world.solver_stats()
+    steps0, its0, stages0 = sim.step_count, sim.world.solver_stats(), sim.timers()
     t0 = time.perf_counter()
     sim.run(progress=False, on_frame=lambda s, k: audit.frame(s.world), output_rate=10.0)
     wall = time.perf_counter() - t0
     its = sim.world.solver_stats()
+    stages = {k: v - stages0.get(k, 0.0) for k, v in sim.timers().items() if isinstance(v, float)}
     steps = sim.step_count - steps0
     solves = max(its["solves"] - its0["solves"], 1)
     return {
@@ -59,6 +64,7 @@ def run_one(spacing: float, duration: float, agents: int, threads: int, seed: in
         "density_iterations": (its["density_iterations_total"] - its0["density_iterations_total"]) / solves,
         "divergence_iterations": (its["divergence_iterations_total"] - its0["divergence_iterations_total"]) / solves,
         "spin_up_wall_s": spin_wall,
+        "stage_wall_s": stages,
         "water_quality": audit.summary(),
     }
 
@@ -93,8 +99,11 @@ def main() -> None:
             flush=True,
         )
     if args.json:
+        # the issue's keys (34): the real-time factor per resolution, and its stage times
+        keys = {f"rtf_{r['resolution']}": r["realtime_factor"] for r in rows}
+        keys.update({f"stages_{r['resolution']}": r["stage_wall_s"] for r in rows})
         with open(args.json, "w") as f:
-            json.dump({"rows": rows}, f, indent=1)
+            json.dump({**keys, "rows": rows}, f, indent=1)
 
 
 if __name__ == "__main__":
