@@ -134,4 +134,15 @@ def test_the_town_view_opens_from_a_link_with_its_overlay_refuges_and_labels(tmp
     q = out["query"]
     assert q["frame"] == str(k) and q["overlay"] == "hazard" and "overlay=hazard" in q["search"] and f"frame={k}" in q["search"], q
     assert q["upstairs"] == "20", q  # all twenty went up the refuge (tests/test_refuges.py)
-    assert q["labels"] == ["north shelter: 0"], q
+    # the refuge labelled with its people against its places, the shelter with its (none)
+    (ref,) = [z for z in run.scenario["safe_zones"] if z.get("refuge")]
+    assert q["labels"] == ["north shelter: 0", f"{ref['name']}: 20 / {ref['capacity']}"], q
+    # the depth contours drawn over the hazard overlay: as many segments as
+    # contourpy's marching squares give on that frame's depth at 0.5, 1 and 2 m
+    # (quads with a building's cell left out, as the viewer leaves them)
+    import contourpy
+
+    _, depth, _, _ = frames[k]
+    gen = contourpy.contour_generator(z=np.ma.masked_array(depth.astype(float), mask=run.flood_grid()["blocked"]), name="serial", corner_mask=False, line_type="Separate")
+    want = sum(len(line) - 1 for level in (0.5, 1.0, 2.0) for line in gen.lines(level))
+    assert want > 0 and q["contours"] == str(want), (q["contours"], want)

@@ -195,3 +195,52 @@ export function refugeCounts(zones: RunInfo["safe_zones"], a: Float32Array, n: n
   }
   return out;
 }
+
+/**
+ * Depth contours of a flood frame by marching squares over the cell centres
+ * (issue 34 item 2): line segments [x, y, z, x, y, z, …] [m] where the depth
+ * crosses each of `levels` [m], lying on the water surface (bed + depth,
+ * interpolated along the cell edge; a dry cell counts as depth 0 on its bed,
+ * a building's cell breaks the line). A square with its four corners
+ * alternately above and below a level (a saddle) gives two segments, paired
+ * round the square's centre value.
+ */
+export function depthContours(
+  fl: { x0: number; y0: number; cell: number; nx: number; ny: number; bed: (number | null)[] },
+  depth: (k: number) => number,
+  levels: number[],
+): Float32Array {
+  const out: number[] = [];
+  const { nx, ny, cell } = fl;
+  const at = (i: number, j: number) => {
+    const k = j * nx + i, b = fl.bed[k];
+    return b === null ? null : { x: fl.x0 + (i + 0.5) * cell, y: fl.y0 + (j + 0.5) * cell, d: depth(k), z: b + depth(k) };
+  };
+  for (let j = 0; j < ny - 1; j++)
+    for (let i = 0; i < nx - 1; i++) {
+      // corners counter-clockwise: (i, j), (i+1, j), (i+1, j+1), (i, j+1)
+      const c = [at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)];
+      if (c.some((q) => q === null)) continue;
+      const q = c as { x: number; y: number; d: number; z: number }[];
+      for (const L of levels) {
+        const pts: number[][] = [];
+        for (let e = 0; e < 4; e++) {
+          const a = q[e], b = q[(e + 1) % 4];
+          if ((a.d - L) * (b.d - L) < 0) {
+            const t = (L - a.d) / (b.d - a.d);
+            pts.push([a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), a.z + t * (b.z - a.z)]);
+          }
+        }
+        if (pts.length === 2) out.push(...pts[0], ...pts[1]);
+        else if (pts.length === 4) {
+          // a saddle: the centre's mean depth says which corners join
+          const centre = (q[0].d + q[1].d + q[2].d + q[3].d) / 4;
+          const firstAbove = q[0].d > L;
+          // (the centre on c0's side: c0 and c2 joined through it, c1 and c3 cut off alone)
+          const pair = (centre > L) === firstAbove ? [[0, 1], [2, 3]] : [[0, 3], [1, 2]];
+          for (const [u, v] of pair) out.push(...pts[u], ...pts[v]);
+        }
+      }
+    }
+  return new Float32Array(out);
+}

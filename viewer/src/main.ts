@@ -6,7 +6,7 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { FluidSurface } from "./fluid";
-import { fetchFrame, fetchHazard, fetchInfo, groundAt, inside, readView, refugeCounts, shelterPlaces, warnedAt, writeView } from "./data";
+import { depthContours, fetchFrame, fetchHazard, fetchInfo, groundAt, inside, readView, refugeCounts, shelterPlaces, warnedAt, writeView } from "./data";
 
 const STATE_COLORS: Record<string, number> = {
   walking: 0x2b8cbe, wading: 0x41ab5d, unstable: 0xfd8d3c, swept: 0xe31a1c, safe: 0x6a51a3, exited: 0x969696, carried_away: 0x67000d, casualty: 0x000000,
@@ -35,6 +35,10 @@ const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as 
 const HAZARD_COLORS = [0x9ecae1, 0xfdae61, 0xf46d43, 0xa50026];
 /** Water depth [m] at the top of the depth overlay's scale. */
 const DEPTH_MAX = 2.0;
+
+/** Depths [m] drawn as contour lines over the depth and hazard overlays: knee
+ * deep (where FD2320 starts counting debris), waist deep, over a head. */
+const CONTOUR_LEVELS = [0.5, 1.0, 2.0];
 
 /** Building colours: as built, a full refuge, a refuge whose people were lost. */
 const BUILDING = 0x9a9a9a, FULL = 0x2166ac, LOST = 0x1a1a1a;
@@ -189,6 +193,12 @@ async function main() {
   flood.frustumCulled = false;
   flood.visible = !!fl;
   scene.add(flood);
+  // depth contours over the flood (depth and hazard overlays), a little above its surface
+  const cgeo = new THREE.BufferGeometry();
+  const contours = new THREE.LineSegments(cgeo, new THREE.LineBasicMaterial({ color: 0x08306b }));
+  contours.frustumCulled = false;
+  contours.position.z = 0.1;
+  scene.add(contours);
 
   // agents: instanced capsules, z-up
   const n = info.n_agents;
@@ -214,11 +224,12 @@ async function main() {
   $("legend").innerHTML = info.states.map((s) => `<span class="sw" style="background:#${STATE_COLORS[s].toString(16).padStart(6, "0")}"></span>${s}`).join(" ");
   const c = new THREE.Color();
   const sw = (hex: string, label: string) => `<span class="sw" style="background:#${hex}"></span>${label}`;
+  const contourNote = ` · lines: ${CONTOUR_LEVELS.join(", ")} m deep`;
   const legendFor = (ov: string) => {
     if (fl && ov === "hazard")
-      return "FD2320: " + ["low", "danger for some", "for most", "for all"].map((l, i) => sw(HAZARD_COLORS[i].toString(16).padStart(6, "0"), l)).join(" ");
+      return "FD2320: " + ["low", "danger for some", "for most", "for all"].map((l, i) => sw(HAZARD_COLORS[i].toString(16).padStart(6, "0"), l)).join(" ") + contourNote;
     if (fl && ov === "depth")
-      return "depth: " + [0, 0.5, 1, 1.5, 2].map((d) => sw(c.setHSL(0.6, 0.8, 0.75 - 0.5 * Math.min(1, d / DEPTH_MAX)).getHexString(), String(d))).join(" ") + " m";
+      return "depth: " + [0, 0.5, 1, 1.5, 2].map((d) => sw(c.setHSL(0.6, 0.8, 0.75 - 0.5 * Math.min(1, d / DEPTH_MAX)).getHexString(), String(d))).join(" ") + " m" + contourNote;
     return "water speed: " + [0, 1.25, 2.5, 3.75, 5].map((s) => sw(speedColor(s, c).getHexString(), String(s))).join(" ") + " m/s";
   };
   $("speed-legend").innerHTML = legendFor("speed");
@@ -248,6 +259,19 @@ async function main() {
     const px = xs.reduce((s, x) => s + x, 0) / xs.length, py = ys.reduce((s, y) => s + y, 0) / ys.length;
     return { el, at: new THREE.Vector3(px, py, groundAt(t, px, py, floor) + 3) };
   });
+  // refuges labelled while anyone is up there (or was lost there): their people against their places
+  const refugeLabels = new Map<number, { el: HTMLDivElement; at: THREE.Vector3 }>();
+  info.safe_zones.forEach((z, i) => {
+    if (!z.refuge) return;
+    const el = document.createElement("div");
+    el.className = "label refuge";
+    el.style.display = "none";
+    $("labels").appendChild(el);
+    const ring = z.building?.footprint ?? z.polygon;
+    const px = ring.reduce((s, q) => s + q[0], 0) / ring.length, py = ring.reduce((s, q) => s + q[1], 0) / ring.length;
+    refugeLabels.set(i, { el, at: new THREE.Vector3(px, py, groundAt(t, px, py, floor) + 12) });
+  });
+  let refugeOcc = new Map<number, [number, number]>();
   let shelterOcc: number[] = shelterIdx.map(() => 0);
   // the people safe in each shelter in a frame: those `shelterPlaces` put there, or inside its polygon
   const shelterCounts = (a: Float32Array) => {
@@ -272,6 +296,17 @@ async function main() {
       const z = shelterIdx[j][0];
       l.el.textContent = `${z.name}: ${shelterOcc[j]}${z.capacity < 1_000_000 ? ` / ${z.capacity}` : ""}`;
     });
+    for (const [i, l] of refugeLabels) {
+      const [safe, lost] = refugeOcc.get(i) ?? [0, 0];
+      v.copy(l.at).project(camera);
+      const on = (safe > 0 || lost > 0) && v.z < 1 && Math.abs(v.x) < 1.1 && Math.abs(v.y) < 1.1;
+      l.el.style.display = on ? "block" : "none";
+      if (!on) continue;
+      l.el.style.left = `${((v.x + 1) / 2) * window.innerWidth}px`;
+      l.el.style.top = `${((1 - v.y) / 2) * window.innerHeight}px`;
+      const z = info.safe_zones[i];
+      l.el.textContent = lost > 0 ? `${z.name}: ${lost} lost` : `${z.name}: ${safe} / ${z.capacity}`;
+    }
   };
   const overlay = $<HTMLSelectElement>("overlay");
   if (view.overlay && Array.from(overlay.options).some((o) => o.value === view.overlay)) overlay.value = view.overlay;
@@ -326,6 +361,10 @@ async function main() {
       fgeo.attributes.color.needsUpdate = true;
       fgeo.computeVertexNormals();
     }
+    const lines = fl && fd.length === 2 * fl.nx * fl.ny && (ov === "depth" || ov === "hazard") ? depthContours(fl, (k) => fd[2 * k], CONTOUR_LEVELS) : new Float32Array(0);
+    cgeo.setAttribute("position", new THREE.BufferAttribute(lines, 3));
+    contours.visible = lines.length > 0 && flood.visible;
+    document.body.dataset.contours = String(lines.length / 6);
     const np = w.length / 4;
     if (np > cap) {
       cap = 1 << Math.ceil(Math.log2(np));
@@ -349,6 +388,7 @@ async function main() {
     z4.makeScale(zoom, zoom, zoom);
     // refuges: the building's colour from empty (grey) to full (blue), black once lost
     const occ = refugeMats.size ? refugeCounts(info.safe_zones, a, n) : new Map<number, [number, number]>();
+    refugeOcc = occ;
     const refugeOf = (x: number, y: number) => info.safe_zones.some((z) => z.refuge && inside(z.polygon, x, y));
     let upstairs = 0;
     for (const [i, [safe, lost]] of occ) {
@@ -404,6 +444,7 @@ async function main() {
     const on = (e.target as HTMLInputElement).checked;
     water.visible = on;
     flood.visible = on && !!fl;
+    contours.visible = flood.visible && (cgeo.getAttribute("position")?.count ?? 0) > 0;
     requestRender();
   };
   pointsBox.onchange = () => { document.body.dataset.surface = String(!!surface && !pointsBox.checked); requestRender(); };

@@ -62,7 +62,8 @@ try {
     result.query = await page.evaluate(() => ({
       frame: document.body.dataset.frame, search: window.location.search, overlay: document.querySelector("#overlay").value,
       upstairs: document.body.dataset.upstairs, warned: document.querySelector("#count-warned").textContent,
-      labels: Array.from(document.querySelectorAll("#labels .label")).map((l) => l.textContent),
+      labels: Array.from(document.querySelectorAll("#labels .label")).filter((l) => l.style.display !== "none").map((l) => l.textContent),
+      contours: document.body.dataset.contours ?? "",
     }));
   }
   result.errors = errors;
