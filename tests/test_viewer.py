@@ -143,6 +143,70 @@ def test_the_town_view_opens_from_a_link_with_its_overlay_refuges_and_labels(tmp
     import contourpy
 
     _, depth, _, _ = frames[k]
-    gen = contourpy.contour_generator(z=np.ma.masked_array(depth.astype(float), mask=run.flood_grid()["blocked"]), name="serial", corner_mask=False, line_type="Separate")
+    z = np.ma.masked_array(depth.astype(float), mask=run.flood_grid()["blocked"])
+    gen = contourpy.contour_generator(z=z, name="serial", corner_mask=False, line_type="Separate")
     want = sum(len(line) - 1 for level in (0.5, 1.0, 2.0) for line in gen.lines(level))
     assert want > 0 and q["contours"] == str(want), (q["contours"], want)
+
+
+def _shot(run_dir: Path, query: str, png: Path) -> dict:
+    """Serve `run_dir` and save the viewer's picture of `query` as `png`; the page's errors come back."""
+    ready = threading.Event()
+    th = threading.Thread(target=serve, args=(run_dir,), kwargs={"port": 0, "open_browser": False, "ready": ready}, daemon=True)
+    th.start()
+    assert ready.wait(30)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        args = ["node", "tests/screenshot.mjs", ready.server.url, query, str(png)]
+        res = subprocess.run(args, cwd=ROOT / "viewer", capture_output=True, text=True, timeout=180)
+    finally:
+        ready.server.shutdown()
+    assert res.returncode == 0, res.stderr[-2000:]
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def test_the_river_whirlpool_and_town_in_the_viewer(tmp_path):
+    """Issue 34: the river crossing, the whirlpool and the town as the viewer
+    draws them (in docs/ when FLOODCROWD_DOCS_SCREENSHOTS=1, else in
+    runs/test-artifacts/screens/), without a page or console error. Seen from
+    above, the river's middle (x 2-22 m, y 4.6-7.4 m) is water in every pixel
+    drawn as a surface, where the same frame as points shows the bed between
+    them (73 % water pixels, measured)."""
+    import numpy as np
+    from floodcrowd.video import _camera_query
+    from floodcrowd.viewer import RunData
+    from PIL import Image
+
+    why = _missing()
+    assert not why, f"the browser test needs its tools: {why}"
+    out = ROOT / "docs" if os.environ.get("FLOODCROWD_DOCS_SCREENSHOTS") == "1" else ROOT / "runs" / "test-artifacts" / "screens"
+    scenes = {
+        "river_crossing": ["water.spacing=0.2", "run.duration=1.0"],
+        "whirlpool": ["water.spacing=0.1", "run.duration=2.0"],
+        "town": ["swe.cell=10.0", "run.duration=420.0", "run.output_rate=0.1"],
+    }
+    for name, over in scenes.items():
+        run_dir = tmp_path / name
+        sc = floodcrowd.load_scenario(ROOT / "scenarios" / f"{name}.toml", overrides=over)
+        run_to_dir(floodcrowd.Simulation(sc, threads=2), run_dir, progress=False)
+        info = RunData(run_dir).info()
+        last = len(info["frames"]) - 1
+        overlay = "hazard" if name == "town" else "speed"
+        got = _shot(run_dir, f"?frame={last}&overlay={overlay}", out / f"viewer_{name}.png")
+        assert got["errors"] == [], (name, got["errors"])
+        if name != "river_crossing":
+            continue
+        # from above (the video's "top" camera: straight down from 1.4 x 24 m over the domain's middle)
+        shares = {}
+        for mode in ("", "&water=points"):
+            png = tmp_path / f"top{mode[7:]}.png"
+            got = _shot(run_dir, "?frame=0&overlay=speed" + _camera_query("top", info) + mode, png)
+            assert got["errors"] == [], got["errors"]
+            a = np.asarray(Image.open(png).convert("RGB")).astype(int)
+            lo, hi = info["domain"]["min"], info["domain"]["max"]
+            height = lo[2] + 1.4 * max(hi[0] - lo[0], hi[1] - lo[1]) - 0.5  # over the 0.5 m surface
+            s = (a.shape[0] / 2) / np.tan(np.radians(22.5)) / height  # [px/m], the viewer's 45° field of view
+            cx, cy = a.shape[1] / 2, a.shape[0] / 2
+            box = a[int(cy - 1.4 * s) : int(cy + 1.4 * s), int(cx - 10 * s) : int(cx + 10 * s)]
+            shares[mode] = float((box[..., 1] > box[..., 0] + 25).mean())  # green over red: the speed colours, not the bed
+        assert shares[""] >= 0.97 and shares["&water=points"] < shares[""] - 0.1, shares
