@@ -233,6 +233,9 @@ def main() -> int:
         "min_rotation_qps_eroded": get[("eroded by 0.25 m", "min_rotation")],
         "funnel_qps_eroded": get[("eroded by 0.25 m", "funnel")],
         "polyanya_qps_eroded": pa_eroded["polyanya_qps"],
+        # issue 34 item 6: queries on the agents' eroded mesh against Detour's on its own mesh
+        # eroded by the same 0.25 m agent, same run (the goal: >= 1.4)
+        "eroded_min_rotation_vs_detour": get[("eroded by 0.25 m", "min_rotation")] / wasm_qps if wasm_qps else None,
         "funnel_length_ratio_mean": ratio(lengths[("village mesh, points", "funnel")]),
         "min_rotation_length_ratio_mean": ratio(lengths[("village mesh, points", "min_rotation")]),
         "midpoint_length_ratio_mean": ratio(lengths[("village mesh, points", "midpoint")]),
