@@ -48,6 +48,16 @@ use rayon::prelude::*;
 /// the step after (whirlpool control, seed 3, t = 18.8 s, measured).
 const MAX_COMPRESSION: f32 = 0.05;
 
+/// The smallest denominator of a particle's DFSPH factor `α = 1 / (|Σ g|² + Σ |g|²)`,
+/// as a share of the sum `Σ |g|²` over a full neighbourhood (a particle inside
+/// the rest lattice). A spray particle in a crease of the bank, its boundary
+/// gradients cancelling and its few fluid neighbours at the edge of the
+/// kernel, had a denominator near zero and so a huge `α`: one density solve
+/// shot it at 347 m/s (river crossing, d = 0.1 m, 10 people, a 0.02 s step
+/// cap, t = 2.85 s, measured, issue 34). A particle that needs no more
+/// correction than an interior one never hits the floor.
+const ALPHA_DENOM_FLOOR: f32 = 0.1;
+
 /// Fewest neighbours (fluid and boundary, self excluded) for a particle to take
 /// part in the divergence solve (SPlisHSPlasH uses 20 in 3D).
 pub const MIN_DIVERGENCE_NEIGHBOURS: u32 = 20;
@@ -190,6 +200,7 @@ impl Dfsph {
         self.gb.resize(n, Vec3::ZERO);
         self.count.resize(n, 0);
         let inv_rho0 = 1.0 / rho0;
+        let floor = ALPHA_DENOM_FLOOR * lattice_grad_squares(&w, params.spacing, h, vol);
         self.g
             .par_iter_mut()
             .zip(chunks.par_iter())
@@ -240,7 +251,7 @@ impl Dfsph {
                     wv[k] = wv_i;
                     let total = gsum + gbi;
                     let denom = total.length_squared() + g2;
-                    al[k] = if denom > 1e-6 { 1.0 / denom } else { 0.0 };
+                    al[k] = 1.0 / denom.max(floor);
                     cnt[k] = (fl.len() as u32).saturating_sub(1) + bl.len() as u32;
                 }
             });
@@ -425,12 +436,68 @@ impl Dfsph {
     }
 }
 
+/// `Σ_j |vol ∇W(x_j)|²` over the neighbours of a particle inside the rest
+/// lattice of `spacing` [m] (support `h` [m]): the second term of a full
+/// neighbourhood's DFSPH denominator (its first, `|Σ_j vol ∇W|²`, is zero there).
+fn lattice_grad_squares(w: &CubicSpline, spacing: f32, h: f32, vol: f32) -> f32 {
+    let n = (h / spacing).ceil() as i32;
+    let mut s = 0.0f32;
+    for i in -n..=n {
+        for j in -n..=n {
+            for k in -n..=n {
+                let d = Vec3::new(i as f32, j as f32, k as f32) * spacing;
+                let r = d.length();
+                if r > 0.0 && r < h {
+                    s += (w.grad(d, r) * vol).length_squared();
+                }
+            }
+        }
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::grid::{permute, CellGrid};
     use rand::{RngExt, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;
+
+    /// A lone particle midway between two parallel walls of boundary samples
+    /// (their gradients cancel, no fluid neighbour: a denominator of about 0)
+    /// gets the factor of the floor, not a huge one; a particle inside a block
+    /// of water keeps its own, the floor far below its denominator.
+    #[test]
+    fn the_factor_of_a_particle_whose_gradients_cancel_is_bounded() {
+        let params: WaterParams = serde_json::from_value(serde_json::json!({"spacing": 0.02, "solver": "dfsph"})).unwrap();
+        let (d, h) = (params.spacing, params.h());
+        let bs: Vec<Vec3> = (-8..=8)
+            .flat_map(|i| (-8..=8).flat_map(move |j| [-0.6f32, 0.6].map(|z| Vec3::new(i as f32 * 0.7 * d, j as f32 * 0.7 * d, z * h))))
+            .collect();
+        let bnd = Boundary::from_samples_with::<CubicSpline>(bs, h, 1000.0);
+        let block: Vec<Vec3> =
+            (0..7).flat_map(|i| (0..7).flat_map(move |j| (0..7).map(move |k| Vec3::new(i as f32, j as f32, k as f32) * d))).collect();
+        let lone = Vec3::ZERO;
+        let mut raw = vec![lone];
+        raw.extend(block.iter().map(|p| *p + Vec3::new(10.0, 0.0, 0.0)));
+        let mut grid = CellGrid::new(h);
+        grid.build(&raw);
+        let mut pos = Vec::new();
+        permute(grid.permutation(), &raw, &mut pos);
+        let mut nb = Neighbors::default();
+        nb.build(&grid, &pos, &bnd, h);
+        let mut s = Dfsph::default();
+        let mut rho = vec![0.0; pos.len()];
+        s.prepare(&nb, &pos, &bnd, &params, None, &mut rho);
+        let w = CubicSpline::new(h);
+        let floor = ALPHA_DENOM_FLOOR * lattice_grad_squares(&w, d, h, params.particle_mass() / params.rest_density);
+        let i = pos.iter().position(|p| *p == lone).unwrap();
+        assert!(s.rho_rel[i] > 0.1, "the walls give it density: {}", s.rho_rel[i]);
+        assert!((s.alpha[i] * floor - 1.0).abs() < 1e-5, "alpha {} against the floor's {}", s.alpha[i], 1.0 / floor);
+        // the middle of the block: its own factor, well above the floor's denominator
+        let mid = pos.iter().position(|p| *p == Vec3::new(10.0 + 3.0 * d, 3.0 * d, 3.0 * d)).unwrap();
+        assert!(s.alpha[mid] * floor < 0.5, "alpha {} against the floor's {}", s.alpha[mid], 1.0 / floor);
+    }
 
     /// The rate the solvers predict, `Dρ̃/Dt`, equals the finite-difference change
     /// of the relative density they measure when every particle moves by `v ε`
