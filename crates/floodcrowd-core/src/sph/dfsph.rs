@@ -55,8 +55,10 @@ const MAX_COMPRESSION: f32 = 0.05;
 /// kernel, had a denominator near zero and so a huge `α`: one density solve
 /// shot it at 347 m/s (river crossing, d = 0.1 m, 10 people, a 0.02 s step
 /// cap, t = 2.85 s, measured, issue 34). A particle that needs no more
-/// correction than an interior one never hits the floor.
-const ALPHA_DENOM_FLOOR: f32 = 0.1;
+/// correction than an interior one never hits the floor. At a tenth the same
+/// run went through but its fastest particle reached 22.6 m/s; at 0.3 9.85 m/s
+/// (bound 12.2), with only the 100-people river crossing's golden run changed.
+const ALPHA_DENOM_FLOOR: f32 = 0.3;
 
 /// Fewest neighbours (fluid and boundary, self excluded) for a particle to take
 /// part in the divergence solve (SPlisHSPlasH uses 20 in 3D).
