@@ -42,15 +42,15 @@ def run_all(quick: bool = False, only: Optional[list] = None, progress: Optional
         "rimea_total": len(rimea),
         "tests": [r.as_dict() for r in results],
     }
-    if "4" in by:
-        out["fd_rmse_weidmann"] = by["4"].values["fd_rmse_weidmann"]
-        out["speed_at_2_per_m2"] = by["4"].values["speed_at_2"]
-    if "doors" in by:
-        out["specific_flow_1m"] = by["doors"].values["specific_flow_1m"]
-        out["specific_flow_2m"] = by["doors"].values["specific_flow_2m"]
-    if "counterflow" in by:
-        out["counterflow_arrived_share"] = by["counterflow"].values["counterflow_arrived_share"]
-        out["lane_order"] = by["counterflow"].values["lane_order"]
+    # a test that could not run has no figures (its verdict says why)
+    for key, names in (
+        ("4", {"fd_rmse_weidmann": "fd_rmse_weidmann", "speed_at_2_per_m2": "speed_at_2"}),
+        ("doors", {"specific_flow_1m": "specific_flow_1m", "specific_flow_2m": "specific_flow_2m"}),
+        ("counterflow", {"counterflow_arrived_share": "counterflow_arrived_share", "lane_order": "lane_order"}),
+    ):
+        r = by.get(key)
+        if r is not None and r.values:
+            out.update({k: r.values[v] for k, v in names.items() if v in r.values})
     return out
 
 
