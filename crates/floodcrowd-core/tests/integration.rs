@@ -8,6 +8,7 @@ mod integration {
     mod nav_exact;
     mod nav_properties;
     mod swe;
+    mod swe_window;
     mod swe_world;
     mod water_blowup;
     mod water_budget;

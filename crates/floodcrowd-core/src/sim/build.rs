@@ -139,7 +139,7 @@ impl World {
             solids,
             clock: super::Clock::default(),
             water: super::WaterState {
-                model: WaterModel::new(swe, config.swe.as_ref().is_some_and(|s| s.external)),
+                model: WaterModel::new(swe, config.swe.as_ref().is_some_and(|s| s.external), &config.windows),
                 params,
                 particles: water,
                 boundary,

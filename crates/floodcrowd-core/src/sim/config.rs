@@ -163,6 +163,9 @@ pub struct WorldConfig {
     /// The shallow-water flood (`[water] model = "swe"`); without it the water is SPH.
     #[serde(default)]
     pub swe: Option<SweConfig>,
+    /// Windows of 3D SPH inside the shallow-water flood (`[[windows]]`, issue 35).
+    #[serde(default)]
+    pub windows: Vec<super::water::window::WindowConfig>,
     /// Seed of the run's random streams (the casual force).
     #[serde(default)]
     pub seed: u64,
@@ -256,6 +259,16 @@ impl WorldConfig {
         self.hazard.validate()?;
         if let Some(s) = &self.swe {
             s.validate(self)?;
+        }
+        for (i, win) in self.windows.iter().enumerate() {
+            if self.swe.is_none() {
+                return Err(FloodcrowdError::invalid(
+                    format!("windows[{i}]"),
+                    "a window in an SPH scene",
+                    "windows only in a flood on a grid ([water] model = \"swe\" or \"file\"): the SPH scene is 3D everywhere",
+                ));
+            }
+            win.validate(i, &self.domain, win.support(&self.water))?;
         }
         for (i, z) in self.safe_zones.iter().enumerate() {
             if let Some(b) = &z.building {

@@ -129,7 +129,7 @@ pub fn fill_block(block: &BlockConfig, spacing: f32, clearance: f32, solids: &So
 /// distance from that face with the block's `round(L / d)` columns (so a block
 /// drawn against a wall keeps its volume; against walls on both sides only the
 /// columns that fit between the two rest distances remain).
-fn axis_lattice(block: &BlockConfig, axis: usize, d: f32, c: f32, solids: &Solids) -> Vec<f32> {
+pub fn axis_lattice(block: &BlockConfig, axis: usize, d: f32, c: f32, solids: &Solids) -> Vec<f32> {
     use crate::geom::Face;
     let b = solids.domain.bounds;
     let (lo_face, hi_face) = if axis == 0 { (Face::XMin, Face::XMax) } else { (Face::YMin, Face::YMax) };
@@ -389,6 +389,8 @@ pub struct Inlet {
     /// Upstream and downstream face coordinates along `axis` [m].
     u0: f32,
     u1: f32,
+    /// The lattice coordinates across the flow.
+    across: Vec<f32>,
     /// The cross-section lattice (the axis coordinate is set on emission).
     slots: Vec<Vec3>,
     /// Where a layer enters, from the upstream face along the flow [m]: half a
@@ -445,22 +447,11 @@ impl Inlet {
             return Err(FloodcrowdError::invalid(f("surface"), config.surface, "a finite water level [m]"));
         }
         let (u0, u1) = if sign > 0.0 { (config.min[axis], config.max[axis]) } else { (config.max[axis], config.min[axis]) };
-        let t = 1 - axis;
         // across the flow, the same lattice as a block's: flush with a closed side
         // wall at the rest distance (so the inlet's water meets the river's)
         let span = BlockConfig { min: config.min, max: config.max, velocity: Vec3::ZERO, spin: 0.0, spin_center: [0.0; 2] };
-        let across = axis_lattice(&span, t, spacing, clearance, solids);
-        let mid = 0.5 * (u0 + u1);
-        let mut slots = Vec::new();
-        for tc in across {
-            let (x, y) = if axis == 0 { (mid, tc) } else { (tc, mid) };
-            for z in column_heights(solids, x, y, config.min.z, config.surface, spacing, clearance) {
-                let p = Vec3::new(x, y, z);
-                if z < config.max.z && !solids.is_near_sideways(p, 0.99 * clearance) {
-                    slots.push(p);
-                }
-            }
-        }
+        let across = axis_lattice(&span, 1 - axis, spacing, clearance, solids);
+        let slots = Self::lay_slots(&config, axis, u0, u1, &across, spacing, clearance, solids);
         if slots.is_empty() {
             return Err(FloodcrowdError::Geometry {
                 field: f("surface"),
@@ -487,12 +478,68 @@ impl Inlet {
         let wall = if sign > 0.0 { b.min[axis] } else { b.max[axis] };
         let gap = sign * (u0 - wall);
         let entry = if solids.domain.is_closed(upstream_face) { (clearance - gap).max(0.5 * spacing) } else { 0.5 * spacing };
-        Ok(Inlet { config, axis, sign, speed, u0, u1, slots, entry, travelled: entry, emitted: 0, filled: false })
+        Ok(Inlet { config, axis, sign, speed, u0, u1, across, slots, entry, travelled: entry, emitted: 0, filled: false })
     }
 
     /// The imposed velocity [m/s].
     pub fn velocity(&self) -> Vec3 {
         self.config.velocity
+    }
+
+    /// The cross-section lattice of a buffer: the columns at `across` (the
+    /// coordinates across the flow), each up to the level `surface`.
+    #[allow(clippy::too_many_arguments)]
+    fn lay_slots(
+        config: &InletConfig,
+        axis: usize,
+        u0: f32,
+        u1: f32,
+        across: &[f32],
+        spacing: f32,
+        clearance: f32,
+        solids: &Solids,
+    ) -> Vec<Vec3> {
+        let mid = 0.5 * (u0 + u1);
+        let mut slots = Vec::new();
+        for &tc in across {
+            let (x, y) = if axis == 0 { (mid, tc) } else { (tc, mid) };
+            for z in column_heights(solids, x, y, config.min.z, config.surface, spacing, clearance) {
+                let p = Vec3::new(x, y, z);
+                if z < config.max.z && !solids.is_near_sideways(p, 0.99 * clearance) {
+                    slots.push(p);
+                }
+            }
+        }
+        slots
+    }
+
+    /// Follow a flow that changes (a window's seam, issue 35): the imposed speed
+    /// along the inlet's own direction becomes `speed` [m/s] (a flow that turned
+    /// round holds the buffer still: `speed` below 0 is 0) and its level
+    /// `surface` [m]; the layers that enter from then on have the new level's
+    /// columns (those already in the buffer keep theirs and leave as water).
+    pub fn drive(&mut self, speed: f32, surface: f32, spacing: f32, clearance: f32, solids: &Solids) {
+        let speed = if speed.is_finite() { speed.max(0.0) } else { 0.0 };
+        let mut v = Vec3::ZERO;
+        v[self.axis] = self.sign * speed;
+        self.config.velocity = v;
+        self.speed = speed;
+        if surface.is_finite() && (surface - self.config.surface).abs() > 0.25 * spacing {
+            self.config.surface = surface;
+            self.slots = Self::lay_slots(&self.config, self.axis, self.u0, self.u1, &self.across, spacing, clearance, solids);
+        }
+    }
+
+    /// Lay the cross-section on the lattice coordinates `across` [m] (a window
+    /// puts its seams' buffers on its own lattice, issue 35), before the buffer fills.
+    pub fn set_across(&mut self, across: Vec<f32>, spacing: f32, clearance: f32, solids: &Solids) {
+        self.across = across;
+        self.slots = Self::lay_slots(&self.config, self.axis, self.u0, self.u1, &self.across, spacing, clearance, solids);
+    }
+
+    /// The water that entered the buffer so far [m³] at `spacing` [m] (a particle's volume is d³).
+    pub fn volume_in(&self, spacing: f32) -> f64 {
+        self.emitted as f64 * (spacing as f64).powi(3)
     }
 
     /// Has `p` left the buffer through its downstream face?

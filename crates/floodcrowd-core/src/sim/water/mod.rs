@@ -25,6 +25,7 @@
 
 pub(in crate::sim) mod shallow;
 pub(in crate::sim) mod sph;
+pub mod window;
 
 use super::step::{Stage, CROWD};
 use super::{World, SPRAY_NEIGHBOURS};
@@ -48,13 +49,20 @@ pub(in crate::sim) struct Flood {
     pub(in crate::sim) series: Option<FloodSeries>,
     /// True for `model = "file"`: the grid is set from `series`, not stepped.
     pub(in crate::sim) external: bool,
+    /// Windows of 3D SPH inside the flood (`[[windows]]`, issue 35).
+    pub(in crate::sim) windows: Vec<window::Window>,
 }
 
 impl WaterModel {
     /// The model for a world built with the shallow-water `grid` (None: particles).
-    pub(in crate::sim) fn new(grid: Option<ShallowWater>, external: bool) -> Self {
+    pub(in crate::sim) fn new(grid: Option<ShallowWater>, external: bool, windows: &[window::WindowConfig]) -> Self {
         match grid {
-            Some(grid) => WaterModel::Shallow(Box::new(Flood { grid, series: None, external })),
+            Some(grid) => WaterModel::Shallow(Box::new(Flood {
+                grid,
+                series: None,
+                external,
+                windows: windows.iter().cloned().map(window::Window::new).collect(),
+            })),
             None => WaterModel::Particles,
         }
     }
@@ -66,6 +74,14 @@ impl World {
         match &self.water.model {
             WaterModel::Shallow(f) => Some(&f.grid),
             WaterModel::Particles => None,
+        }
+    }
+
+    /// The windows of 3D SPH in the flood (none for an SPH world).
+    pub fn windows(&self) -> &[window::Window] {
+        match &self.water.model {
+            WaterModel::Shallow(f) => &f.windows,
+            WaterModel::Particles => &[],
         }
     }
 

@@ -246,7 +246,7 @@ impl World {
     fn advance_flood(&mut self, dt: f32) -> Result<f32> {
         let t_end = self.clock.time + dt as f64;
         let WaterModel::Shallow(f) = &mut self.water.model else { unreachable!("the shallow-water stages run on a shallow-water world") };
-        let Flood { grid: swe, series, external } = &mut **f;
+        let Flood { grid: swe, series, external, .. } = &mut **f;
         if *external {
             let Some(series) = series else {
                 return Err(FloodcrowdError::invalid(
@@ -364,6 +364,7 @@ pub(in crate::sim) const SWE: &[Stage] = &[
         cx.vmax = Some(w.advance_flood(cx.dt)?);
         Ok(())
     }),
+    stage("windows", super::window::step_windows),
     stage("hazard", |w, _| {
         w.swe_hazard();
         Ok(())
