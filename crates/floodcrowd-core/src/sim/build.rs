@@ -183,6 +183,7 @@ impl World {
                 route: None,
                 next_route: 0.0,
                 last_overlap: 0.0,
+                mirror: None,
             },
             hazard: super::HazardState { field: None, params: config.hazard.clone(), next: 0.0 },
             budget: WaterBudget {

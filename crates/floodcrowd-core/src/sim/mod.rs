@@ -194,6 +194,18 @@ pub(in crate::sim) struct Crowd {
     pub(in crate::sim) next_route: f64,
     /// Largest body overlap before the position correction of the last step [fraction of R].
     pub(in crate::sim) last_overlap: f64,
+    /// A window's copy of the town's people (issue 35): the bodies move as
+    /// the town moves them, and the loads the water gives them are summed
+    /// (force · dt [N s], lift · dt [N s]) over `mirror_time` [s] for the town.
+    pub(in crate::sim) mirror: Option<Mirror>,
+}
+
+/// The loads on a window's copies of the town's people, summed over its steps.
+#[derive(Default)]
+pub(in crate::sim) struct Mirror {
+    pub(in crate::sim) force: Vec<DVec3>,
+    pub(in crate::sim) lift: Vec<f64>,
+    pub(in crate::sim) time: f64,
 }
 
 /// The hazard fields (SPEC §S7) and their schedule.

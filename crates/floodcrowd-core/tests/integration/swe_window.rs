@@ -7,6 +7,11 @@ use serde_json::json;
 /// (inflow of that discharge in the west, free outflow in the east: an exact
 /// steady state of the scheme, flood cell 0.5 m), with `windows`.
 fn channel(windows: serde_json::Value) -> World {
+    channel_with(windows, json!([]))
+}
+
+/// [`channel`] with `agents`.
+fn channel_with(windows: serde_json::Value, agents: serde_json::Value) -> World {
     let (depth, speed, width) = (0.4, 0.5, 3.0);
     let cfg = json!({
         "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [40.0, width, 3.0]}, "closed": ["y-", "y+", "z-", "z+"]},
@@ -17,6 +22,7 @@ fn channel(windows: serde_json::Value) -> World {
             "boundaries": {"west": {"kind": "inflow", "discharge": [[0.0, depth * speed * width]]}, "east": {"kind": "outflow"}},
         },
         "windows": windows,
+        "agents": agents,
     });
     let cfg: WorldConfig = serde_json::from_value(cfg).expect("a valid configuration");
     World::new(cfg).expect("the world builds")
@@ -69,4 +75,54 @@ fn an_sph_window_in_a_channel_carries_the_floods_discharge_depth_and_speed() {
     assert!((speed as f64 / u - 1.0).abs() < 0.1, "speed {speed} against the flood's {u}");
     eprintln!("fastest particle {vmax:.2} m/s, highest {zmax:.3} m");
     assert!(vmax < 2.0 && zmax < 0.6, "spray at the seams: {vmax} m/s, {zmax} m");
+}
+
+#[test]
+fn a_person_walks_through_the_window_and_out_without_a_jump_in_position_state_or_speed() {
+    // an adult wades 16 m up the channel's middle against the flow, through the
+    // window (x 16-24 m) and out; 0.4 m at 0.5 m/s is far below the Xia
+    // threshold (REFERENCES §1.1: 1.63 m/s at 0.4 m for 1.71 m, 68.7 kg)
+    let mut w = channel_with(
+        json!([{"min": [16.0, 0.0], "max": [24.0, 3.0], "spacing": 0.1, "spin_up": 1.0}]),
+        json!([{"position": [28.0, 1.5], "goal": [12.0, 1.5], "height": 1.71, "mass": 68.7}]),
+    );
+    // per town step: time, position, velocity, in the window, horizontal water force
+    let mut rows: Vec<(f64, glam::DVec3, glam::DVec3, bool, f64)> = Vec::new();
+    while w.clock().time < 40.0 && w.agents().pos[0].x > 13.0 {
+        w.step(None).expect("the run steps");
+        let a = w.agents();
+        assert!(a.state[0].is_upright(), "{:?} at t = {}", a.state[0], w.clock().time);
+        let inside = w.windows()[0].inside.first().copied().unwrap_or(false);
+        rows.push((w.clock().time, a.pos[0], a.vel[0], inside, a.water_force[0].truncate().length()));
+    }
+    let crossings: Vec<&str> = w.events().iter().filter(|e| e.cause.contains("window 0")).map(|e| e.cause.as_str()).collect();
+    // the largest step beyond what 2 m/s allows, and the speed changes within
+    // five steps of each crossing against those of the whole walk
+    let mut jump = 0.0f64;
+    let mut dv = vec![0.0f64; rows.len()];
+    for k in 1..rows.len() {
+        let dt = rows[k].0 - rows[k - 1].0;
+        jump = jump.max((rows[k].1 - rows[k - 1].1).truncate().length() - 2.0 * dt);
+        dv[k] = (rows[k].2 - rows[k - 1].2).truncate().length();
+    }
+    let seams: Vec<usize> = (1..rows.len()).filter(|&k| rows[k].3 != rows[k - 1].3).collect();
+    let near = seams.iter().flat_map(|&k| k.saturating_sub(1)..(k + 5).min(rows.len())).map(|k| dv[k]).fold(0.0, f64::max);
+    let far = (0..rows.len()).filter(|k| seams.iter().all(|&s| k + 1 < s || *k > s + 5)).map(|k| dv[k]).fold(0.0, f64::max);
+    let mean = |inside: bool| {
+        let f: Vec<f64> = rows.iter().filter(|r| r.3 == inside && r.1.x > 13.0 && r.1.x < 27.0).map(|r| r.4).collect();
+        (f.iter().sum::<f64>() / f.len().max(1) as f64, f.len())
+    };
+    let ((f_sph, n_sph), (f_swe, n_swe)) = (mean(true), mean(false));
+    eprintln!(
+        "{} steps, x {:.2} m at t = {:.1} s; crossings {crossings:?}; jump {jump:.4} m; speed change near the seams {near:.3},          elsewhere {far:.3} m/s; water force in the window {f_sph:.1} N ({n_sph} steps), on the flood {f_swe:.1} N ({n_swe})",
+        rows.len(),
+        rows.last().unwrap().1.x,
+        rows.last().unwrap().0
+    );
+    assert_eq!(crossings.len(), 2, "in and out: {crossings:?}");
+    assert!(crossings[0].starts_with("entered") && crossings[1].starts_with("left"));
+    assert!(jump <= 1e-9, "a jump in position of {jump} m");
+    assert!(near <= 1.5 * far + 0.02, "a jump in speed at the seam: {near} m/s against {far} m/s elsewhere");
+    // the window's water and the flood's drag law push the wader alike
+    assert!(n_sph > 0 && n_swe > 0 && f_sph > 0.5 * f_swe && f_sph < 2.0 * f_swe, "{f_sph} N against {f_swe} N");
 }

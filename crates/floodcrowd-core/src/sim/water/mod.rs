@@ -61,7 +61,7 @@ impl WaterModel {
                 grid,
                 series: None,
                 external,
-                windows: windows.iter().cloned().map(window::Window::new).collect(),
+                windows: windows.iter().cloned().enumerate().map(|(k, c)| window::Window::new(k, c)).collect(),
             })),
             None => WaterModel::Particles,
         }

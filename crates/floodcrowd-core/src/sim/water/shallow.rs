@@ -313,6 +313,12 @@ impl World {
             loads.force.push(f);
             loads.lift.push(lift);
         }
+        // those in a window of 3D water feel it, not the flood (issue 35)
+        if let WaterModel::Shallow(flood) = &self.water.model {
+            for win in &flood.windows {
+                win.apply_loads(&mut self.crowd.agents, &mut loads);
+            }
+        }
         loads
     }
 

@@ -322,6 +322,9 @@ fn water_agents(w: &mut World, cx: &mut StepContext) -> Result<()> {
     if let Some(l) = cx.loads.as_mut() {
         cx.body_water = std::mem::take(&mut l.water);
     }
+    if w.crowd.mirror.is_some() {
+        return super::window::move_mirrored(w, cx);
+    }
     agents(w, cx)
 }
 
