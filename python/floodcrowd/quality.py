@@ -130,3 +130,55 @@ def describe(q: dict) -> str:
         f"{100 * q['share_faster_than_bound']:.2f} % faster than the bound; spray {100 * q['share_spray']:.2f} %"
         f" -> {'plausible' if ok else 'SUSPECT (over 0.5 % of the particles in a frame)'}{lone}"
     )
+
+
+class WindowAudit:
+    """The audit of a window of 3D SPH in a flood (issue 35), frame by frame:
+    its bounds are those of the module docs with the flood inside the
+    window's box at that frame as the imposed water (``U`` its fastest
+    depth-averaged speed, ``z_top`` its highest surface, ``z_bed`` the lowest
+    bed there). Spray is not counted (the window's neighbour counts are not
+    read back)."""
+
+    def __init__(self, box_min, box_max, spacing: float):
+        self.lo, self.hi, self.d = np.asarray(box_min, float), np.asarray(box_max, float), float(spacing)
+        self.max_speed = 0.0
+        self.share_above = 0.0
+        self.share_faster = 0.0
+        self.speed_bound = math.inf
+        self.surface_bound = math.inf
+
+    def frame(self, flood: dict, positions: np.ndarray, speed: np.ndarray) -> None:
+        """Fold one frame: the flood's state (``swe_state()``) and the window's particles."""
+        if len(positions) == 0:
+            return
+        ny, nx = flood["depth"].shape
+        x = flood["origin"][0] + (np.arange(nx) + 0.5) * flood["cell"]
+        y = flood["origin"][1] + (np.arange(ny) + 0.5) * flood["cell"]
+        ix = (x > self.lo[0] - flood["cell"]) & (x < self.hi[0] + flood["cell"])
+        iy = (y > self.lo[1] - flood["cell"]) & (y < self.hi[1] + flood["cell"])
+        sel = np.ix_(iy, ix)
+        h, bed = flood["depth"][sel], flood["bed"][sel]
+        wet = h > 0
+        u = float(np.hypot(flood["u"][sel], flood["v"][sel])[wet].max()) if wet.any() else 0.0
+        z_top = float((bed + h)[wet].max()) if wet.any() else float(bed.min())
+        z_bed = float(bed.min())
+        vb = 1.5 * (u + math.sqrt(2 * G * max(z_top - z_bed, 0.0)))
+        zb = z_top + u * u / (2 * G) + self.d
+        n = len(positions)
+        self.max_speed = max(self.max_speed, float(speed.max()))
+        self.share_faster = max(self.share_faster, float((speed > vb).sum()) / n)
+        self.share_above = max(self.share_above, float((positions[:, 2] > zb).sum()) / n)
+        self.speed_bound, self.surface_bound = min(self.speed_bound, vb), min(self.surface_bound, zb)
+
+    def summary(self) -> dict:
+        """The worst frame's shares; the bounds are the tightest met over the frames."""
+        ok = self.share_above <= SHARE_LIMIT and self.share_faster <= SHARE_LIMIT
+        return {
+            "max_speed": self.max_speed,
+            "speed_bound": self.speed_bound if math.isfinite(self.speed_bound) else None,
+            "share_faster_than_bound": self.share_faster,
+            "surface_bound": self.surface_bound if math.isfinite(self.surface_bound) else None,
+            "share_above_surface": self.share_above,
+            "plausible": ok,
+        }

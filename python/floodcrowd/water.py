@@ -142,6 +142,49 @@ class WaterView:
         wet = int((st["depth"] >= wet_depth).sum())
         return arrays, {"time": st["time"], "wet_cells": wet, "volume_m3": st["budget"]["volume"]}
 
+    def windows(self) -> list[dict]:
+        """The windows of 3D SPH in a shallow-water flood (issue 35; the
+        world's ``windows()``): min, max (x, y) [m], spacing [m], opened_at
+        [s] (None before it opens), particles, steps, seams."""
+        return [] if self.particles else self._w.windows()
+
+    def window_frame(self, k: int) -> Optional[tuple[dict, dict]]:
+        """One output frame of window ``k``'s water (as a particle frame:
+        positions ``[(N,3) f32]`` [m], speed ``[(N,) f16]`` [m/s], time [s];
+        its index entry), or None before it opens."""
+        got = self._w.window_water(k)
+        if got is None:
+            return None
+        pos, vel = got
+        arrays = {"positions": pos, "speed": np.linalg.norm(vel, axis=1).astype(np.float16), "time": np.float64(self._w.time)}
+        return arrays, {"time": self._w.time, "particles": len(pos)}
+
+    def window_summary(self, k: int, events=None) -> dict:
+        """Window ``k`` for ``summary.json``: its box, when it opened, its seams,
+        and the seams' rates over the second half of its time open: the SPH's
+        inflow and outflow [m³/s] against the flood's over the same segments."""
+        info = self.windows()[k]
+        b = self._w.window_balance(k)
+        out = {
+            "min": info["min"],
+            "max": info["max"],
+            "spacing_m": info["spacing"],
+            "opened_at_s": info["opened_at"],
+            "particles": info["particles"],
+            "steps": info["steps"],
+            "inlets": sum(s[3] == "inlet" for s in info["seams"]),
+            "outlets": sum(s[3] == "outlet" for s in info["seams"]),
+        }
+        t = b["time"]
+        if len(t) > 2 and t[-1] > t[0]:
+            k0 = int(np.searchsorted(t, 0.5 * (t[0] + t[-1])))
+            k0 = min(k0, len(t) - 2)
+            dt = t[-1] - t[k0]
+            rate = {n: float((b[n][-1] - b[n][k0]) / dt) for n in ("sph_in", "sph_out", "swe_in", "swe_out")}
+            out["rates_m3_per_s"] = {"from_s": float(t[k0]), "to_s": float(t[-1]), **rate}
+            out["sph_open_m3"] = float(b["sph_open"][-1])
+        return out
+
     def map_cell(self, spacing: float) -> float:
         """The cell of the hazard maxima [m]: the flood's own cell, or twice
         the particle spacing ``spacing`` [m]."""

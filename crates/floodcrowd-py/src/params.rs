@@ -23,6 +23,7 @@ fn parameter_schema(py: Python<'_>) -> PyResult<Vec<Bound<'_, pyo3::types::PyDic
         AgentModel::schema(),
         HazardParams::schema(),
         SweParams::schema(),
+        floodcrowd_core::sim::water::window::WindowConfig::schema(),
     ];
     for p in tables.into_iter().flatten() {
         let d = pyo3::types::PyDict::new(py);

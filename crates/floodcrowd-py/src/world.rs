@@ -550,6 +550,65 @@ impl PyWorld {
         serde_json::to_string(&self.inner.agent_model()).unwrap_or_default()
     }
 
+    /// The windows of 3D SPH in the flood (issue 35): per window a dict of
+    /// `min`, `max` (x, y) [m], `spacing` [m], `opened_at` (town time [s] at
+    /// which its clock was 0; None before it opens), `particles`, `steps`,
+    /// `seams` [(side, from [m], to [m], "inlet" or "outlet")].
+    fn windows<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .windows()
+            .iter()
+            .map(|w| {
+                let d = PyDict::new(py);
+                d.set_item("min", w.config.min.to_vec())?;
+                d.set_item("max", w.config.max.to_vec())?;
+                d.set_item("spacing", w.config.spacing)?;
+                d.set_item("opened_at", w.world.as_ref().map(|_| w.opened))?;
+                d.set_item("particles", w.world.as_ref().map_or(0, |s| s.particles().len()))?;
+                d.set_item("steps", w.world.as_ref().map_or(0, |s| s.clock().step_count))?;
+                d.set_item("seams", w.seams())?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Window `k`'s water: positions [m] and velocities [m/s], `[(N, 3) f32]`
+    /// each, or None before it opens.
+    #[allow(clippy::type_complexity)]
+    fn window_water<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Option<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<f32>>)>> {
+        let w = self.window(k)?;
+        w.world.as_ref().map(|s| Ok((vec3_array(py, &s.particles().pos)?, vec3_array(py, &s.particles().vel)?))).transpose()
+    }
+
+    /// Window `k`'s seams since its spin-up (issue 35): `time` [s] and the
+    /// volumes [m³] `sph_in`, `sph_out`, `sph_open` (left by open sides and
+    /// the top), `swe_in`, `swe_out` (the flood's `∫ h u·n` over the same
+    /// segments) and the window's own `volume`, `[(T,) f64]` each.
+    fn window_balance<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyDict>> {
+        let b = &self.window(k)?.balance;
+        let d = PyDict::new(py);
+        for (name, v) in [
+            ("time", &b.time),
+            ("sph_in", &b.sph_in),
+            ("sph_out", &b.sph_out),
+            ("sph_open", &b.sph_open),
+            ("swe_in", &b.swe_in),
+            ("swe_out", &b.swe_out),
+            ("volume", &b.volume),
+        ] {
+            d.set_item(name, f64_array(py, v))?;
+        }
+        Ok(d)
+    }
+
+    /// Window `k`: which of the town's people are bodies in its water, `[(N,) bool]`.
+    fn window_inside<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let w = self.window(k)?;
+        let mut v = w.inside.clone();
+        v.resize(self.inner.agents().len(), false);
+        Ok(PyArray1::from_vec(py, v))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "World(particles={}, boundary={}, t={:.4} s, steps={})",
@@ -558,6 +617,13 @@ impl PyWorld {
             self.inner.clock().time,
             self.inner.clock().step_count
         )
+    }
+}
+
+impl PyWorld {
+    fn window(&self, k: usize) -> PyResult<&floodcrowd_core::sim::water::window::Window> {
+        let n = self.inner.windows().len();
+        self.inner.windows().get(k).ok_or_else(|| pyo3::exceptions::PyIndexError::new_err(format!("window {k}: the world has {n} windows")))
     }
 }
 

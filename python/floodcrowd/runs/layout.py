@@ -12,6 +12,7 @@ A run directory::
     agents.parts/, events.parts/   Parquet blocks while running (agents.parquet, events.parquet after)
     water/                   particle frames (SPH): index.json, frame_NNNNN.npz
     flood/                   grid frames (shallow water, file floods): index.json, grid.npz, frame_NNNNN.npz
+    windows/window_K/        the particle frames of window K of 3D SPH in the flood (issue 35): index.json, frame_NNNNN.npz, balance.npz
     hazard.npz, hazard_fields/frame_NNNNN.npz   per-cell maxima, the §S7 fields at each refresh
     checkpoint.json, checkpoint.bin, checkpoint_hazard.npz   the last checkpoint
     report/, vtk/, geotiff/  what `floodcrowd report` and `export` write by default
@@ -85,6 +86,14 @@ class RunLayout:
     @staticmethod
     def frame(frames_dir: Path, k: int) -> Path:
         return frames_dir / _frame(k)
+
+    @property
+    def windows_dir(self) -> Path:
+        return self.dir / "windows"
+
+    def window_dir(self, k: int) -> Path:
+        """Window ``k``'s particle frames (as ``water/``'s) and its seams' ``balance.npz``."""
+        return self.windows_dir / f"window_{k}"
 
     @property
     def flood_grid(self) -> Path:

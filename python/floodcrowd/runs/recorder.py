@@ -57,6 +57,11 @@ class RunRecorder:
         if self.has_water:
             self.water_dir.mkdir(exist_ok=True)
         self.index: list[dict] = []
+        from floodcrowd.quality import WindowAudit
+
+        wins = self.water.windows()
+        self.window_index: list[list[dict]] = [[] for _ in wins]
+        self.window_audit = [WindowAudit(w["min"], w["max"], w["spacing"]) for w in wins]
         self.agent_rows: list[dict] = []  # the frames of the block being filled
         self.block_frames = int(sim.scenario.run.block_frames)
         self.blocks = 0  # blocks written to agents.parts/
@@ -122,12 +127,27 @@ class RunRecorder:
         if w.num_agents:
             self._agent_frame(sim, k)
         self._hazard_fields(sim, k)
+        self._window_frames(k)
         self.frames += 1
         self.last_frame = k
         if (k + 1) % self.block_frames == 0:
             self._flush_block()
             if self.checkpoint_interval > 0 and sim.time - self.last_checkpoint >= self.checkpoint_interval - 1e-9:
                 self._checkpoint(k)
+
+    def _window_frames(self, k: int) -> None:
+        """Each open window's particles (issue 35) as windows/window_K/frame_NNNNN.npz."""
+        for j in range(len(self.window_index)):
+            got = self.water.window_frame(j)
+            if got is None:
+                continue
+            arrays, entry = got
+            self.window_audit[j].frame(self.water.flood(), arrays["positions"], arrays["speed"].astype(np.float32))
+            d = self.paths.window_dir(j)
+            d.mkdir(parents=True, exist_ok=True)
+            np.savez(RunLayout.frame(d, k), **arrays)
+            self.window_index[j].append({"frame": k, **entry})
+            _write_json(RunLayout.index(d), self.window_index[j])
 
     def _hazard_fields(self, sim: Simulation, k: int) -> None:
         """The §S7 fields of a refresh not yet written, as hazard_fields/frame_K.npz
@@ -196,6 +216,15 @@ class RunRecorder:
             _write_json(RunLayout.index(self.water_dir), self.index)
             if self.audit is not None:
                 self.audit.set_state(ck["audit"])
+        # a window's water is not in the checkpoint: it opens again from the
+        # flood at the resumed time (docs/windows.md); its frames up to k stay
+        for j in range(len(self.window_index)):
+            d = self.paths.window_dir(j)
+            if RunLayout.index(d).exists():
+                self.window_index[j] = [e for e in json.loads(RunLayout.index(d).read_text()) if e["frame"] <= k]
+                for f in d.glob("frame_*.npz"):
+                    if int(f.stem.split("_")[1]) > k:
+                        f.unlink()
         if (self.paths.checkpoint_hazard).exists():
             with np.load(self.paths.checkpoint_hazard) as z:
                 self.hazard = {n: z[n] for n in z.files}
@@ -364,6 +393,17 @@ class RunRecorder:
                 for k, (z, f) in enumerate(zip(zones, w.safe_zone_failures()))
                 if z.building is not None
             ]
+        if self.window_index:
+            summary["windows"] = []
+            for j in range(len(self.window_index)):
+                ws = self.water.window_summary(j)
+                causes = self.sim.agents.events()["cause"] if w.num_agents else []
+                ws["crossings"] = int(sum(f"window {j}:" in c for c in causes))
+                ws["water_quality"] = self.window_audit[j].summary()
+                summary["windows"].append(ws)
+                if ws["opened_at_s"] is not None:
+                    self.paths.window_dir(j).mkdir(parents=True, exist_ok=True)
+                    np.savez(self.paths.window_dir(j) / "balance.npz", **w.window_balance(j))
         solver = solver_summary(w.solver_stats())
         if solver is not None:
             summary["solver"] = solver

@@ -19,7 +19,7 @@ from floodcrowd.scenario.files import safe_name
 from floodcrowd.scenario.locate import _err, core_error
 from floodcrowd.scenario.people import _BODY, AgentGroup, BuildingType, ControlSpec, Dist, SafeZoneSpec, StairsSpec
 from floodcrowd.scenario.refuges import RefugesSpec
-from floodcrowd.scenario.sources import FileSpec, _SweSources, _WaterSources
+from floodcrowd.scenario.sources import FileSpec, WindowSpec, _SweSources, _WaterSources
 from floodcrowd.scenario.spawn import _households, _spawn
 from floodcrowd.scenario.warning import NEVER, WarningsSpec, departures, door_to_door_times, warned_times
 
@@ -204,6 +204,7 @@ class Scenario(_Model):
     file: Optional[FileSpec] = None
     warnings: Optional[WarningsSpec] = Field(default=None, description="warnings that spread (sirens, broadcast) and compliance (issue 33)")
     refuges: Optional[RefugesSpec] = Field(default=None, description="multi-storey buildings as refuges (vertical evacuation, issue 33)")
+    windows: list[WindowSpec] = Field(default=[], description="windows of 3D SPH inside a shallow-water flood (issue 35)")
 
     @property
     def is_swe(self) -> bool:
@@ -339,6 +340,7 @@ class Scenario(_Model):
             "hazard": self.hazard.model_dump(mode="json"),
             "stairs": [st.model_dump(mode="json") for st in self.stairs],
             "swe": swe,
+            "windows": [w.model_dump(mode="json") for w in self.windows],
         }
 
     def expand_agents(self) -> list[dict]:

@@ -35,6 +35,14 @@ OutletSpec = _declared_model(
     its downstream face; with the inlet's speed the level settles at the inlet's depth.""",
 )
 SinkSpec = _declared_model("water.sinks", "SinkSpec", """``[[water.sinks]]``: particles entering the box are removed and counted.""")
+WindowSpec = _declared_model(
+    "windows",
+    "WindowSpec",
+    """``[[windows]]``: a plan rectangle of a shallow-water flood run in 3D SPH
+    (issue 35, docs/windows.md): it opens at ``open`` [s] from the flood's
+    state, its sides are inlets and outlets that follow the flood, and the
+    people in it are bodies in its water.""",
+)
 
 
 class _WaterSources(_Model):

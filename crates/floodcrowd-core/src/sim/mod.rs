@@ -26,7 +26,7 @@ mod outputs;
 mod sources;
 mod step;
 mod timers;
-mod water;
+pub mod water;
 
 pub use build::body_class_radius;
 

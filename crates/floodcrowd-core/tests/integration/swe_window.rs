@@ -88,8 +88,11 @@ fn a_person_walks_through_the_window_and_out_without_a_jump_in_position_state_or
     );
     // per town step: time, position, velocity, in the window, horizontal water force
     let mut rows: Vec<(f64, glam::DVec3, glam::DVec3, bool, f64)> = Vec::new();
+    let mut vmax = 0.0f32;
     while w.clock().time < 40.0 && w.agents().pos[0].x > 13.0 {
         w.step(None).expect("the run steps");
+        let p = w.windows()[0].world.as_deref().unwrap().particles();
+        vmax = p.vel.iter().map(|v| v.length()).fold(vmax, f32::max);
         let a = w.agents();
         assert!(a.state[0].is_upright(), "{:?} at t = {}", a.state[0], w.clock().time);
         let inside = w.windows()[0].inside.first().copied().unwrap_or(false);
@@ -114,7 +117,8 @@ fn a_person_walks_through_the_window_and_out_without_a_jump_in_position_state_or
     };
     let ((f_sph, n_sph), (f_swe, n_swe)) = (mean(true), mean(false));
     eprintln!(
-        "{} steps, x {:.2} m at t = {:.1} s; crossings {crossings:?}; jump {jump:.4} m; speed change near the seams {near:.3},          elsewhere {far:.3} m/s; water force in the window {f_sph:.1} N ({n_sph} steps), on the flood {f_swe:.1} N ({n_swe})",
+        "{} steps, x {:.2} m at t = {:.1} s; crossings {crossings:?}; jump {jump:.4} m; speed change near the seams {near:.3},          elsewhere {far:.3} m/s; water force in the window {f_sph:.1} N ({n_sph} steps), on the flood {f_swe:.1} N ({n_swe}); \
+         fastest water {vmax:.2} m/s",
         rows.len(),
         rows.last().unwrap().1.x,
         rows.last().unwrap().0
@@ -122,6 +126,9 @@ fn a_person_walks_through_the_window_and_out_without_a_jump_in_position_state_or
     assert_eq!(crossings.len(), 2, "in and out: {crossings:?}");
     assert!(crossings[0].starts_with("entered") && crossings[1].starts_with("left"));
     assert!(jump <= 1e-9, "a jump in position of {jump} m");
+    // the water-quality audit's bound (floodcrowd.quality.bounds): 1.5 (u + √(2 g h)) = 4.95 m/s
+    let bound = 1.5 * (0.5 + (2.0f32 * 9.81 * 0.4).sqrt());
+    assert!(vmax < bound, "the body coming in or going out threw water at {vmax} m/s (bound {bound} m/s)");
     assert!(near <= 1.5 * far + 0.02, "a jump in speed at the seam: {near} m/s against {far} m/s elsewhere");
     // the window's water and the flood's drag law push the wader alike
     assert!(n_sph > 0 && n_swe > 0 && f_sph > 0.5 * f_swe && f_sph < 2.0 * f_swe, "{f_sph} N against {f_swe} N");

@@ -463,6 +463,22 @@ impl Window {
 }
 
 impl Window {
+    /// The seams: (side `x-`, `x+`, `y-` or `y+`, the segment's ends along it [m], `inlet` or `outlet`).
+    pub fn seams(&self) -> Vec<(&'static str, f32, f32, &'static str)> {
+        self.seams
+            .iter()
+            .map(|s| {
+                let side = match s.face {
+                    Face::XMin => "x-",
+                    Face::XMax => "x+",
+                    Face::YMin => "y-",
+                    _ => "y+",
+                };
+                (side, s.a, s.b, if matches!(s.kind, SeamKind::Inlet(_)) { "inlet" } else { "outlet" })
+            })
+            .collect()
+    }
+
     /// Is a body of radius `r` [m] at (x, y) [m] in the window's water: inside
     /// the rectangle by more than a seam's buffer (h + d) and its radius?
     pub fn holds(&self, x: f64, y: f64, r: f64) -> bool {
@@ -501,6 +517,7 @@ impl Window {
                 });
             }
         }
+        let entered = (0..n).any(|i| now[i] && !self.inside[i]);
         self.inside = now;
         let Some(w) = self.world.as_deref_mut() else { return };
         if !self.inside.iter().any(|&b| b) && w.crowd.mirror.is_none() {
@@ -520,6 +537,13 @@ impl Window {
             a.state[i] = if self.inside[i] { town.state[i] } else { AgentState::Exited };
         }
         w.crowd.mirror = Some(Mirror { force: vec![DVec3::ZERO; n], lift: vec![0.0; n], time: 0.0 });
+        if entered {
+            // a body that comes in stands where the window's water is: that water
+            // goes, counted (a body put into the water threw it at 7.7 m/s, d = 0.15 m)
+            let (h, d) = (w.water.params.h(), w.water.params.spacing);
+            w.budget.removed_by_bodies +=
+                crate::sim::coupling::remove_water_in_bodies(&w.crowd.agents, &mut w.water.particles, h, d, &w.solids);
+        }
     }
 
     /// The loads of the window's water on those it held, for the town's coupling.
