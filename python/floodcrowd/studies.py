@@ -18,7 +18,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from floodcrowd.scenario import SCENARIO_DIR, load_scenario, read_toml_text, scenario_path
-from floodcrowd.simulation import ACTIVE, EVACUATED, GONE, Simulation, State, outcome
+from floodcrowd.simulation import ACTIVE, EVACUATED, GONE, STATES, Simulation, State, outcome
 
 DOOR_LINE_X = 10.125  # the middle of the door passage [10, 10.25] (as the anchor measures)
 
@@ -327,10 +327,13 @@ def study(
     # finds in the behaviour-on run (its first flagged area: centre and
     # DetectionR), used for both runs
     region = None if ctl.region_center is None else (np.asarray(ctl.region_center, dtype=float), float(ctl.region_radius))
+    verdicts = []  # per run, each person's verdict (for the window's crossers, issue 35)
     for label, extra in (("behaviour on", []), (f"control: {sc0.control.description}", sc0.control.set)):
         sc = load_scenario(path, overrides=base + list(extra))
         sim = Simulation(sc, threads)
         n = sim.world.num_agents
+        windows = len(sim.world.windows())
+        entered = np.full(n, np.nan)  # when each first became a body in a window's water [s]
         feet = [np.asarray(b.polygon, dtype=float) for b in sc.buildings]
         r = sim.agents.bodies["radius"]
         series, worst, inside = [], [0.0], [0]
@@ -349,6 +352,9 @@ def study(
                 inside[0] += int(points_in_ring(f, np.ascontiguousarray(p[~np.isin(st, GONE)], dtype=float)).sum())
             for kind, seen in reacted.items():
                 seen |= s.agents.behaviour["reacting"] == kind
+            for j in range(windows):
+                ins = s.world.window_inside(j)
+                entered[np.isnan(entered) & ins] = s.time
             if line is not None:
                 beyond[:] |= (p[:, 0] > line) & np.isin(st, (State.WADING, State.UNSTABLE, State.SWEPT))  # in the water beyond the line
             if ctl.region is not None or region is not None:
@@ -372,6 +378,15 @@ def study(
                 out_now = (np.hypot(p[:, 0] - region[0][0], p[:, 1] - region[0][1]) > region[1]) | np.isin(st, EVACUATED)
                 left_at[np.isnan(left_at) & out_now] = t
         o = outcome(sim)
+        inst = sim.agents.instabilities()
+        verdicts.append(
+            {
+                "state": [STATES[c] for c in sim.agents.state_codes],
+                "lost_footing_at_s": [None if x is None else float(x["time"]) for x in inst],
+                "max_hazard": sim.agents.max_hazard.tolist(),
+                "entered": entered,
+            }
+        )
         occ = sim.safe_zone_occupants()
         caps = np.array([z.capacity for z in sc.safe_zones])
         out.append(
@@ -403,6 +418,17 @@ def study(
                 "wall_s": time.perf_counter() - t0,
             }
         )
+    crossed = np.flatnonzero(np.isfinite(verdicts[0]["entered"]))
+    if len(crossed) and len(verdicts) == 2:
+        # each person who was a body in a window's water: the verdict with the
+        # window (3D water there) and in the control without it (the flood's)
+        def verdict(v, i):
+            return {"state": v["state"][i], "lost_footing_at_s": v["lost_footing_at_s"][i], "max_hazard": round(float(v["max_hazard"][i]), 3)}
+
+        out[0]["window_crossers"] = [
+            {"agent": int(i), "entered_at_s": float(verdicts[0]["entered"][i]), "with_window": verdict(verdicts[0], i), "without": verdict(verdicts[1], i)}
+            for i in crossed
+        ]
     return out
 
 
@@ -435,4 +461,23 @@ def format_study(name: str, runs: list[dict]) -> str:
             s = [f for (tt, f) in r["series"] if tt <= t + 1e-9]
             vals.append(f"{s[-1]:.2f}" if s else "")
         lines.append(f"| fraction safe at t = {t:.0f} s | " + " | ".join(vals) + " |")
+    crossers = runs[0].get("window_crossers")
+    if crossers:
+        # issue 35: per person who crossed a window of 3D water, the verdict there and on the flood alone
+        lost = [sum((c[k]["lost_footing_at_s"] is not None) for c in crossers) for k in ("with_window", "without")]
+        differ = sum((c["with_window"]["lost_footing_at_s"] is None) != (c["without"]["lost_footing_at_s"] is None) for c in crossers)
+        lines += [
+            "",
+            f"{len(crossers)} crossed a window of 3D water: lost footing {lost[0]} with it, {lost[1]} on the flood alone; the verdict differs for {differ}",
+            "",
+            "| agent | entered [s] | with the window: state, lost footing at [s], largest HR | flood alone: state, lost footing at [s], largest HR |",
+            "|---|---|---|---|",
+        ]
+
+        def cell(v):
+            at = "-" if v["lost_footing_at_s"] is None else f"{v['lost_footing_at_s']:.1f}"
+            return f"{v['state']}, {at}, {v['max_hazard']:.2f}"
+
+        for c in crossers:
+            lines.append(f"| {c['agent']} | {c['entered_at_s']:.1f} | {cell(c['with_window'])} | {cell(c['without'])} |")
     return "\n".join(lines)

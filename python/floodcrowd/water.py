@@ -54,7 +54,11 @@ def describe(sc) -> str:
         sw = sc.world_config(threads=1)["swe"]
         cell = sw["params"]["cell"] if sw["params"]["cell"] is not None else sc.heightfield()["cell"]
         sides = ", ".join(f"{k} {v['kind']}" for k, v in sw["boundaries"].items())
-        return f"shallow water on {cell} m cells ({sides}), {len(w.blocks)} water blocks"
+        wins = "".join(
+            f"; window {k} of 3D SPH {x.max[0] - x.min[0]:g} m x {x.max[1] - x.min[1]:g} m at d = {x.spacing:g} m from t = {x.open:g} s"
+            for k, x in enumerate(sc.windows)
+        )
+        return f"shallow water on {cell} m cells ({sides}), {len(w.blocks)} water blocks{wins}"
     return (
         f"{len(w.blocks)} water blocks, {len(w.emitters)} emitters, {len(w.inlets)} inlets, {len(w.outlets)} outlets, "
         f"{len(w.sinks)} sinks, spacing {w.spacing} m"

@@ -270,16 +270,29 @@ impl Window {
             let (s0, s1) = if matches!(face, Face::XMin | Face::XMax) { (lo.y, hi.y) } else { (lo.x, hi.x) };
             let n = ((s1 - s0) / cell).round().max(1.0) as usize;
             let cut = |k: usize| if k == n { s1 } else { s0 + ((k as f32 * (s1 - s0) / n as f32) / d).round() * d };
+            // the segments not inside a building, and the side's flow into the window
+            let mut segs = Vec::new();
+            let (mut q, mut wet) = (0.0f64, 0.0f64);
             for k in 0..n {
                 let (a, b) = (cut(k), cut(k + 1));
-                if b - a < d {
-                    continue;
-                }
                 let (pts, inward) = seam_points(face, a, b, lo, hi, cell);
-                let (depth, level, un, _) = seam_flow(grid, solids, &pts, inward, b - a);
-                if depth < 1.5 * d || un.abs() < c.min_flow.max(1e-6) {
+                let open = pts.iter().any(|p| !solids.is_inside(Vec3::new(p.x, p.y, solids.ground_height(p.x, p.y) + 0.5 * h)));
+                if b - a < d || !open {
                     continue;
                 }
+                let (depth, _, _, qk) = seam_flow(grid, solids, &pts, inward, b - a);
+                q += qk;
+                wet += depth as f64 * (b - a) as f64;
+                segs.push((a, b));
+            }
+            // the side is an inlet or an outlet as a whole, by its mean flow
+            // (depth-weighted) at opening; its segments still dry then fill as
+            // the flood comes (a rising flood left dry segments out, measured)
+            let un = if wet > 0.0 { (q / wet) as f32 } else { 0.0 };
+            if un.abs() < c.min_flow.max(1e-6) {
+                continue;
+            }
+            for (a, b) in segs {
                 // the buffer's box: `thick` into the window from the side
                 let (bmin, bmax) = match face {
                     Face::XMin => (Vec3::new(lo.x, a, z_min), Vec3::new(lo.x + thick, b, z_max)),
@@ -287,10 +300,11 @@ impl Window {
                     Face::YMin => (Vec3::new(a, lo.y, z_min), Vec3::new(b, lo.y + thick, z_max)),
                     _ => (Vec3::new(a, hi.y - thick, z_min), Vec3::new(b, hi.y, z_max)),
                 };
-                let v = inward.extend(0.0) * un.abs();
+                let v = inward(face).extend(0.0) * un.abs();
                 let kind = if un > 0.0 {
-                    // (filled at the first step, on the window's lattice: `open` lays it)
-                    inlets.push(InletConfig { min: bmin, max: bmax, velocity: v, surface: level, start: f32::MIN_POSITIVE });
+                    // laid deep enough to hold water; `open` lays it on the window's
+                    // lattice at the flood's level, and it fills at the first step
+                    inlets.push(InletConfig { min: bmin, max: bmax, velocity: v, surface: z_max - d, start: f32::MIN_POSITIVE });
                     SeamKind::Inlet(inlets.len() - 1)
                 } else {
                     outlets.push(OutletConfig { min: bmin, max: bmax, velocity: -v });
@@ -359,6 +373,7 @@ impl Window {
         fill_from_flood(&mut world, grid, &xs, &ys);
         self.seams = seams;
         self.last = self.seam_values(grid, solids);
+        self.drive(&mut world, &self.last);
         world.spin_up(c.spin_up as f64)?;
         self.opened = now;
         self.last_time = now;
