@@ -113,3 +113,12 @@ def test_the_run_directory_holds_the_flood_and_the_windows_water(tmp_path):
     assert ev["crossings"] >= 1, "the wader entered the window"
     q = ev["water_quality"]  # 1.5 (0.5 + √(2 g 0.4)) = 4.95 m/s
     assert q["plausible"] and q["speed_bound"] == pytest.approx(4.95, abs=0.1) and q["max_speed"] < q["speed_bound"], q
+    # the viewer's data: the window's box, and its particles with the water frames
+    from floodcrowd.viewer import RunData
+
+    data = RunData(out)
+    info = data.info()
+    assert info["has_water"] and info["flood"] is not None and info["windows"][0]["max"] == [18.0, 3.0]
+    water = np.frombuffer(data.water(index[-1]["frame"]), dtype="<f4").reshape(-1, 4)
+    assert len(water) == index[-1]["particles"] and np.all((water[:, 0] >= 10.0 - 1e-3) & (water[:, 0] <= 18.0 + 1e-3))
+    assert data.water(0) == b"", "before it opens the window has no water"

@@ -7,7 +7,8 @@ Endpoints (all read-only, all from the run directory):
   heights, buildings, safe zones, navmesh and planned paths, agent count and
   state names;
 - ``/api/water/K``: frame K's water as little-endian float32 ``(x, y, z, speed)``
-  per particle [m, m/s];
+  per particle [m, m/s] (a flood run: the particles of its windows of 3D SPH,
+  issue 35, whose boxes are in ``/api/run`` → ``windows``);
 - ``/api/agents/K``: frame K's agents as float32 ``(x, y, z, state)`` per agent
   id (NaN position for an agent not in the frame: exited);
 - ``/api/flood/K``: a shallow-water run's frame K as float32 ``(depth [m],
@@ -44,6 +45,9 @@ class RunData:
         r = self.run
         self.water_index = r.frame_index(grid=False)
         self.flood_index = r.frame_index(grid=True)
+        # the windows of 3D SPH in a flood (issue 35): their boxes, and the frames that have their water
+        self.windows = list((r.world or {}).get("windows", []))
+        self.window_frames = [r.paths.window_dir(j) for j in range(len(self.windows))]
         traj = r.agents()
         self.n_agents = int(traj["id"].max()) + 1 if traj is not None and len(traj) else 0
         self.agent_frames: dict[int, np.ndarray] = {}
@@ -84,9 +88,10 @@ class RunData:
             "paths": None if self.nav is None else self.nav["paths"],
             "n_agents": self.n_agents,
             "states": list(STATES),
-            "has_water": bool(self.water_index),
+            "has_water": bool(self.water_index) or any(d.is_dir() for d in self.window_frames),
             "flood": self._flood_grid(),
-            "spacing": wp.get("spacing"),
+            "spacing": self.windows[0]["spacing"] if self.windows else wp.get("spacing"),
+            "windows": [{"min": w["min"], "max": w["max"], "spacing": w["spacing"]} for w in self.windows],
             "warned_share_at": (self.run.summary or {}).get("warnings", {}).get("warned_share_at"),
             **self._bodies(),
         }
@@ -141,12 +146,13 @@ class RunData:
         return np.where(wet, code, 255).astype(np.uint8).tobytes()
 
     def water(self, k: int) -> bytes:
-        f = self.run.frame_file(False, k)
-        if not f.exists():
-            return b""
-        with np.load(f) as z:
-            p, s = z["positions"].astype(np.float32), z["speed"].astype(np.float32)
-        return np.column_stack([p, s]).astype("<f4").tobytes()
+        files = [self.run.frame_file(False, k)] + [self.run.paths.frame(d, k) for d in self.window_frames]
+        parts = []
+        for f in files:
+            if f.exists():
+                with np.load(f) as z:
+                    parts.append(np.column_stack([z["positions"].astype(np.float32), z["speed"].astype(np.float32)]))
+        return b"" if not parts else np.concatenate(parts).astype("<f4").tobytes()
 
     def agents(self, k: int) -> bytes:
         a = self.agent_frames.get(k)

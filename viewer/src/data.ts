@@ -21,6 +21,8 @@ export interface RunInfo {
   /** The shallow-water grid of a `model = "swe"` run: cell centres at x0 + (i + ½) cell; bed [m] (null: a building). */
   flood: { x0: number; y0: number; cell: number; nx: number; ny: number; bed: (number | null)[]; wet_depth: number } | null;
   spacing: number | null;
+  /** Windows of 3D SPH in a flood run (issue 35): plan boxes (x, y) [m]; their particles come with the water frames. */
+  windows?: { min: number[]; max: number[]; spacing: number }[];
   /** Each agent's body radius [m] and height [m], as the run used them (by id). */
   radius: number[];
   height: number[];

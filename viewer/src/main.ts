@@ -338,13 +338,17 @@ async function main() {
       fl && ov === "hazard" ? fetchHazard(f.k) : Promise.resolve(new Uint8Array(0)),
     ]);
     let wet = 0;
+    // inside a window of 3D SPH that has water this frame, the SPH is drawn, not the flood (issue 35)
+    const boxes = w.length > 0 ? info.windows ?? [] : [];
+    const inWindow = (x: number, y: number) => boxes.some((b) => x > b.min[0] && x < b.max[0] && y > b.min[1] && y < b.max[1]);
     if (fl && fd.length === 2 * fl.nx * fl.ny) {
       for (let k = 0; k < fl.nx * fl.ny; k++) {
         const b = fl.bed[k], d = fd[2 * k];
         const isWet = b !== null && d >= fl.wet_depth;
         if (isWet) wet++;
+        const hide = boxes.length > 0 && inWindow(fpos[3 * k], fpos[3 * k + 1]);
         // a thin film or a building: well below the ground, out of sight
-        fpos[3 * k + 2] = isWet ? (b as number) + d : (b ?? floor) - Math.max(1.0, fl.cell);
+        fpos[3 * k + 2] = isWet && !hide ? (b as number) + d : (b ?? floor) - Math.max(1.0, fl.cell);
         if (ov === "hazard" && hz.length === fl.nx * fl.ny) {
           col.setHex(HAZARD_COLORS[Math.min(hz[k], 3)]);
           fcol[3 * k] = col.r; fcol[3 * k + 1] = col.g; fcol[3 * k + 2] = col.b;
@@ -422,7 +426,7 @@ async function main() {
     $("count-safe").textContent = String(counts[4]);
     $("count-unstable").textContent = String(counts[2]);
     $("count-swept").textContent = String(counts[3]);
-    $("count-water").textContent = fl ? `${wet} wet cells` : String(np);
+    $("count-water").textContent = fl ? `${wet} wet cells` + (np ? `, ${np} particles in windows` : "") : String(np);
     const warned = warnedAt(info.warned_share_at, f.time);
     $("count-warned").textContent = warned === null ? "–" : `${(100 * warned).toFixed(0)} %`;
     $("count-refuges").textContent = String(upstairs);
