@@ -111,6 +111,9 @@ def test_the_run_directory_holds_the_flood_and_the_windows_water(tmp_path):
         assert b["time"][-1] == pytest.approx(6.0, abs=0.05)
     ev = json.loads((out / "summary.json").read_text())["windows"][0]
     assert ev["crossings"] >= 1, "the wader entered the window"
+    # depth and speed on 1 m cells against the flood's where both hold (no person near, off the seams)
+    vs = ev["vs_flood"]
+    assert vs["cells"] > 20 and abs(vs["depth_rel_diff_median"]) < 0.1 and abs(vs["speed_rel_diff_median"]) < 0.1, vs
     q = ev["water_quality"]  # 1.5 (0.5 + √(2 g 0.4)) = 4.95 m/s
     assert q["plausible"] and q["speed_bound"] == pytest.approx(4.95, abs=0.1) and q["max_speed"] < q["speed_bound"], q
     # the viewer's data: the window's box, and its particles with the water frames

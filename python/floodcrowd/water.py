@@ -163,6 +163,47 @@ class WaterView:
         arrays = {"positions": pos, "speed": np.linalg.norm(vel, axis=1).astype(np.float16), "time": np.float64(self._w.time)}
         return arrays, {"time": self._w.time, "particles": len(pos)}
 
+    def window_vs_flood(self, k: int, cell: float = 1.0, people: Optional[np.ndarray] = None) -> Optional[dict]:
+        """Window ``k``'s depth [m] and depth-averaged speed [m/s] on cells of
+        ``cell`` [m] against the flood's at the same cell centres (bilinear),
+        where both are valid: both at least two spacings deep, more than a
+        buffer (h + d) and half a metre from the window's sides, no building
+        in the flood's cells round it, no person (``people``: (x, y) [m] of
+        those in the window) within 1.5 m. Returns the cells' values
+        (``sph_depth``, ``swe_depth``, ``sph_speed``, ``swe_speed``, 1-D) or
+        None before it opens."""
+        info = self.windows()[k]
+        col = self._w.window_columns(k, cell)
+        if col is None:
+            return None
+        st = self._w.swe_state()
+        ny, nx = col["depth"].shape
+        x = info["min"][0] + (np.arange(nx) + 0.5) * cell
+        y = info["min"][1] + (np.arange(ny) + 0.5) * cell
+        X, Y = np.meshgrid(x, y)
+        o, c = st["origin"], st["cell"]
+        gy, gx = st["depth"].shape
+        fx = np.clip((X - o[0]) / c - 0.5, 0, gx - 1)
+        fy = np.clip((Y - o[1]) / c - 0.5, 0, gy - 1)
+        i0, j0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
+        i1, j1 = np.minimum(i0 + 1, gx - 1), np.minimum(j0 + 1, gy - 1)
+        tx, ty = fx - i0, fy - j0
+        blocked = st["blocked"][j0, i0] | st["blocked"][j0, i1] | st["blocked"][j1, i0] | st["blocked"][j1, i1]
+
+        def lerp(a):
+            return (a[j0, i0] * (1 - tx) + a[j0, i1] * tx) * (1 - ty) + (a[j1, i0] * (1 - tx) + a[j1, i1] * tx) * ty
+
+        h = lerp(st["depth"].astype(float))
+        u, v = lerp(st["u"].astype(float)), lerp(st["v"].astype(float))
+        d = float(info["spacing"])
+        margin = 2 * d + d + 0.5  # the buffer (h = 2 d, plus d) and half a metre
+        ok = (col["depth"] >= 2 * d) & (h >= 2 * d) & ~blocked
+        ok &= (X > info["min"][0] + margin) & (X < info["max"][0] - margin) & (Y > info["min"][1] + margin) & (Y < info["max"][1] - margin)
+        if people is not None and len(people):
+            near = np.min(np.hypot(X[..., None] - people[:, 0], Y[..., None] - people[:, 1]), axis=-1)
+            ok &= near > 1.5
+        return {"sph_depth": col["depth"][ok], "swe_depth": h[ok], "sph_speed": col["speed"][ok], "swe_speed": np.hypot(u, v)[ok]}
+
     def window_summary(self, k: int, events=None) -> dict:
         """Window ``k`` for ``summary.json``: its box, when it opened, its seams,
         and the seams' rates over the second half of its time open: the SPH's

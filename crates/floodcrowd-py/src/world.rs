@@ -601,6 +601,17 @@ impl PyWorld {
         Ok(d)
     }
 
+    /// Window `k`'s water on square cells of `cell` [m] from its south-west
+    /// corner: dict of depth [m] and speed [m/s] (the depth-averaged
+    /// horizontal speed), `[(ny, nx) f32]` each, or None before it opens.
+    fn window_columns<'py>(&self, py: Python<'py>, k: usize, cell: f32) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some((nx, ny, depth, speed)) = self.window(k)?.columns(cell) else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("depth", PyArray1::from_vec(py, depth).reshape([ny, nx])?)?;
+        d.set_item("speed", PyArray1::from_vec(py, speed).reshape([ny, nx])?)?;
+        Ok(Some(d))
+    }
+
     /// Window `k`: which of the town's people are bodies in its water, `[(N,) bool]`.
     fn window_inside<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let w = self.window(k)?;

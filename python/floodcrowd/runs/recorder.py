@@ -62,6 +62,7 @@ class RunRecorder:
         wins = self.water.windows()
         self.window_index: list[list[dict]] = [[] for _ in wins]
         self.window_audit = [WindowAudit(w["min"], w["max"], w["spacing"]) for w in wins]
+        self.window_cmp: list[list[dict]] = [[] for _ in wins]
         self.agent_rows: list[dict] = []  # the frames of the block being filled
         self.block_frames = int(sim.scenario.run.block_frames)
         self.blocks = 0  # blocks written to agents.parts/
@@ -143,6 +144,12 @@ class RunRecorder:
                 continue
             arrays, entry = got
             self.window_audit[j].frame(self.water.flood(), arrays["positions"], arrays["speed"].astype(np.float32))
+            # the window's depth and speed against the flood's where both are valid
+            inside = self.sim.world.window_inside(j)
+            people = self.sim.agents.positions[inside, :2] if inside.any() else None
+            cmp = self.water.window_vs_flood(j, people=people)
+            if cmp is not None and len(cmp["sph_depth"]):
+                self.window_cmp[j].append(cmp)
             d = self.paths.window_dir(j)
             d.mkdir(parents=True, exist_ok=True)
             np.savez(RunLayout.frame(d, k), **arrays)
@@ -400,6 +407,7 @@ class RunRecorder:
                 causes = self.sim.agents.events()["cause"] if w.num_agents else []
                 ws["crossings"] = int(sum(f"window {j}:" in c for c in causes))
                 ws["water_quality"] = self.window_audit[j].summary()
+                ws["vs_flood"] = _vs_flood(self.window_cmp[j])
                 summary["windows"].append(ws)
                 if ws["opened_at_s"] is not None:
                     self.paths.window_dir(j).mkdir(parents=True, exist_ok=True)
@@ -422,6 +430,26 @@ class RunRecorder:
         )
         _write_json(self.paths.metadata, self.meta)
         return summary
+
+
+def _vs_flood(frames: list[dict]) -> Optional[dict]:
+    """A window's depth and speed against the flood's over its frames
+    (``WaterView.window_vs_flood``): the cells compared, and the median and
+    mean of the relative differences (window − flood) / flood."""
+    if not frames:
+        return None
+    cat = {k: np.concatenate([f[k] for f in frames]).astype(float) for k in frames[0]}
+    rd = (cat["sph_depth"] - cat["swe_depth"]) / cat["swe_depth"]
+    fast = cat["swe_speed"] > 0.05
+    rs = (cat["sph_speed"][fast] - cat["swe_speed"][fast]) / cat["swe_speed"][fast]
+    return {
+        "cells": int(len(rd)),
+        "cell_m": 1.0,
+        "depth_rel_diff_median": float(np.median(rd)),
+        "depth_rel_diff_mean_abs": float(np.mean(np.abs(rd))),
+        "speed_rel_diff_median": float(np.median(rs)) if len(rs) else None,
+        "speed_rel_diff_mean_abs": float(np.mean(np.abs(rs))) if len(rs) else None,
+    }
 
 
 def solver_summary(stats: dict) -> Optional[dict]:

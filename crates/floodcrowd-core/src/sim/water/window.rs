@@ -494,6 +494,17 @@ impl Window {
             .collect()
     }
 
+    /// The window's water on square cells of `cell` [m] from its south-west
+    /// corner: (nx, ny, depth [m], depth-averaged horizontal speed [m/s]),
+    /// row-major (`hazard::column`, spray left out); None before it opens.
+    pub fn columns(&self, cell: f32) -> Option<(usize, usize, Vec<f32>, Vec<f32>)> {
+        let w = self.world.as_deref()?;
+        let (lo, hi) = self.rect();
+        let (nx, ny) = (((hi.x - lo.x) / cell).floor().max(1.0) as usize, ((hi.y - lo.y) / cell).floor().max(1.0) as usize);
+        let (d, s) = w.map_depth_speed(cell, nx, ny);
+        Some((nx, ny, d, s))
+    }
+
     /// Is a body of radius `r` [m] at (x, y) [m] in the window's water: inside
     /// the rectangle by more than a seam's buffer (h + d) and its radius?
     pub fn holds(&self, x: f64, y: f64, r: f64) -> bool {
