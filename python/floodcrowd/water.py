@@ -198,7 +198,8 @@ class WaterView:
         d = float(info["spacing"])
         margin = 2 * d + d + 0.5  # the buffer (h = 2 d, plus d) and half a metre
         ok = (col["depth"] >= 2 * d) & (h >= 2 * d) & ~blocked
-        ok &= (X > info["min"][0] + margin) & (X < info["max"][0] - margin) & (Y > info["min"][1] + margin) & (Y < info["max"][1] - margin)
+        (x0, y0), (x1, y1) = info["min"], info["max"]
+        ok &= (X - x0 > margin) & (x1 - X > margin) & (Y - y0 > margin) & (y1 - Y > margin)
         if people is not None and len(people):
             near = np.min(np.hypot(X[..., None] - people[:, 0], Y[..., None] - people[:, 1]), axis=-1)
             ok &= near > 1.5
