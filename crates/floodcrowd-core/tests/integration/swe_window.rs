@@ -133,3 +133,57 @@ fn a_person_walks_through_the_window_and_out_without_a_jump_in_position_state_or
     // the window's water and the flood's drag law push the wader alike
     assert!(n_sph > 0 && n_swe > 0 && f_sph > 0.5 * f_swe && f_sph < 2.0 * f_swe, "{f_sph} N against {f_swe} N");
 }
+
+#[test]
+fn a_window_fed_across_two_sides_keeps_its_corners_calm() {
+    // uniform flow 0.3 m deep at (0.4, 0.3) m/s over a flat 30 m × 30 m square
+    // (inflow of that discharge in the west and the south, free outflow in the
+    // east and the north: a steady state of the scheme), a 6 m window in its
+    // middle whose west and south sides are both inlets and meet at a corner
+    let (depth, u, v, side) = (0.3, 0.4, 0.3, 30.0);
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [side, side, 3.0]}, "closed": ["z-", "z+"]},
+        "water": {"spacing": 0.1},
+        "blocks": [{"min": [0.0, 0.0, 0.0], "max": [side, side, depth], "velocity": [u, v, 0.0]}],
+        "swe": {
+            "params": {"cell": 1.0},
+            "boundaries": {
+                "west": {"kind": "inflow", "discharge": [[0.0, depth * u * side]]},
+                "south": {"kind": "inflow", "discharge": [[0.0, depth * v * side]]},
+                "east": {"kind": "outflow"},
+                "north": {"kind": "outflow"},
+            },
+        },
+        "windows": [{"min": [12.0, 12.0], "max": [18.0, 18.0], "spacing": 0.1, "spin_up": 1.0}],
+    });
+    let mut w = World::new(serde_json::from_value(cfg).expect("a valid configuration")).expect("the world builds");
+    let mut vmax = 0.0f32;
+    for k in 1..=16 {
+        w.advance_to(0.5 * k as f64, None).expect("the window runs");
+        let p = w.windows()[0].world.as_deref().unwrap().particles();
+        vmax = p.vel.iter().map(|v| v.length()).fold(vmax, f32::max);
+    }
+    let win = &w.windows()[0];
+    let kinds: Vec<_> = win.seams().iter().map(|s| (s.0, s.3)).collect();
+    let b = &win.balance;
+    let (k0, k1) = (b.time.iter().position(|&t| t >= 4.0).unwrap(), b.time.len() - 1);
+    let rate = |x: &[f64]| (x[k1] - x[k0]) / (b.time[k1] - b.time[k0]);
+    eprintln!(
+        "seams {:?}; SPH in {:.4} out {:.4}, flood in {:.4} out {:.4} m³/s; fastest water {vmax:.2} m/s",
+        kinds.iter().map(|k| format!("{}:{}", k.0, k.1)).collect::<std::collections::BTreeSet<_>>(),
+        rate(&b.sph_in),
+        rate(&b.sph_out),
+        rate(&b.swe_in),
+        rate(&b.swe_out)
+    );
+    assert!(
+        kinds.contains(&("x-", "inlet"))
+            && kinds.contains(&("y-", "inlet"))
+            && kinds.contains(&("x+", "outlet"))
+            && kinds.contains(&("y+", "outlet"))
+    );
+    // the flood's 6 m × 0.3 m × (0.4 + 0.3) = 1.26 m³/s in, the same out
+    assert!((rate(&b.sph_in) / rate(&b.swe_in) - 1.0).abs() < 0.05 && (rate(&b.sph_out) / rate(&b.swe_out) - 1.0).abs() < 0.05);
+    let bound = 1.5 * (0.5 + (2.0f32 * 9.81 * 0.3).sqrt());
+    assert!(vmax < bound, "{vmax} m/s at the corners (bound {bound})");
+}

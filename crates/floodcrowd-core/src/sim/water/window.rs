@@ -13,7 +13,8 @@
 //!   `height` above its highest; the bed is the town's terrain (or floor),
 //!   the buildings the town's prisms that reach into the rectangle.
 //! - **Seams**: each side is cut into segments of about one flood cell
-//!   (ends on the particle lattice). When the window opens, a segment whose
+//!   (ends on the particle lattice; where two seamed sides meet, the corner
+//!   is left free of buffers). When the window opens, a segment whose
 //!   flood flows in across it (normal speed above `min_flow`, at least 1.5
 //!   spacings deep) becomes an inlet buffer (`sph::sources::Inlet`), one
 //!   whose flood flows out an outlet buffer; a side with neither is a wall
@@ -119,8 +120,11 @@ struct Seam {
     /// The segment's ends along the side [m] (y for x faces, x for y faces).
     a: f32,
     b: f32,
+    /// The buffer's ends along the side [m] (a y side's stop short of the corners).
+    ba: f32,
+    bb: f32,
     kind: SeamKind,
-    /// The window's lattice columns along the segment.
+    /// The window's lattice columns across the buffer.
     cols: usize,
 }
 
@@ -132,9 +136,9 @@ pub struct WindowBalance {
     pub time: Vec<f64>,
     /// Entered by the inlets in the SPH [m³].
     pub sph_in: Vec<f64>,
-    /// Left by the outlets in the SPH [m³].
+    /// Left by the outlets and the open parts of the sides in the SPH [m³].
     pub sph_out: Vec<f64>,
-    /// Left by the open parts of the sides and the top, not through an outlet [m³].
+    /// The part of `sph_out` that left by the open parts of the sides and the top, not through an outlet [m³].
     pub sph_open: Vec<f64>,
     /// The flood's inflow across the inlet seams, `∫ h u·n dl dt` [m³].
     pub swe_in: Vec<f64>,
@@ -266,6 +270,7 @@ impl Window {
         let cell = grid.cell as f32;
         let thick = h + d;
         let (mut inlets, mut outlets, mut seams) = (Vec::new(), Vec::new(), Vec::new());
+        let mut sides = Vec::new();
         for face in [Face::XMin, Face::XMax, Face::YMin, Face::YMax] {
             let (s0, s1) = if matches!(face, Face::XMin | Face::XMax) { (lo.y, hi.y) } else { (lo.x, hi.x) };
             let n = ((s1 - s0) / cell).round().max(1.0) as usize;
@@ -289,16 +294,35 @@ impl Window {
             // (depth-weighted) at opening; its segments still dry then fill as
             // the flood comes (a rising flood left dry segments out, measured)
             let un = if wet > 0.0 { (q / wet) as f32 } else { 0.0 };
-            if un.abs() < c.min_flow.max(1e-6) {
-                continue;
+            if un.abs() >= c.min_flow.max(1e-6) {
+                sides.push((face, un, segs));
             }
-            for (a, b) in segs {
-                // the buffer's box: `thick` into the window from the side
+        }
+        let seamed = |f: Face| sides.iter().any(|s| s.0 == f);
+        for (face, un, segs) in &sides {
+            let (face, un) = (*face, *un);
+            // where two seamed sides meet, neither's buffer takes the corner: a
+            // buffer's depth is left free at each end (over a corner two buffers
+            // doubled its water, and the water one released ran into the other's:
+            // the town's window blew up there, 47 m/s at t = 69 s, measured); the
+            // seam still carries the flood's discharge over its whole segment
+            // (`seam_values`), and what reaches a corner leaves by its open faces
+            let (lo_end, hi_end) = match face {
+                Face::XMin | Face::XMax => {
+                    (lo.y + if seamed(Face::YMin) { thick } else { 0.0 }, hi.y - if seamed(Face::YMax) { thick } else { 0.0 })
+                }
+                _ => (lo.x + if seamed(Face::XMin) { thick } else { 0.0 }, hi.x - if seamed(Face::XMax) { thick } else { 0.0 }),
+            };
+            for &(a, b) in segs {
+                let (ba, bb) = (a.max(lo_end), b.min(hi_end));
+                if bb - ba < d {
+                    continue;
+                }
                 let (bmin, bmax) = match face {
-                    Face::XMin => (Vec3::new(lo.x, a, z_min), Vec3::new(lo.x + thick, b, z_max)),
-                    Face::XMax => (Vec3::new(hi.x - thick, a, z_min), Vec3::new(hi.x, b, z_max)),
-                    Face::YMin => (Vec3::new(a, lo.y, z_min), Vec3::new(b, lo.y + thick, z_max)),
-                    _ => (Vec3::new(a, hi.y - thick, z_min), Vec3::new(b, hi.y, z_max)),
+                    Face::XMin => (Vec3::new(lo.x, ba, z_min), Vec3::new(lo.x + thick, bb, z_max)),
+                    Face::XMax => (Vec3::new(hi.x - thick, ba, z_min), Vec3::new(hi.x, bb, z_max)),
+                    Face::YMin => (Vec3::new(ba, lo.y, z_min), Vec3::new(bb, lo.y + thick, z_max)),
+                    _ => (Vec3::new(ba, hi.y - thick, z_min), Vec3::new(bb, hi.y, z_max)),
                 };
                 let v = inward(face).extend(0.0) * un.abs();
                 let kind = if un > 0.0 {
@@ -310,7 +334,7 @@ impl Window {
                     outlets.push(OutletConfig { min: bmin, max: bmax, velocity: -v });
                     SeamKind::Outlet(outlets.len() - 1)
                 };
-                seams.push(Seam { face, a, b, kind, cols: 0 });
+                seams.push(Seam { face, a, b, ba, bb, kind, cols: 0 });
             }
         }
         let mut closed = vec![Face::ZMin];
@@ -363,7 +387,7 @@ impl Window {
         let ys = axis_lattice(&span, 1, d, clearance, &world.solids);
         for s in &mut seams {
             let line = if matches!(s.face, Face::XMin | Face::XMax) { &ys } else { &xs };
-            let across: Vec<f32> = line.iter().copied().filter(|&t| t >= s.a && t < s.b).collect();
+            let across: Vec<f32> = line.iter().copied().filter(|&t| t >= s.ba && t < s.bb).collect();
             s.cols = across.len();
             if let SeamKind::Inlet(k) = s.kind {
                 let World { sources, solids, .. } = &mut world;
@@ -410,8 +434,9 @@ impl Window {
         w.sources.inlets.iter().map(|i| i.volume_in(w.water.params.spacing)).sum()
     }
 
+    /// The water that left sideways: by the outlets and the open parts of the sides (and the top) [m³].
     fn sph_out(w: &World) -> f64 {
-        w.budget.removed_by_outlet.iter().sum::<u64>() as f64 * (w.water.params.spacing as f64).powi(3)
+        (w.budget.removed_by_outlet.iter().sum::<u64>() + w.budget.removed_open) as f64 * (w.water.params.spacing as f64).powi(3)
     }
 
     /// Set the seams to `vals` (inlets: speed and level; outlets: speed).
