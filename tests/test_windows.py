@@ -125,3 +125,19 @@ def test_the_run_directory_holds_the_flood_and_the_windows_water(tmp_path):
     water = np.frombuffer(data.water(index[-1]["frame"]), dtype="<f4").reshape(-1, 4)
     assert len(water) == index[-1]["particles"] and np.all((water[:, 0] >= 10.0 - 1e-3) & (water[:, 0] <= 18.0 + 1e-3))
     assert data.water(0) == b"", "before it opens the window has no water"
+
+
+def test_the_study_gives_each_crossers_verdict_with_and_without_the_window(tmp_path):
+    from floodcrowd.studies import format_study, study
+
+    p = channel(tmp_path)
+    p.write_text(p.read_text() + '\n[control]\ndescription = "no window"\nset = ["windows=[]"]\n')
+    runs = study(p)
+    crossers = runs[0]["window_crossers"]
+    assert [c["agent"] for c in crossers] == [0] and crossers[0]["entered_at_s"] > 0
+    for k in ("with_window", "without"):
+        v = crossers[0][k]
+        # the wader (0.4 m at 0.5 m/s, far below the Xia threshold) keeps their footing either way
+        assert v["state"] in ("walking", "wading") and v["lost_footing_at_s"] is None
+        assert 0.3 < v["in_box_upright"]["max_depth_m"] < 0.5 and v["in_box_upright"]["max_water_force_n"] > 10
+    assert "1 crossed a window of 3D water" in format_study("channel", runs)

@@ -334,6 +334,10 @@ def study(
         n = sim.world.num_agents
         windows = len(sim.world.windows())
         entered = np.full(n, np.nan)  # when each first became a body in a window's water [s]
+        # what each met while in a window's box (the first run's boxes, in both runs):
+        # the largest depth [m], flow speed [m/s] and water force [N] while upright
+        boxes = [(np.asarray(w.min, dtype=float), np.asarray(w.max, dtype=float)) for w in sc0.windows]
+        met = np.zeros((n, 3))
         feet = [np.asarray(b.polygon, dtype=float) for b in sc.buildings]
         r = sim.agents.bodies["radius"]
         series, worst, inside = [], [0.0], [0]
@@ -355,6 +359,15 @@ def study(
             for j in range(windows):
                 ins = s.world.window_inside(j)
                 entered[np.isnan(entered) & ins] = s.time
+            if boxes:
+                inb = np.zeros(n, dtype=bool)
+                for lo, hi in boxes:
+                    inb |= np.all((p >= lo) & (p <= hi), axis=1)
+                inb &= np.isin(st, (State.WALKING, State.WADING))
+                if inb.any():
+                    wf = np.linalg.norm(s.agents.water_force[:, :2], axis=1)
+                    for c, v in enumerate((s.agents.depth, s.agents.flow_speed, wf)):
+                        met[inb, c] = np.maximum(met[inb, c], v[inb])
             if line is not None:
                 beyond[:] |= (p[:, 0] > line) & np.isin(st, (State.WADING, State.UNSTABLE, State.SWEPT))  # in the water beyond the line
             if ctl.region is not None or region is not None:
@@ -385,6 +398,7 @@ def study(
                 "lost_footing_at_s": [None if x is None else float(x["time"]) for x in inst],
                 "max_hazard": sim.agents.max_hazard.tolist(),
                 "entered": entered,
+                "met": met,
             }
         )
         occ = sim.safe_zone_occupants()
@@ -423,7 +437,13 @@ def study(
         # each person who was a body in a window's water: the verdict with the
         # window (3D water there) and in the control without it (the flood's)
         def verdict(v, i):
-            return {"state": v["state"][i], "lost_footing_at_s": v["lost_footing_at_s"][i], "max_hazard": round(float(v["max_hazard"][i]), 3)}
+            d, u, f = (round(float(x), 3) for x in v["met"][i])
+            return {
+                "state": v["state"][i],
+                "lost_footing_at_s": v["lost_footing_at_s"][i],
+                "max_hazard": round(float(v["max_hazard"][i]), 3),
+                "in_box_upright": {"max_depth_m": d, "max_flow_speed_m_s": u, "max_water_force_n": f},
+            }
 
         out[0]["window_crossers"] = [
             {"agent": int(i), "entered_at_s": float(verdicts[0]["entered"][i]), "with_window": verdict(verdicts[0], i), "without": verdict(verdicts[1], i)}
@@ -466,17 +486,23 @@ def format_study(name: str, runs: list[dict]) -> str:
         # issue 35: per person who crossed a window of 3D water, the verdict there and on the flood alone
         lost = [sum((c[k]["lost_footing_at_s"] is not None) for c in crossers) for k in ("with_window", "without")]
         differ = sum((c["with_window"]["lost_footing_at_s"] is None) != (c["without"]["lost_footing_at_s"] is None) for c in crossers)
+        both = [c for c in crossers if c["with_window"]["lost_footing_at_s"] is not None and c["without"]["lost_footing_at_s"] is not None]
+        shift = [c["with_window"]["lost_footing_at_s"] - c["without"]["lost_footing_at_s"] for c in both]
+        when = f"; where both lost it, {min(shift):+.1f} to {max(shift):+.1f} s with the window" if shift else ""
         lines += [
             "",
-            f"{len(crossers)} crossed a window of 3D water: lost footing {lost[0]} with it, {lost[1]} on the flood alone; the verdict differs for {differ}",
+            f"{len(crossers)} crossed a window of 3D water: lost footing {lost[0]} with it, {lost[1]} on the flood alone; "
+            f"the verdict differs for {differ}{when}",
             "",
-            "| agent | entered [s] | with the window: state, lost footing at [s], largest HR | flood alone: state, lost footing at [s], largest HR |",
+            "| agent | entered [s] | with the window: state, lost footing at [s], largest HR; in the box upright: depth [m], flow [m/s], "
+            "force [N] | flood alone: the same |",
             "|---|---|---|---|",
         ]
 
         def cell(v):
             at = "-" if v["lost_footing_at_s"] is None else f"{v['lost_footing_at_s']:.1f}"
-            return f"{v['state']}, {at}, {v['max_hazard']:.2f}"
+            m = v["in_box_upright"]
+            return f"{v['state']}, {at}, {v['max_hazard']:.2f}; {m['max_depth_m']:.2f}, {m['max_flow_speed_m_s']:.2f}, {m['max_water_force_n']:.0f}"
 
         for c in crossers:
             lines.append(f"| {c['agent']} | {c['entered_at_s']:.1f} | {cell(c['with_window'])} | {cell(c['without'])} |")
