@@ -396,6 +396,7 @@ def study(
             {
                 "state": [STATES[c] for c in sim.agents.state_codes],
                 "lost_footing_at_s": [None if x is None else float(x["time"]) for x in inst],
+                "lost_footing_in": [None if x is None else (round(float(x["depth"]), 3), round(float(x["speed"]), 3)) for x in inst],
                 "max_hazard": sim.agents.max_hazard.tolist(),
                 "entered": entered,
                 "met": met,
@@ -442,6 +443,8 @@ def study(
                 "state": v["state"][i],
                 "lost_footing_at_s": v["lost_footing_at_s"][i],
                 "max_hazard": round(float(v["max_hazard"][i]), 3),
+                # the depth [m] and flow speed [m/s] it met when it lost its footing (Xia 2014)
+                "lost_footing_in": v["lost_footing_in"][i],
                 "in_box_upright": {"max_depth_m": d, "max_flow_speed_m_s": u, "max_water_force_n": f},
             }
 
@@ -494,13 +497,13 @@ def format_study(name: str, runs: list[dict]) -> str:
             f"{len(crossers)} crossed a window of 3D water: lost footing {lost[0]} with it, {lost[1]} on the flood alone; "
             f"the verdict differs for {differ}{when}",
             "",
-            "| agent | entered [s] | with the window: state, lost footing at [s], largest HR; in the box upright: depth [m], flow [m/s], "
-            "force [N] | flood alone: the same |",
+            "| agent | entered [s] | with the window: state, lost footing at [s] (in depth, flow), largest HR; in the box upright "
+            "(every frame): depth [m], flow [m/s], force [N] | flood alone: the same |",
             "|---|---|---|---|",
         ]
 
         def cell(v):
-            at = "-" if v["lost_footing_at_s"] is None else f"{v['lost_footing_at_s']:.1f}"
+            at = "-" if v["lost_footing_at_s"] is None else f"{v['lost_footing_at_s']:.1f} (in {v['lost_footing_in'][0]:.2f} m at {v['lost_footing_in'][1]:.2f} m/s)"
             m = v["in_box_upright"]
             return f"{v['state']}, {at}, {v['max_hazard']:.2f}; {m['max_depth_m']:.2f}, {m['max_flow_speed_m_s']:.2f}, {m['max_water_force_n']:.0f}"
 
