@@ -503,7 +503,10 @@ def format_study(name: str, runs: list[dict]) -> str:
         ]
 
         def cell(v):
-            at = "-" if v["lost_footing_at_s"] is None else f"{v['lost_footing_at_s']:.1f} (in {v['lost_footing_in'][0]:.2f} m at {v['lost_footing_in'][1]:.2f} m/s)"
+            at = "-"
+            if v["lost_footing_at_s"] is not None:
+                dl, ul = v["lost_footing_in"]
+                at = f"{v['lost_footing_at_s']:.1f} (in {dl:.2f} m at {ul:.2f} m/s)"
             m = v["in_box_upright"]
             return f"{v['state']}, {at}, {v['max_hazard']:.2f}; {m['max_depth_m']:.2f}, {m['max_flow_speed_m_s']:.2f}, {m['max_water_force_n']:.0f}"
 
