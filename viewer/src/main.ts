@@ -346,9 +346,11 @@ async function main() {
         const b = fl.bed[k], d = fd[2 * k];
         const isWet = b !== null && d >= fl.wet_depth;
         if (isWet) wet++;
-        const hide = boxes.length > 0 && inWindow(fpos[3 * k], fpos[3 * k + 1]);
+        // (in a window the flood is lowered under the SPH water, not sunk: a sunk
+        // cell pulled the flood's surface down over a whole cell round the box)
+        const under = boxes.length > 0 && inWindow(fpos[3 * k], fpos[3 * k + 1]) ? 0.25 : 1.0;
         // a thin film or a building: well below the ground, out of sight
-        fpos[3 * k + 2] = isWet && !hide ? (b as number) + d : (b ?? floor) - Math.max(1.0, fl.cell);
+        fpos[3 * k + 2] = isWet ? (b as number) + under * d : (b ?? floor) - Math.max(1.0, fl.cell);
         if (ov === "hazard" && hz.length === fl.nx * fl.ny) {
           col.setHex(HAZARD_COLORS[Math.min(hz[k], 3)]);
           fcol[3 * k] = col.r; fcol[3 * k + 1] = col.g; fcol[3 * k + 2] = col.b;
