@@ -550,10 +550,10 @@ impl PyWorld {
         serde_json::to_string(&self.inner.agent_model()).unwrap_or_default()
     }
 
-    /// The windows of 3D SPH in the flood (issue 35): per window a dict of
-    /// `min`, `max` (x, y) [m], `spacing` [m], `opened_at` (town time [s] at
-    /// which its clock was 0; None before it opens), `particles`, `steps`,
-    /// `seams` [(side, from [m], to [m], "inlet" or "outlet")].
+    /// The windows of 3D SPH in the flood (issue 35), a list with one entry
+    /// per window: `min`, `max` (x, y) [m], `spacing` [m], `opened_at` (town
+    /// time [s] at which its clock was 0, null until it opens), `particles`,
+    /// `steps`, `seams` [(side, from [m], to [m], "inlet" or "outlet")].
     fn windows<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         self.inner
             .windows()
@@ -580,7 +580,7 @@ impl PyWorld {
         w.world.as_ref().map(|s| Ok((vec3_array(py, &s.particles().pos)?, vec3_array(py, &s.particles().vel)?))).transpose()
     }
 
-    /// Window `k`'s seams since its spin-up (issue 35): `time` [s] and the
+    /// Window `k`'s seams since its spin-up (issue 35), a dict of `time` [s] and the
     /// volumes [m³] `sph_in`, `sph_out`, `sph_open` (left by open sides and
     /// the top), `swe_in`, `swe_out` (the flood's `∫ h u·n` over the same
     /// segments) and the window's own `volume`, `[(T,) f64]` each.
