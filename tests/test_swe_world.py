@@ -112,7 +112,7 @@ def test_a_shallow_water_run_writes_its_flood_and_keeps_its_volume(tmp_path):
     hz = run.hazard()
     assert hz["max_depth"].max() == pytest.approx(1.6, abs=0.01) and float(hz["cell"]) == 0.5
     meta = json.loads((out / "metadata.json").read_text())
-    assert meta["water_model"] == "swe" and list(meta["stage_timings_s"]) == ["swe", "hazard", "coupling", "agents"]
+    assert meta["water_model"] == "swe" and list(meta["stage_timings_s"]) == ["swe", "windows", "hazard", "coupling", "agents"]
     assert not (out / "water").exists(), "no particle frames"
 
 
