@@ -163,20 +163,21 @@ class WaterView:
         arrays = {"positions": pos, "speed": np.linalg.norm(vel, axis=1).astype(np.float16), "time": np.float64(self._w.time)}
         return arrays, {"time": self._w.time, "particles": len(pos)}
 
-    def window_vs_flood(self, k: int, cell: float = 1.0, people: Optional[np.ndarray] = None) -> Optional[dict]:
+    def window_vs_flood(self, k: int, flood: dict, cell: float = 1.0, people: Optional[np.ndarray] = None) -> Optional[dict]:
         """Window ``k``'s depth [m] and depth-averaged speed [m/s] on cells of
         ``cell`` [m] against the flood's at the same cell centres (bilinear),
         where both are valid: both at least two spacings deep, more than a
         buffer (h + d) and half a metre from the window's sides, no building
         in the flood's cells round it, no person (``people``: (x, y) [m] of
-        those in the window) within 1.5 m. Returns the cells' values
+        those in the window) within 1.5 m; ``flood``: the flood's state now
+        (:meth:`flood`). Returns the cells' values
         (``sph_depth``, ``swe_depth``, ``sph_speed``, ``swe_speed``, 1-D) or
         None before it opens."""
         info = self.windows()[k]
         col = self._w.window_columns(k, cell)
         if col is None:
             return None
-        st = self._w.swe_state()
+        st = flood
         ny, nx = col["depth"].shape
         x = info["min"][0] + (np.arange(nx) + 0.5) * cell
         y = info["min"][1] + (np.arange(ny) + 0.5) * cell

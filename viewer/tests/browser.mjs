@@ -4,20 +4,11 @@
 // view state, issue 34, and what it shows is reported)
 // Checks that the canvas is drawn (not blank), that the agent count shown is the
 // run's, and that scrubbing changes the frame (and the picture); saves screenshots.
-import { chromium } from "playwright-core";
-import { mkdtempSync, rmSync } from "node:fs";
-import { tmpdir } from "node:os";
 import { join } from "node:path";
+import { launch } from "./chromium.mjs";
 
 const [url, out, expected, query] = process.argv.slice(2);
-const profile = mkdtempSync(join(tmpdir(), "fc-chromium-"));
-const ctx = await chromium.launchPersistentContext(profile, {
-  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
-  headless: true,
-  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
-  viewport: { width: 1000, height: 700 },
-});
+const { ctx, close } = await launch();
 const result = { ok: false };
 try {
   const page = ctx.pages()[0] ?? (await ctx.newPage());
@@ -69,8 +60,7 @@ try {
   result.errors = errors;
   result.ok = first.n > 20 && result.agents_shown === expected && result.label0 !== result.label1 && result.changed && errors.length === 0;
 } finally {
-  await ctx.close();
-  rmSync(profile, { recursive: true, force: true });
+  await close();
   console.log(JSON.stringify(result));
   process.exit(result.ok ? 0 : 1);
 }

@@ -2,20 +2,10 @@
 // opens URL + QUERY (a view state: frame, camera, overlay) in headless Chromium
 // at 1000 x 700, waits until that frame is drawn, saves the screenshot and
 // prints {frame, errors} as JSON (errors: uncaught page errors and console errors).
-import { chromium } from "playwright-core";
-import { mkdtempSync, rmSync } from "node:fs";
-import { tmpdir } from "node:os";
-import { join } from "node:path";
+import { launch } from "./chromium.mjs";
 
 const [url, query, out] = process.argv.slice(2);
-const profile = mkdtempSync(join(tmpdir(), "fc-chromium-"));
-const ctx = await chromium.launchPersistentContext(profile, {
-  executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
-  headless: true,
-  args: ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
-  viewport: { width: 1000, height: 700 },
-});
+const { ctx, close } = await launch();
 const result = { errors: [] };
 try {
   const page = ctx.pages()[0] ?? (await ctx.newPage());
@@ -29,7 +19,6 @@ try {
   await page.screenshot({ path: out });
   result.frame = frame;
 } finally {
-  await ctx.close();
-  rmSync(profile, { recursive: true, force: true });
+  await close();
   console.log(JSON.stringify(result));
 }

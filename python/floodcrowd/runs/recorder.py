@@ -138,16 +138,17 @@ class RunRecorder:
 
     def _window_frames(self, k: int) -> None:
         """Each open window's particles (issue 35) as windows/window_K/frame_NNNNN.npz."""
+        flood = self.water.flood() if self.window_index else None  # one copy of the flood's state for all windows
         for j in range(len(self.window_index)):
             got = self.water.window_frame(j)
             if got is None:
                 continue
             arrays, entry = got
-            self.window_audit[j].frame(self.water.flood(), arrays["positions"], arrays["speed"].astype(np.float32))
+            self.window_audit[j].frame(flood, arrays["positions"], arrays["speed"].astype(np.float32))
             # the window's depth and speed against the flood's where both are valid
             inside = self.sim.world.window_inside(j)
             people = self.sim.agents.positions[inside, :2] if inside.any() else None
-            cmp = self.water.window_vs_flood(j, people=people)
+            cmp = self.water.window_vs_flood(j, flood, people=people)
             if cmp is not None and len(cmp["sph_depth"]):
                 self.window_cmp[j].append(cmp)
             d = self.paths.window_dir(j)
@@ -402,9 +403,9 @@ class RunRecorder:
             ]
         if self.window_index:
             summary["windows"] = []
+            causes = self.sim.agents.events()["cause"] if w.num_agents else []
             for j in range(len(self.window_index)):
                 ws = self.water.window_summary(j)
-                causes = self.sim.agents.events()["cause"] if w.num_agents else []
                 ws["crossings"] = int(sum(f"window {j}:" in c for c in causes))
                 ws["water_quality"] = self.window_audit[j].summary()
                 ws["vs_flood"] = _vs_flood(self.window_cmp[j])

@@ -384,7 +384,7 @@ impl Window {
         }
         fill_from_flood(&mut world, grid, &xs, &ys);
         self.seams = seams;
-        self.last = self.seam_values(grid, solids);
+        self.last = self.seam_values(grid, solids).0;
         self.drive(&mut world, &self.last);
         world.spin_up(c.spin_up as f64)?;
         self.opened = now;
@@ -399,23 +399,24 @@ impl Window {
     /// through the SPH's cross-section there (its lattice columns × layers ×
     /// d²): next to a wall the SPH holds no water within its rest distance, and
     /// the flood's speed alone carried 7 % less through a 3 m channel (measured).
-    fn seam_values(&self, grid: &ShallowWater, solids: &Solids) -> Vec<(f32, f32)> {
+    /// Also each seam's flood flux into the window `∫ h u·n dl` [m³/s] (the balance's).
+    fn seam_values(&self, grid: &ShallowWater, solids: &Solids) -> (Vec<(f32, f32)>, Vec<f64>) {
         let (lo, hi) = self.rect();
         let d = self.config.spacing;
         self.seams
             .iter()
             .map(|s| {
                 let (pts, inward) = seam_points(s.face, s.a, s.b, lo, hi, grid.cell as f32);
-                let (depth, level, un, _) = seam_flow(grid, solids, &pts, inward, s.b - s.a);
+                let (depth, level, un, q) = seam_flow(grid, solids, &pts, inward, s.b - s.a);
                 let layers = (depth / d).round().max(1.0);
                 let r = if s.cols > 0 { ((s.b - s.a) * depth / (s.cols as f32 * layers * d * d)).clamp(0.5, 2.0) } else { 1.0 };
                 let un = un * r;
                 match s.kind {
-                    SeamKind::Inlet(_) => (un, level),
-                    SeamKind::Outlet(_) => (-un, level),
+                    SeamKind::Inlet(_) => ((un, level), q),
+                    SeamKind::Outlet(_) => ((-un, level), q),
                 }
             })
-            .collect()
+            .unzip()
     }
 
     fn sph_in(w: &World) -> f64 {
@@ -442,7 +443,7 @@ impl Window {
     /// Follow the flood to town time `t_end` [s]: the seams from the flood, the
     /// window's water stepped there, the balance row added.
     fn follow(&mut self, grid: &ShallowWater, solids: &Solids, t_end: f64, dt: f64) -> Result<()> {
-        let next = self.seam_values(grid, solids);
+        let (next, flux) = self.seam_values(grid, solids);
         let Some(mut world) = self.world.take() else { return Ok(()) };
         let (t0, t1) = (self.last_time, grid.time.max(t_end));
         let lerp = |t: f64| -> Vec<(f32, f32)> {
@@ -465,11 +466,9 @@ impl Window {
         self.last = end;
         self.last_time = t_end;
         // the balance row: the flood's flux over the seams this step
-        let (lo, hi) = self.rect();
         let (mut q_in, mut q_out) = (0.0, 0.0);
-        for s in &self.seams {
-            let (pts, inward) = seam_points(s.face, s.a, s.b, lo, hi, grid.cell as f32);
-            let q = seam_flow(grid, solids, &pts, inward, s.b - s.a).3 * dt;
+        for (s, q) in self.seams.iter().zip(&flux) {
+            let q = q * dt;
             match s.kind {
                 SeamKind::Inlet(_) => q_in += q,
                 SeamKind::Outlet(_) => q_out -= q,
