@@ -54,7 +54,7 @@ def test_run_directory_round_trip(tmp_path):
     # every stage of the WCSPH step is timed under its own name, in the order of
     # docs/ARCHITECTURE.md "One step" (issue 32: no time billed to the next stage)
     assert list(summary["stage_timings_s"]) == [
-        "grid", "neighbours", "contacts", "density_pressure", "forces", "coupling", "hazard", "time_step",
+        "grid", "neighbours", "contacts", "density_pressure", "forces", "coupling", "hazard", "time_step", "bed_friction",
         "reactions", "integrate", "open_boundaries", "solids", "agents", "projection", "checks", "sources",
     ]  # fmt: skip
     assert all(t >= 0.0 for t in summary["stage_timings_s"].values())

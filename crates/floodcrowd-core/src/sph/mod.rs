@@ -3,6 +3,7 @@
 //! - [`kernel`]: poly6 (density), spiky (pressure), viscosity (Müller 2003);
 //! - [`eos`]: the paper's linear law `p = k (ρ − ρ0)` and Tait;
 //! - [`boundary`]: Akinci 2012 boundary samples of the solids;
+//! - [`friction`]: Manning's bed friction on each column of water (the shallow water's);
 //! - [`sources`]: inflow emitters and outflow sinks;
 //! - [`neighbors`]: the neighbour lists both solvers read, in fixed chunks;
 //! - [`wcsph`]: the stages of one WCSPH step (density, pressure, forces,
@@ -14,6 +15,7 @@
 pub mod boundary;
 pub mod dfsph;
 pub mod eos;
+pub mod friction;
 pub mod kernel;
 pub mod neighbors;
 pub mod params;

@@ -89,6 +89,8 @@ crate::declare_params! {
         viscosity_alpha: f32 = 0.025, unit "-", ge 0.0;
         /// Viscosity against boundary samples (wall friction; 0 = free slip)
         boundary_viscosity: f32 = 0.0, unit "Pa·s", ge 0.0;
+        /// Manning's n of the bed: each column of water loses momentum as the shallow water's does (`sph::friction`); 0 = none
+        bed_manning: f32 = 0.0, unit "s/m^(1/3)", ge 0.0, le 1.0;
         /// Clamp negative pressure to zero (no tensile attraction at the free surface)
         clamp_negative_pressure: bool = true, unit "-";
         /// Gravity

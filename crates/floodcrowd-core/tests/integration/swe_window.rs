@@ -187,3 +187,67 @@ fn a_window_fed_across_two_sides_keeps_its_corners_calm() {
     let bound = 1.5 * (0.5 + (2.0f32 * 9.81 * 0.3).sqrt());
     assert!(vmax < bound, "{vmax} m/s at the corners (bound {bound})");
 }
+
+#[test]
+fn a_window_on_a_sloped_channel_keeps_the_floods_normal_flow_with_its_bed_friction() {
+    // a 60 m × 3 m channel carrying 0.4 m at 1.0 m/s as its Manning normal
+    // flow (n = 0.04, S = (U n / h^(2/3))² = 0.0054), fed in the west, free
+    // outflow in the east, dry at the start; after 240 s two 12 m windows open
+    // on it: one with the flood's bed friction (the default), one without
+    let (depth, speed, n, width) = (0.4f64, 1.0f64, 0.04f64, 3.0f64);
+    let slope = (speed * n / depth.powf(2.0 / 3.0)).powi(2);
+    let (nx, ny, cell) = (121usize, 7usize, 0.5);
+    let heights: Vec<f64> = (0..nx * ny).map(|k| 1.0 + slope * (60.0 - (k % nx) as f64 * cell)).collect();
+    let open = 240.0;
+    let win = |x0: f64, friction: Option<f64>| {
+        let mut v = json!({"min": [x0, 0.0], "max": [x0 + 12.0, width], "spacing": 0.1, "open": open, "spin_up": 2.0});
+        if let Some(f) = friction {
+            v["bed_manning"] = json!(f);
+        }
+        v
+    };
+    let cfg = json!({
+        "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [60.0, width, 4.0]}, "closed": ["y-", "y+", "z-", "z+"]},
+        "water": {"spacing": 0.1},
+        "terrain": {"origin": [0.0, 0.0], "cell": cell, "nx": nx, "ny": ny, "heights": heights},
+        "swe": {
+            "params": {"cell": cell, "manning": n},
+            "boundaries": {"west": {"kind": "inflow", "discharge": [[0.0, depth * speed * width]]}, "east": {"kind": "outflow"}},
+        },
+        "windows": [win(14.0, None), win(34.0, Some(0.0))],
+    });
+    let mut w = World::new(serde_json::from_value(cfg).expect("a valid configuration")).expect("the world builds");
+    w.advance_to(open + 14.0, None).expect("the windows run");
+    // depth (column volume n d³ over 1 m²) and mean speed on 1 m columns along
+    // each window's centre line, against the flood's there
+    let profile = |k: usize| -> Vec<(f64, f64, f64, f64)> {
+        let win = &w.windows()[k];
+        let p = win.world.as_deref().expect("opened").particles();
+        let x0 = [14.0, 34.0][k];
+        (2..=10)
+            .map(|m| {
+                let xc = x0 + m as f64;
+                let mid: Vec<usize> =
+                    (0..p.len()).filter(|&i| (p.pos[i].x as f64 - xc).abs() < 0.5 && (p.pos[i].y - 1.5).abs() < 0.5).collect();
+                let h = mid.len() as f64 * 1e-3;
+                let u = mid.iter().map(|&i| p.vel[i].x as f64).sum::<f64>() / mid.len().max(1) as f64;
+                let (hf, uf, _) = w.shallow().unwrap().sample(xc, 1.5);
+                (h, u, hf, uf)
+            })
+            .collect()
+    };
+    let (rubbed, free) = (profile(0), profile(1));
+    for (name, p) in [("with the flood's friction", &rubbed), ("frictionless", &free)] {
+        eprintln!("{name}: {}", p.iter().map(|(h, u, hf, uf)| format!("{h:.3}/{u:.3} ({hf:.3}/{uf:.3})")).collect::<Vec<_>>().join(" "));
+    }
+    // with the friction the window's water is the flood's normal flow along
+    // its whole length (measured: depth −3 %..0 %, speed +2 %..+7 %)
+    for &(h, u, hf, uf) in &rubbed {
+        assert!((hf - depth).abs() < 0.01 && (uf - speed).abs() < 0.01, "the flood is at its normal flow: {hf} m, {uf} m/s");
+        assert!((h / hf - 1.0).abs() < 0.05 && (u / uf - 1.0).abs() < 0.1, "{h} m at {u} m/s against the flood's {hf} m at {uf} m/s");
+    }
+    // without it the same water runs down the slope faster and shallower
+    // (measured: +10 %..+16 %, depth −13 %..−5 %), so the friction is what holds it
+    let mean = |p: &[(f64, f64, f64, f64)]| p.iter().map(|x| x.1 / x.3).sum::<f64>() / p.len() as f64;
+    assert!(mean(&free) > mean(&rubbed) + 0.05, "frictionless {} against {}", mean(&free), mean(&rubbed));
+}

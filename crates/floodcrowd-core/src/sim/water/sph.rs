@@ -22,6 +22,7 @@ pub(in crate::sim) const WCSPH: &[Stage] = &[
     stage("coupling", exchange),
     stage("hazard", hazard),
     stage("time_step", time_step),
+    stage("bed_friction", bed_friction),
     stage("reactions", reactions),
     stage("integrate", integrate_wcsph),
     stage("open_boundaries", open_boundaries),
@@ -43,6 +44,7 @@ pub(in crate::sim) const DFSPH: &[Stage] = &[
     stage("coupling", exchange),
     stage("hazard", hazard),
     stage("time_step", time_step),
+    stage("bed_friction", bed_friction),
     stage("reactions", reactions),
     stage("density_solve", density_solve),
     stage("integrate", integrate_dfsph),
@@ -245,6 +247,29 @@ fn time_step(w: &mut World, cx: &mut StepContext) -> Result<()> {
     }
     cx.dt = dt;
     cx.vmax = Some(vmax);
+    Ok(())
+}
+
+/// Manning's bed friction over this step (`sph::friction`; none when `bed_manning` is 0).
+fn bed_friction(w: &mut World, cx: &mut StepContext) -> Result<()> {
+    let params = &w.water.params;
+    if params.bed_manning <= 0.0 {
+        return Ok(());
+    }
+    let solids = &w.solids;
+    let b = solids.domain.bounds;
+    let water = &mut w.water.particles;
+    crate::sph::friction::add_bed_friction(
+        &water.pos,
+        &water.vel,
+        &water.kind,
+        (b.min.truncate(), b.max.truncate()),
+        &|x, y| solids.ground_height(x, y),
+        (params.bed_manning, params.gravity.length()),
+        (params.h(), params.spacing),
+        cx.dt,
+        &mut water.acc,
+    );
     Ok(())
 }
 

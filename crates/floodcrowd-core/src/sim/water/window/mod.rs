@@ -70,6 +70,8 @@ crate::declare_params! {
         height: f32 = 3.0, unit "m", gt 0.0;
         /// Slowest flow across a side segment at opening that makes it an inlet or an outlet
         min_flow: f32 = 0.05, unit "m/s", ge 0.0;
+        /// Manning's n of the window's bed (`sph::friction`); default the flood's, so that the window's water runs as the flood's
+        bed_manning: Option<f32> = None, unit "s/m^(1/3)", ge 0.0, le 1.0;
     }
 }
 
@@ -240,7 +242,12 @@ impl Window {
         let c = &self.config;
         let d = c.spacing;
         let (lo, hi) = self.rect();
-        let params = crate::sph::WaterParams { spacing: d, solver: crate::sph::params::SolverKind::Dfsph, ..town.water.clone() };
+        let params = crate::sph::WaterParams {
+            spacing: d,
+            solver: crate::sph::params::SolverKind::Dfsph,
+            bed_manning: c.bed_manning.unwrap_or(grid.params.manning as f32),
+            ..town.water.clone()
+        };
         let h = params.h();
         let solids = town.solids;
         // the ground's range over the rectangle
