@@ -31,6 +31,10 @@
 //!   column) with the flood's depth-averaged velocity, then `spin_up` [s] of
 //!   the window's water alone with its seams held at the flood's state of
 //!   that moment. The window's clock then runs `opened` behind the town's.
+//! - **Bed friction**: the window's water takes Manning's bed friction of
+//!   `bed_manning` (default the flood's n) on each column (`sph::friction`),
+//!   so that it keeps the flood's momentum balance; the SPH bed alone is
+//!   free slip and ran 37 % faster than the flood in the town (measured).
 //! - **Balance** ([`WindowBalance`]): the volumes [m³] that entered and left
 //!   by the seams, in the SPH (particles through the buffers) and in the
 //!   flood (`∫ h u·n dl dt` over the same segments), from the end of the
