@@ -61,7 +61,7 @@ struct Found {
 fn query(mesh: &NavMesh, s: DVec2, g: DVec2, m: Method, radius: f64, f: &QueryFilter) -> Result<Found, String> {
     let c = find_corridor(mesh, s, g, f).map_err(|e| e.to_string())?;
     // an eroded mesh has its clearance built in: shrink portals only by what is left
-    Ok(Found { points: smooth(m, &c, mesh.portal_shrink(radius)), polygons: c.polygons.clone(), partial: c.partial, cost: c.cost })
+    Ok(Found { points: mesh.path(m, &c, radius), polygons: c.polygons.clone(), partial: c.partial, cost: c.cost })
 }
 
 fn to_dict<'py>(py: Python<'py>, f: Found) -> PyResult<Bound<'py, PyDict>> {

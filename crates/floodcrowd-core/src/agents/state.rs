@@ -2,7 +2,7 @@
 //! events and the path each follows.
 
 use super::model::AgentModel;
-use crate::nav::smoothing::{smooth, Method};
+use crate::nav::smoothing::Method;
 use crate::nav::{closest_on_segment, find_corridor, NavMesh, QueryFilter};
 use glam::{DVec2, DVec3};
 use serde::{Deserialize, Serialize};
@@ -539,7 +539,7 @@ impl Agents {
         match found {
             Some(c) => {
                 self.path_complete[i] = !c.partial;
-                let pts = smooth(method, &c, mesh.portal_shrink(self.radius[i]));
+                let pts = mesh.path(method, &c, self.radius[i]);
                 self.path[i] = pts;
                 self.next[i] = 1.min(self.path[i].len().saturating_sub(1));
                 true

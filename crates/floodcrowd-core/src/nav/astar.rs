@@ -103,7 +103,7 @@ fn locate_both(mesh: &NavMesh, start: DVec2, goal: DVec2) -> Result<(usize, usiz
 ///
 /// `Corridor::cost` is the effort of the funnel path over the corridor [m].
 /// On an eroded mesh (`mesh.radius > 0`) a start or goal off the mesh by no
-/// more than the radius is moved to the closest point of the mesh (a body
+/// more than `mesh.snap` is moved to the closest point of the mesh (a body
 /// standing closer to a wall than its radius); farther off is an error.
 pub fn find_corridor(mesh: &NavMesh, start: DVec2, goal: DVec2, filter: &QueryFilter) -> Result<Corridor, PathError> {
     let (s, start) = mesh.snapped(start).ok_or(PathError::StartOutside(start.x, start.y))?;

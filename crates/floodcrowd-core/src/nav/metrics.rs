@@ -38,7 +38,7 @@ pub fn walking_length(
     super::find_corridor(mesh, from, to, filter)
         .ok()
         .filter(|c| !c.partial)
-        .map(|c| polyline_length(&super::smoothing::smooth(method, &c, mesh.portal_shrink(radius))))
+        .map(|c| polyline_length(&mesh.path(method, &c, radius)))
 }
 
 /// Measure `points` on `mesh`.

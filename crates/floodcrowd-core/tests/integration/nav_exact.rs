@@ -198,8 +198,9 @@ proptest! {
         for _ in 0..6 {
             let (s, g) = (random_point(&area, &mut rng, r), random_point(&area, &mut rng, r));
             let Ok(c) = find_corridor(&mesh, s, g, &f) else { continue };
-            for m in [Method::Funnel, Method::Midpoint, Method::MinRotation] {
-                let pts = smooth(m, &c, 0.0);
+            // the methods' own paths on the mesh, and the same with their turns at
+            // the mitred corners rounded (what the agents walk)
+            for (m, pts) in [Method::Funnel, Method::Midpoint, Method::MinRotation].into_iter().flat_map(|m| [(m, smooth(m, &c, 0.0)), (m, mesh.path(m, &c, r))]) {
                 for w in pts.windows(2) {
                     for k in 0..=40 {
                         let p = w[0].lerp(w[1], k as f64 / 40.0);
@@ -226,15 +227,18 @@ fn gaps_narrower_than_the_body_close_and_the_start_is_snapped() {
     let closed = NavMesh::eroded(&outer, &wall, 0.25).unwrap();
     let c = find_corridor(&closed, a, b, &QueryFilter::uniform(closed.len())).unwrap();
     assert!(c.partial, "a 0.4 m door lets a 0.5 m body through");
-    // it ends in the door's mouth, as close as the door's corners let the body come
+    // it ends in the door's mouth, on the wall's face offset by the radius (the
+    // mitred offsets of the door's corners meet there), clear of the corners
     let corner = (c.end - DVec2::new(4.9, 1.8)).length().min((c.end - DVec2::new(4.9, 2.2)).length());
-    assert!(c.end.x < 4.9 && (0.25 - 1e-3..0.26).contains(&corner), "ends at {}, {corner} m from the door's corners", c.end);
+    assert!((c.end.x - 4.65).abs() < 1e-3 && (c.end.y - 2.0).abs() < 1e-3 && corner >= 0.25, "ends at {}, {corner} m from the door's corners", c.end);
     // 0.1 m from the west wall: moved onto the mesh, 0.25 m from it
     let c = find_corridor(&closed, DVec2::new(0.1, 2.0), a, &QueryFilter::uniform(closed.len())).unwrap();
-    // (the offset is r / cos 15° at the 30° arc steps: 0.2588 m)
-    assert!((c.start.y - 2.0).abs() < 1e-9 && (0.25..0.26).contains(&c.start.x), "snapped to {}", c.start);
-    // farther than the radius inside the wall's gap: an error, not a guess
-    assert!(find_corridor(&closed, DVec2::new(5.0, 2.0), a, &QueryFilter::uniform(closed.len())).is_err());
+    assert!((c.start.y - 2.0).abs() < 1e-9 && (c.start.x - 0.25).abs() < 1e-3, "snapped to {}", c.start);
+    // pressed into the room's corner: moved onto the eroded corner, √2 r out
+    let c = find_corridor(&closed, DVec2::new(0.02, 0.02), a, &QueryFilter::uniform(closed.len())).unwrap();
+    assert!((c.start - DVec2::new(0.25, 0.25)).length() < 1e-3, "snapped to {}", c.start);
+    // farther than √2 r from the mesh: an error, not a guess
+    assert!(find_corridor(&closed, DVec2::new(-0.5, 2.0), a, &QueryFilter::uniform(closed.len())).is_err());
     // a body wider than every passage
     assert!(NavMesh::eroded(&sq(0.0, 0.0, 1.0, 0.3), &[], 0.2).is_err());
 }

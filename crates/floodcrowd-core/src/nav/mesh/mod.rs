@@ -6,9 +6,11 @@ use crate::geom::polygon::{ring_problem, segments_intersect};
 use glam::{DVec2, Vec2};
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 
+mod corners;
 mod locator;
 mod query;
 
+pub use corners::Mitres;
 use locator::{Locator, SegmentGrid};
 /// Why a navigation mesh cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -77,6 +79,13 @@ pub struct NavMesh {
     /// The body radius the walkable area was eroded by [m] (0: the area itself).
     /// Every point of the mesh keeps at least this from the original walls.
     pub radius: f64,
+    /// How far a point of the walkable area that is off the eroded mesh may be
+    /// from it and still snap onto it [m] (0 unless eroded): a body closer to
+    /// a wall than its radius, or in a corner the mitred offset cuts off.
+    pub snap: f64,
+    /// The mitre vertices of an eroded mesh and the wall corners they stand
+    /// off: where [`NavMesh::path`] rounds a path's turns.
+    pub mitres: Mitres,
     /// Edges touching each vertex (as start or end), `vertex_edge_start[v]..[v + 1]`.
     pub vertex_edge_start: Vec<u32>,
     /// See `vertex_edge_start`.
@@ -87,6 +96,11 @@ pub struct NavMesh {
     pub one_way: Vec<bool>,
     locator: Locator,
 }
+
+/// The sharpest corner angle [rad] the erosion mitres; sharper ones are
+/// bevelled (a mitre there would reach past `radius / sin(MITER_LIMIT / 2)`,
+/// 2.6 radius at 45°).
+pub const MITER_LIMIT: f64 = std::f64::consts::FRAC_PI_4;
 
 fn ring_f64(r: &[Vec2]) -> Vec<DVec2> {
     let mut v: Vec<DVec2> = r.iter().map(|p| p.as_dvec2()).collect();
@@ -177,6 +191,46 @@ fn merge_convex(vertices: &[DVec2], triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, V
     (polys, tri_poly)
 }
 
+/// The walkable area's reflex corners (the walls' convex corners) that the
+/// erosion by `offset` [m] mitres, and where each mitre vertex lands [m]:
+/// `c + offset (n₁ + n₂) / (1 + n₁·n₂)` with `n₁`, `n₂` the two walls' unit
+/// normals into the area (corners sharper than [`MITER_LIMIT`] are bevelled,
+/// not mitred, and left out).
+fn mitre_points(area: &geo::MultiPolygon<f64>, offset: f64) -> Vec<(DVec2, DVec2)> {
+    let limit = -(std::f64::consts::PI - MITER_LIMIT).cos();
+    let mut out = Vec::new();
+    for p in area {
+        for (l, exterior) in std::iter::once((p.exterior(), true)).chain(p.interiors().iter().map(|l| (l, false))) {
+            let mut r: Vec<DVec2> = l.coords().map(|c| DVec2::new(c.x, c.y)).collect();
+            if r.len() > 1 && r.first() == r.last() {
+                r.pop();
+            }
+            let n = r.len();
+            if n < 3 {
+                continue;
+            }
+            let area2: f64 = (0..n).map(|i| r[i].perp_dot(r[(i + 1) % n])).sum();
+            // walkable on the left of every edge: the outer ring counter-clockwise, holes clockwise
+            if (area2 > 0.0) != exterior {
+                r.reverse();
+            }
+            for i in 0..n {
+                let (a, c, b) = (r[(i + n - 1) % n], r[i], r[(i + 1) % n]);
+                if orient(a, c, b) >= 0.0 {
+                    continue; // convex for the area (or straight): no join
+                }
+                let (Some(u1), Some(u2)) = ((c - a).try_normalize(), (b - c).try_normalize()) else { continue };
+                let (n1, n2) = (u1.perp(), u2.perp());
+                if n1.dot(n2) < -limit {
+                    continue; // sharper than the mitre limit: bevelled
+                }
+                out.push((c, c + offset * (n1 + n2) / (1.0 + n1.dot(n2))));
+            }
+        }
+    }
+    out
+}
+
 /// A `geo` polygon of an outer ring and holes [m].
 fn geo_polygon(outer: &[DVec2], holes: &[Vec<DVec2>]) -> geo::Polygon<f64> {
     use geo::{Coord, LineString};
@@ -229,16 +283,20 @@ impl NavMesh {
 
     /// The mesh of the walkable area eroded by a body of radius `radius` [m]
     /// (issue 15; Recast erodes its walkable area the same way): the outer ring
-    /// offset inward and the holes outward by `radius` (a Minkowski erosion by
-    /// `geo`'s `Buffer`, round joins), so every point of the mesh, and so every
-    /// path inside it, keeps at least `radius` from every wall, and gaps
-    /// narrower than `2 radius` are gone. The round joins are polygons whose
-    /// chords stay outside the radius-`radius` circle: the offset is
-    /// `radius / cos(θ/2)` with arc steps θ = 30° (3.5 % more than the radius,
-    /// 9 mm at 0.25 m; three chords per right-angled corner: finer arcs cost
-    /// queries, 15° halves them on the 400 m village), and where the offsetting
-    /// merges the chords of neighbouring corners into a longer one the offset
-    /// grows until every edge of the result keeps `radius` (measured).
+    /// offset inward and the holes outward by `radius` (`geo`'s `Buffer`), so
+    /// every point of the mesh, and so every path inside it, keeps at least
+    /// `radius` from every wall, and gaps narrower than `2 radius` are gone.
+    /// The joins at the walls' convex corners are mitred (issue 34 item 6): the
+    /// two offset walls meet in one vertex, `radius / sin(φ/2)` from a corner of
+    /// angle φ (1.41 radius at a right angle), so a building keeps its four
+    /// corners and the eroded mesh about as few polygons as the unbroken one
+    /// (the round joins before, three chords a corner, quadrupled them and
+    /// their queries ran at 0.55× Detour's). The cost: a path round a corner
+    /// passes it at up to 1.41 radius instead of the radius (0.11 m longer at
+    /// a right angle for a 0.25 m body). Corners sharper than
+    /// [`MITER_LIMIT`] are bevelled, and where a bevel or the merging of
+    /// neighbouring offsets cuts closer than `radius` the offset grows until
+    /// every edge of the result keeps `radius` (measured).
     /// `radius = 0` is [`NavMesh::from_polygons`].
     pub fn eroded(outer: &[Vec2], holes: &[Vec<Vec2>], radius: f64) -> Result<NavMesh, NavMeshError> {
         if !radius.is_finite() || radius < 0.0 {
@@ -313,15 +371,14 @@ impl NavMesh {
         for r in &base {
             walls.extend((0..r.len()).map(|i| (r[i], r[(i + 1) % r.len()])));
         }
-        let step = 30f64.to_radians();
         let near = SegmentGrid::new(&walls, (4.0 * radius).max(1.0));
-        // the offsetting may merge the chords of neighbouring corners into a longer
-        // one that cuts into the circle: measure, and offset further until none does
-        let mut offset = radius / (0.5 * step).cos();
+        // a bevel, or the merging of neighbouring offsets, may cut into the
+        // circle: measure, and offset further until nothing does
+        let mut offset = radius * (1.0 + 1e-6);
         let mut rings = Vec::new();
         let mut kept = false;
         for _ in 0..12 {
-            rings = rings_of(&area.buffer_with_style(BufferStyle::new(-offset).line_join(LineJoin::Round(step))));
+            rings = rings_of(&area.buffer_with_style(BufferStyle::new(-offset).line_join(LineJoin::Miter(MITER_LIMIT))));
             let closest = rings
                 .iter()
                 .flat_map(|r| (0..r.len()).map(move |i| (r[i], r[(i + 1) % r.len()])))
@@ -345,7 +402,13 @@ impl NavMesh {
             NavMeshError::Triangulation(_) => NavMeshError::ErodedAway(radius),
             e => e,
         })?;
+        mesh.mitres = Mitres::matched(&mitre_points(area, offset), &mesh.vertices);
         mesh.area_walls = walls;
+        // a body pressed into a right-angled corner is as far from the mitre
+        // vertex as that is from the corner (sharper corners: the caller's fallback)
+        // a body pressed into a right-angled corner is as far from the mitre
+        // vertex as that is from the corner (sharper corners: the caller's fallback)
+        mesh.snap = offset * std::f64::consts::SQRT_2;
         Ok(mesh)
     }
 
@@ -507,6 +570,8 @@ impl NavMesh {
             walls,
             wall_poly,
             radius: 0.0,
+            snap: 0.0,
+            mitres: Mitres::default(),
             vertex_edge_start,
             vertex_edges,
             corner,

@@ -96,10 +96,24 @@ impl NavMesh {
     }
 
     /// `p` on the mesh and its polygon: `p` itself, or on an eroded mesh the
-    /// closest point of the mesh when `p` is off it by no more than the radius
-    /// (a body standing closer to a wall than its radius).
+    /// closest point of the mesh when `p` is off it by no more than
+    /// [`NavMesh::snap`] (a body standing closer to a wall than its radius, or
+    /// in a corner the mitred erosion cuts off).
     pub fn snapped(&self, p: DVec2) -> Option<(usize, DVec2)> {
-        self.nearest(p, self.radius * (1.0 + 1e-6) + 1e-9)
+        self.nearest(p, self.snap * (1.0 + 1e-6) + 1e-9)
+    }
+
+    /// The path [m] of `method` over `corridor` for a body of `radius` [m]: the
+    /// smoothed path ([`crate::nav::smoothing::smooth`], portals shrunk by
+    /// [`NavMesh::portal_shrink`]), its turns at the mitred corners of an
+    /// eroded mesh rounded at the mesh's radius ([`super::Mitres::round`]).
+    pub fn path(&self, method: crate::nav::smoothing::Method, corridor: &crate::nav::Corridor, radius: f64) -> Vec<DVec2> {
+        let pts = crate::nav::smoothing::smooth(method, corridor, self.portal_shrink(radius));
+        if self.mitres.is_empty() || self.portal_shrink(radius) > 0.0 {
+            pts
+        } else {
+            self.mitres.round(&pts, self.radius)
+        }
     }
 
     /// How far a path method still shrinks each portal for a body of `radius`
