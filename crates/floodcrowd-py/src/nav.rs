@@ -3,7 +3,7 @@
 use crate::errors::FloodcrowdError;
 use floodcrowd_core::nav::astar::find_corridor;
 use floodcrowd_core::nav::metrics::measure;
-use floodcrowd_core::nav::smoothing::{smooth, Method};
+use floodcrowd_core::nav::smoothing::Method;
 use floodcrowd_core::nav::{NavMesh, QueryFilter};
 use glam::{DVec2, Vec2, Vec3};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};

@@ -567,10 +567,16 @@ impl Agents {
         let path = &self.path[i];
         let mut k = self.next[i];
         // a waypoint is passed when the agent is near it, or beyond the line
-        // through it across the next leg (pushed past it by the crowd)
-        while k + 1 < path.len()
-            && ((path[k] - x).length() < model.routing.waypoint_tolerance || (x - path[k]).dot(path[k + 1] - path[k]) > 0.0)
-        {
+        // through it across the next leg and beyond the line across the leg
+        // to it (pushed past it by the crowd). Both lines: from 5 m short of a
+        // wide turn (a leg on into a side passage bending back under the leg
+        // to it) the first alone passed the turn, and the walker made for the
+        // goal beyond the walls and back through the door it had come by
+        // (RiMEA test 10 on the mitred mesh, measured)
+        let beyond = |k: usize| {
+            (x - path[k]).dot(path[k + 1] - path[k]) > 0.0 && (k == 0 || (x - path[k]).dot(path[k] - path[k - 1]) > 0.0)
+        };
+        while k + 1 < path.len() && ((path[k] - x).length() < model.routing.waypoint_tolerance || beyond(k)) {
             k += 1;
         }
         self.next[i] = k;

@@ -112,7 +112,11 @@ impl NavMesh {
         if self.mitres.is_empty() || self.portal_shrink(radius) > 0.0 {
             pts
         } else {
-            self.mitres.round(&pts, self.radius)
+            // rounded at the round erosion's chord distance (`r / cos 15°`, 9 mm
+            // more than r at 0.25 m): on legs that touch the circle of radius r
+            // a walker a centimetre off them has the corner within `r − 1 cm`,
+            // where the walls' test of its way (`csm::clear_path`) stops it
+            self.mitres.round(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos())
         }
     }
 
