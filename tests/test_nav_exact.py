@@ -95,6 +95,10 @@ def test_every_method_keeps_the_radius_from_the_walls_on_the_eroded_mesh(name, r
         if area.boundary.distance(Point(p)) >= radius and area.covers(Point(p))
     ]
     s, g = np.array(pts[0:60:2]), np.array(pts[1:60:2])
+    if name == "obstacles":
+        # a pair whose rounded funnel path passed an acute triangle's corner at
+        # 0.14 m on the mitred mesh (issue 34 item 6, `paths compare` seed 1)
+        s, g = np.vstack([s, [25.23856144, 26.33716867]]), np.vstack([g, [1.46158952, 89.78384083]])
     worst = np.inf
     for method in ("min_rotation", "funnel", "midpoint"):
         for p, q in zip(s, g):

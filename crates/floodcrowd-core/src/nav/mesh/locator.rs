@@ -70,6 +70,7 @@ impl Locator {
 }
 
 /// The wall segments in a uniform grid, for distance queries near them.
+#[derive(Debug, Clone, Default)]
 pub(super) struct SegmentGrid {
     lo: DVec2,
     cell: f64,

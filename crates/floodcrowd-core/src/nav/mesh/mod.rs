@@ -95,6 +95,8 @@ pub struct NavMesh {
     /// A polygon with a single neighbour (a dead end: Polyanya's one-way pruning).
     pub one_way: Vec<bool>,
     locator: Locator,
+    /// `area_walls` in a grid (an eroded mesh's), for the rounded paths' check.
+    area_grid: SegmentGrid,
 }
 
 /// The sharpest corner angle [rad] the erosion mitres; sharper ones are
@@ -404,6 +406,7 @@ impl NavMesh {
         })?;
         mesh.mitres = Mitres::matched(&mitre_points(area, offset), &mesh.vertices);
         mesh.area_walls = walls;
+        mesh.area_grid = near;
         // a body pressed into a right-angled corner is as far from the mitre
         // vertex as that is from the corner (sharper corners: the caller's fallback)
         // a body pressed into a right-angled corner is as far from the mitre
@@ -577,6 +580,7 @@ impl NavMesh {
             corner,
             one_way,
             locator,
+            area_grid: SegmentGrid::default(),
         }
     }
 }

@@ -116,7 +116,18 @@ impl NavMesh {
             // more than r at 0.25 m): on legs that touch the circle of radius r
             // a walker a centimetre off them has the corner within `r − 1 cm`,
             // where the walls' test of its way (`csm::clear_path`) stops it
-            self.mitres.round(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos())
+            let round = self.mitres.round(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos());
+            // a leg of the rounded path is checked against the area's walls: a
+            // tangent between two corners' arcs can pass a third corner closer
+            // than the radius (an acute obstacle's corner of the obstacles map,
+            // 0.14 m from a funnel path, measured); then the path keeps its
+            // turns at the mitre vertices, which the mesh keeps clear
+            let clear = round.windows(2).all(|w| self.area_grid.distance(&self.area_walls, w[0], w[1], self.radius) >= self.radius * (1.0 - 1e-6));
+            if clear {
+                round
+            } else {
+                pts
+            }
         }
     }
 
