@@ -15,7 +15,11 @@
 //! leg lies on a tangent to a corner's circle or on the circumscribing
 //! polygon, so it keeps `r` from the corners it rounds; the region between the
 //! arc and the mitre vertex is past the end of both walls there, so it keeps
-//! `r` from them too.
+//! `r` from them too. Other walls are not seen by the construction:
+//! [`Mitres::round_within`] keeps the rounding within `join` of each turn and
+//! has the caller check every piece it made (`NavMesh::path` checks them
+//! against the area's walls); a tangent straight to a far turn passed an
+//! acute triangle's corner of the obstacles map at 0.143 m (measured).
 
 use glam::DVec2;
 use std::collections::HashMap;
@@ -78,6 +82,18 @@ impl Mitres {
     /// be rounded (a neighbour within `r` of the corner, two corners closer
     /// than `2 r` turned opposite ways, a turn of more than half a circle).
     pub fn round(&self, path: &[DVec2], r: f64) -> Vec<DVec2> {
+        self.round_within(path, r, f64::INFINITY, &|_, _| true)
+    }
+
+    /// [`Mitres::round`], the rounding kept within `join` [m] of each mitre
+    /// vertex: a leg longer than `2 join` that ends at a rounded turn goes on
+    /// the method's own leg to `join` from the vertex and only from there on a
+    /// tangent (so a long tangent leg, turned a little from the method's, does
+    /// not pass some other wall closer than the radius: the obstacles map's
+    /// acute triangles, measured), and every piece the rounding made (the
+    /// tangents and the arcs' edges, all within about `join` of a corner) must
+    /// pass `clear(a, b)`; where one does not, the path as it is.
+    pub fn round_within(&self, path: &[DVec2], r: f64, join: f64, clear: &dyn Fn(DVec2, DVec2) -> bool) -> Vec<DVec2> {
         if path.len() < 3 || self.at.is_empty() {
             return path.to_vec();
         }
@@ -109,6 +125,25 @@ impl Mitres {
         if nodes.iter().all(|n| matches!(n, Node::Point(_))) {
             return path.to_vec();
         }
+        // a point on the method's leg `join` from each rounded turn, where that leg is long
+        let circle = |n: &Node| matches!(n, Node::Circle(..));
+        let mut ex = Vec::with_capacity(nodes.len() + 4);
+        ex.push(nodes[0]);
+        for k in 1..nodes.len() {
+            let (a, b) = (path[k - 1], path[k]);
+            let len = (b - a).length();
+            if len > 2.0 * join && (circle(&nodes[k - 1]) || circle(&nodes[k])) {
+                let u = (b - a) / len;
+                if circle(&nodes[k - 1]) {
+                    ex.push(Node::Point(a + u * join));
+                }
+                if circle(&nodes[k]) {
+                    ex.push(Node::Point(b - u * join));
+                }
+            }
+            ex.push(nodes[k]);
+        }
+        let nodes = ex;
         // the tangent leg from each node to the next: (leaving point, arriving point)
         let mut legs = Vec::with_capacity(nodes.len() - 1);
         for w in nodes.windows(2) {
@@ -117,10 +152,11 @@ impl Mitres {
                 None => return path.to_vec(),
             }
         }
-        let mut out = vec![path[0]];
+        // the points out, each marked as on the method's path (a point) or made (on an arc)
+        let mut out = vec![(path[0], false)];
         for (k, n) in nodes.iter().enumerate().skip(1).take(nodes.len() - 2) {
             match *n {
-                Node::Point(p) => out.push(p),
+                Node::Point(p) => out.push((p, false)),
                 Node::Circle(c, s) => {
                     let (t_in, t_out) = (legs[k - 1].1, legs[k].0);
                     let (a_in, a_out) = ((t_in - c).to_angle(), (t_out - c).to_angle());
@@ -129,20 +165,24 @@ impl Mitres {
                         return path.to_vec();
                     }
                     if sweep < 1e-9 {
-                        out.push(t_in);
+                        out.push((t_in, true));
                         continue;
                     }
                     let steps = (sweep / ARC_STEP - 1e-9).ceil().max(1.0);
                     let d = sweep / steps;
                     let big = r / (0.5 * d).cos();
                     for j in 0..steps as usize {
-                        out.push(c + DVec2::from_angle(a_in + s * (j as f64 + 0.5) * d) * big);
+                        out.push((c + DVec2::from_angle(a_in + s * (j as f64 + 0.5) * d) * big, true));
                     }
                 }
             }
         }
-        out.push(*path.last().unwrap());
-        out
+        out.push((*path.last().unwrap(), false));
+        // the pieces the rounding made: a segment with an arc's point at either end
+        if !out.windows(2).all(|w| !(w[0].1 || w[1].1) || clear(w[0].0, w[1].0)) {
+            return path.to_vec();
+        }
+        out.into_iter().map(|p| p.0).collect()
     }
 }
 
@@ -222,6 +262,31 @@ mod tests {
             assert!(dist_to_segment(w[0], w[1], c) >= r - 1e-9);
         }
         assert!(length < 6.5);
+    }
+
+    #[test]
+    fn the_rounding_keeps_to_its_join_and_to_the_callers_check() {
+        // the right angle above, its legs 3.25 m: within a join of 1 m the path
+        // keeps each leg's own line to 1 m from the mitre vertex
+        let r = 0.25;
+        let c = DVec2::new(1.0, 1.0);
+        let m = Mitres { at: HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]) };
+        let path = [DVec2::new(-2.0, 1.25), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)];
+        let out = m.round_within(&path, r, 1.0, &|_, _| true);
+        assert_eq!(out.len(), 7, "{out:?}");
+        assert!((out[1] - DVec2::new(0.25, 1.25)).length() < 1e-12 && (out[5] - DVec2::new(1.25, 0.25)).length() < 1e-12);
+        // the same length as the tangents straight from the ends (the legs are on one line)
+        let length = |p: &[DVec2]| p.windows(2).map(|w| (w[1] - w[0]).length()).sum::<f64>();
+        assert!((length(&out) - length(&m.round(&path, r))).abs() < 1e-9);
+        // only the pieces the rounding made are offered to the check; one refused: the path as it is
+        let asked = std::cell::Cell::new(0);
+        let refuse = |a: DVec2, b: DVec2| {
+            asked.set(asked.get() + 1);
+            assert!((b - a).length() < 1.0, "a piece of the method's own leg was checked: {a} {b}");
+            false
+        };
+        assert_eq!(m.round_within(&path, r, 1.0, &refuse), path.to_vec());
+        assert!(asked.get() >= 1);
     }
 
     #[test]

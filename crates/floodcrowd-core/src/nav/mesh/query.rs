@@ -106,7 +106,7 @@ impl NavMesh {
     /// The path [m] of `method` over `corridor` for a body of `radius` [m]: the
     /// smoothed path ([`crate::nav::smoothing::smooth`], portals shrunk by
     /// [`NavMesh::portal_shrink`]), its turns at the mitred corners of an
-    /// eroded mesh rounded at the mesh's radius ([`super::Mitres::round`]).
+    /// eroded mesh rounded about the walls' corners ([`super::Mitres::round_within`]).
     pub fn path(&self, method: crate::nav::smoothing::Method, corridor: &crate::nav::Corridor, radius: f64) -> Vec<DVec2> {
         let pts = crate::nav::smoothing::smooth(method, corridor, self.portal_shrink(radius));
         if self.mitres.is_empty() || self.portal_shrink(radius) > 0.0 {
@@ -115,19 +115,13 @@ impl NavMesh {
             // rounded at the round erosion's chord distance (`r / cos 15°`, 9 mm
             // more than r at 0.25 m): on legs that touch the circle of radius r
             // a walker a centimetre off them has the corner within `r − 1 cm`,
-            // where the walls' test of its way (`csm::clear_path`) stops it
-            let round = self.mitres.round(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos());
-            // a leg of the rounded path is checked against the area's walls: a
-            // tangent between two corners' arcs can pass a third corner closer
-            // than the radius (an acute obstacle's corner of the obstacles map,
-            // 0.14 m from a funnel path, measured); then the path keeps its
-            // turns at the mitre vertices, which the mesh keeps clear
-            let clear = round.windows(2).all(|w| self.area_grid.distance(&self.area_walls, w[0], w[1], self.radius) >= self.radius * (1.0 - 1e-6));
-            if clear {
-                round
-            } else {
-                pts
-            }
+            // where the walls' test of its way (`csm::clear_path`) stops it;
+            // the rounding within a metre (four radii) of each turn, every piece
+            // it made checked against the area's walls (`Mitres::round_within`)
+            let reach = self.radius * (1.0 - 1e-6);
+            let join = (4.0 * self.radius).max(1.0);
+            let clear = |a: DVec2, b: DVec2| self.area_grid.is_empty() || self.area_grid.clear_along(&self.area_walls, a, b, reach);
+            self.mitres.round_within(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos(), join, &clear)
         }
     }
 
