@@ -267,7 +267,8 @@ mod tests {
     #[test]
     fn the_rounding_keeps_to_its_join_and_to_the_callers_check() {
         // the right angle above, its legs 3.25 m: within a join of 1 m the path
-        // keeps each leg's own line to 1 m from the mitre vertex
+        // keeps each leg's own line to 1 m from the mitre vertex (a join the
+        // test chooses; `NavMesh::path` takes three radii)
         let r = 0.25;
         let c = DVec2::new(1.0, 1.0);
         let m = Mitres { at: HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]) };

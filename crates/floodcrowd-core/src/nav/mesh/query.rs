@@ -116,10 +116,13 @@ impl NavMesh {
             // more than r at 0.25 m): on legs that touch the circle of radius r
             // a walker a centimetre off them has the corner within `r − 1 cm`,
             // where the walls' test of its way (`csm::clear_path`) stops it;
-            // the rounding within a metre (four radii) of each turn, every piece
-            // it made checked against the area's walls (`Mitres::round_within`)
+            // the rounding within three radii of each turn (0.75 m at 0.25 m:
+            // its legs stay shorter than the metre by which `csm::look_ahead`
+            // tells a rounded corner's legs; at 1 m RiMEA 15's corner took
+            // 91.0 s against 79.6 s), every piece it made checked against the
+            // area's walls (`Mitres::round_within`)
             let reach = self.radius * (1.0 - 1e-6);
-            let join = (4.0 * self.radius).max(1.0);
+            let join = 3.0 * self.radius;
             let clear = |a: DVec2, b: DVec2| self.area_grid.is_empty() || self.area_grid.clear_along(&self.area_walls, a, b, reach);
             self.mitres.round_within(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos(), join, &clear)
         }
