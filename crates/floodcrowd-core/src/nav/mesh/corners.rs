@@ -21,6 +21,7 @@
 //! against the area's walls); a tangent straight to a far turn passed an
 //! acute triangle's corner of the obstacles map at 0.143 m (measured).
 
+use crate::geom::plane::segment_distance;
 use glam::DVec2;
 use std::collections::HashMap;
 
@@ -33,6 +34,10 @@ pub const ARC_STEP: f64 = std::f64::consts::PI / 6.0;
 #[derive(Debug, Clone, Default)]
 pub struct Mitres {
     at: HashMap<(u64, u64), DVec2>,
+    /// The walls [m] within [`Mitres::near_range`] of each mitre vertex's
+    /// corner (by the vertex), what the pieces of a rounded turn are checked
+    /// against; none listed: nothing to check.
+    near: HashMap<(u64, u64), Vec<(DVec2, DVec2)>>,
 }
 
 fn key(p: DVec2) -> (u64, u64) {
@@ -64,7 +69,26 @@ impl Mitres {
                 at.insert(key(v), c);
             }
         }
-        Mitres { at }
+        Mitres { at, near: HashMap::new() }
+    }
+
+    /// Mitres of the vertex (by key) → corner map `at`, no walls near them (tests).
+    #[cfg(test)]
+    fn of(at: HashMap<(u64, u64), DVec2>) -> Mitres {
+        Mitres { at, near: HashMap::new() }
+    }
+
+    /// How far from a corner [m] the pieces of its rounded turn can reach, for
+    /// the rounding within `join` [m] at radius `r` [m] checked to `reach` [m]:
+    /// a tangent from up to `2 join` away, the arc's vertices at `r / cos 15°`.
+    pub fn near_range(r: f64, join: f64, reach: f64) -> f64 {
+        2.0 * join + r / (0.5 * ARC_STEP).cos() + reach
+    }
+
+    /// List for each mitre vertex the walls `walls_near(corner)` returns (those
+    /// within [`Mitres::near_range`] of its corner).
+    pub(super) fn set_walls_near(&mut self, walls_near: impl Fn(DVec2) -> Vec<(DVec2, DVec2)>) {
+        self.near = self.at.iter().map(|(&k, &c)| (k, walls_near(c))).collect();
     }
 
     /// No mitre vertex (an unbroken mesh).
@@ -82,7 +106,7 @@ impl Mitres {
     /// be rounded (a neighbour within `r` of the corner, two corners closer
     /// than `2 r` turned opposite ways, a turn of more than half a circle).
     pub fn round(&self, path: &[DVec2], r: f64) -> Vec<DVec2> {
-        self.round_within(path, r, f64::INFINITY, &|_, _| true)
+        self.round_within(path, r, f64::INFINITY, 0.0)
     }
 
     /// [`Mitres::round`], the rounding kept within `join` [m] of each mitre
@@ -91,9 +115,10 @@ impl Mitres {
     /// tangent (so a long tangent leg, turned a little from the method's, does
     /// not pass some other wall closer than the radius: the obstacles map's
     /// acute triangles, measured), and every piece the rounding made (the
-    /// tangents and the arcs' edges, all within about `join` of a corner) must
-    /// pass `clear(a, b)`; where one does not, the path as it is.
-    pub fn round_within(&self, path: &[DVec2], r: f64, join: f64, clear: &dyn Fn(DVec2, DVec2) -> bool) -> Vec<DVec2> {
+    /// tangents and the arcs' edges, all within [`Mitres::near_range`] of a
+    /// corner) must keep `reach` [m] from the walls listed near the corners it
+    /// touches; where one does not, the path as it is.
+    pub fn round_within(&self, path: &[DVec2], r: f64, join: f64, reach: f64) -> Vec<DVec2> {
         if path.len() < 3 || self.at.is_empty() {
             return path.to_vec();
         }
@@ -127,8 +152,11 @@ impl Mitres {
         }
         // a point on the method's leg `join` from each rounded turn, where that leg is long
         let circle = |n: &Node| matches!(n, Node::Circle(..));
+        // (with each node's point of the method's path: a circle's is its mitre vertex)
         let mut ex = Vec::with_capacity(nodes.len() + 4);
+        let mut mitre = Vec::with_capacity(nodes.len() + 4);
         ex.push(nodes[0]);
+        mitre.push(path[0]);
         for k in 1..nodes.len() {
             let (a, b) = (path[k - 1], path[k]);
             let len = (b - a).length();
@@ -136,12 +164,15 @@ impl Mitres {
                 let u = (b - a) / len;
                 if circle(&nodes[k - 1]) {
                     ex.push(Node::Point(a + u * join));
+                    mitre.push(a + u * join);
                 }
                 if circle(&nodes[k]) {
                     ex.push(Node::Point(b - u * join));
+                    mitre.push(b - u * join);
                 }
             }
             ex.push(nodes[k]);
+            mitre.push(b);
         }
         let nodes = ex;
         // the tangent leg from each node to the next: (leaving point, arriving point)
@@ -152,12 +183,13 @@ impl Mitres {
                 None => return path.to_vec(),
             }
         }
-        // the points out, each marked as on the method's path (a point) or made (on an arc)
-        let mut out = vec![(path[0], false)];
+        // the points out, each with the mitre vertex of the arc it is on (None: on the method's path)
+        let mut out: Vec<(DVec2, Option<(u64, u64)>)> = vec![(path[0], None)];
         for (k, n) in nodes.iter().enumerate().skip(1).take(nodes.len() - 2) {
             match *n {
-                Node::Point(p) => out.push((p, false)),
+                Node::Point(p) => out.push((p, None)),
                 Node::Circle(c, s) => {
+                    let at = Some(key(mitre[k]));
                     let (t_in, t_out) = (legs[k - 1].1, legs[k].0);
                     let (a_in, a_out) = ((t_in - c).to_angle(), (t_out - c).to_angle());
                     let sweep = (s * (a_out - a_in)).rem_euclid(std::f64::consts::TAU);
@@ -165,21 +197,25 @@ impl Mitres {
                         return path.to_vec();
                     }
                     if sweep < 1e-9 {
-                        out.push((t_in, true));
+                        out.push((t_in, at));
                         continue;
                     }
                     let steps = (sweep / ARC_STEP - 1e-9).ceil().max(1.0);
                     let d = sweep / steps;
                     let big = r / (0.5 * d).cos();
                     for j in 0..steps as usize {
-                        out.push((c + DVec2::from_angle(a_in + s * (j as f64 + 0.5) * d) * big, true));
+                        out.push((c + DVec2::from_angle(a_in + s * (j as f64 + 0.5) * d) * big, at));
                     }
                 }
             }
         }
-        out.push((*path.last().unwrap(), false));
-        // the pieces the rounding made: a segment with an arc's point at either end
-        if !out.windows(2).all(|w| !(w[0].1 || w[1].1) || clear(w[0].0, w[1].0)) {
+        out.push((*path.last().unwrap(), None));
+        // the pieces the rounding made (a segment with an arc's point at either
+        // end) against the walls near the corners they touch
+        let clear = |a: DVec2, b: DVec2, at: Option<(u64, u64)>| {
+            at.and_then(|k| self.near.get(&k)).is_none_or(|ws| ws.iter().all(|&(c, d)| segment_distance(a, b, c, d) >= reach))
+        };
+        if !out.windows(2).all(|w| clear(w[0].0, w[1].0, w[0].1) && clear(w[0].0, w[1].0, w[1].1)) {
             return path.to_vec();
         }
         out.into_iter().map(|p| p.0).collect()
@@ -249,7 +285,7 @@ mod tests {
         // along y = 1 + r eastward, round the corner (1, 1), down x = 1 + r
         let r = 0.25;
         let c = DVec2::new(1.0, 1.0);
-        let m = Mitres { at: HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]) };
+        let m = Mitres::of(HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]));
         let path = [DVec2::new(-2.0, 1.25), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)];
         let out = m.round(&path, r);
         // three legs of 30° on the polygon circumscribing the quarter circle
@@ -271,23 +307,21 @@ mod tests {
         // test chooses; `NavMesh::path` takes three radii)
         let r = 0.25;
         let c = DVec2::new(1.0, 1.0);
-        let m = Mitres { at: HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]) };
+        let m = Mitres::of(HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]));
         let path = [DVec2::new(-2.0, 1.25), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)];
-        let out = m.round_within(&path, r, 1.0, &|_, _| true);
+        let out = m.round_within(&path, r, 1.0, 0.25);
         assert_eq!(out.len(), 7, "{out:?}");
         assert!((out[1] - DVec2::new(0.25, 1.25)).length() < 1e-12 && (out[5] - DVec2::new(1.25, 0.25)).length() < 1e-12);
         // the same length as the tangents straight from the ends (the legs are on one line)
         let length = |p: &[DVec2]| p.windows(2).map(|w| (w[1] - w[0]).length()).sum::<f64>();
         assert!((length(&out) - length(&m.round(&path, r))).abs() < 1e-9);
-        // only the pieces the rounding made are offered to the check; one refused: the path as it is
-        let asked = std::cell::Cell::new(0);
-        let refuse = |a: DVec2, b: DVec2| {
-            asked.set(asked.get() + 1);
-            assert!((b - a).length() < 1.0, "a piece of the method's own leg was checked: {a} {b}");
-            false
-        };
-        assert_eq!(m.round_within(&path, r, 1.0, &refuse), path.to_vec());
-        assert!(asked.get() >= 1);
+        // a wall listed near the corner that the arc would pass within reach of:
+        // the path as it is; one out of reach, or on the method's own leg: rounded
+        let mut near = m.clone();
+        near.near.insert(key(DVec2::new(1.25, 1.25)), vec![(DVec2::new(1.3, 1.3), DVec2::new(1.6, 1.6))]);
+        assert_eq!(near.round_within(&path, r, 1.0, 0.25), path.to_vec());
+        near.near.insert(key(DVec2::new(1.25, 1.25)), vec![(DVec2::new(-2.0, 1.6), DVec2::new(-1.0, 1.6))]);
+        assert_eq!(near.round_within(&path, r, 1.0, 0.25), out);
     }
 
     #[test]
@@ -297,7 +331,7 @@ mod tests {
         let r = 0.25;
         let (c1, c2) = (DVec2::new(0.0, 0.0), DVec2::new(2.0, 0.0));
         let (v1, v2) = (DVec2::new(-0.25, 0.25), DVec2::new(2.25, 0.25));
-        let m = Mitres { at: HashMap::from([(key(v1), c1), (key(v2), c2)]) };
+        let m = Mitres::of(HashMap::from([(key(v1), c1), (key(v2), c2)]));
         let path = [DVec2::new(-0.25, -3.0), v1, v2, DVec2::new(2.25, -3.0)];
         let out = m.round(&path, r);
         for w in out.windows(2) {
@@ -313,7 +347,7 @@ mod tests {
     fn a_turn_it_cannot_round_is_left_as_it_is() {
         // the neighbour within r of the corner
         let c = DVec2::new(1.0, 1.0);
-        let m = Mitres { at: HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]) };
+        let m = Mitres::of(HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]));
         let path = [DVec2::new(1.1, 1.2), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)];
         assert_eq!(m.round(&path, 0.25), path.to_vec());
     }

@@ -70,7 +70,6 @@ impl Locator {
 }
 
 /// The wall segments in a uniform grid, for distance queries near them.
-#[derive(Debug, Clone, Default)]
 pub(super) struct SegmentGrid {
     lo: DVec2,
     cell: f64,
@@ -100,35 +99,21 @@ impl SegmentGrid {
         g
     }
 
-    /// No segments (the default).
-    pub(super) fn is_empty(&self) -> bool {
-        self.items.is_empty()
-    }
-
     pub(super) fn span(&self, lo: DVec2, hi: DVec2) -> ((usize, usize), (usize, usize)) {
         let c = |x: f64, o: f64, n: usize| (((x - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
         ((c(lo.x, self.lo.x, self.nx), c(lo.y, self.lo.y, self.ny)), (c(hi.x, self.lo.x, self.nx), c(hi.y, self.lo.y, self.ny)))
     }
 
-    /// Is segment `a-b` at least `reach` [m] from every one of `segs`? The
-    /// cells along the segment only (in steps of one cell, each with the cells
-    /// within `reach` and half a cell of it), not its whole bounding box: a
-    /// 50 m diagonal leg's box is 2,500 cells of 1 m, its band about 150.
-    pub(super) fn clear_along(&self, segs: &[(DVec2, DVec2)], a: DVec2, b: DVec2, reach: f64) -> bool {
-        let steps = ((b - a).length() / self.cell).ceil().max(1.0) as usize;
-        let pad = DVec2::splat(reach + 0.5 * self.cell);
-        (0..=steps).all(|k| {
-            let p = a.lerp(b, k as f64 / steps as f64);
-            let ((i0, j0), (i1, j1)) = self.span(p - pad, p + pad);
-            (j0..=j1).all(|j| {
-                (i0..=i1).all(|i| {
-                    self.items[j * self.nx + i].iter().all(|&k| {
-                        let (c, d) = segs[k as usize];
-                        segment_distance(a, b, c, d) >= reach
-                    })
-                })
-            })
-        })
+    /// The segments of `segs` within `range` [m] of point `p` (each once, in index order).
+    pub(super) fn within(&self, segs: &[(DVec2, DVec2)], p: DVec2, range: f64) -> Vec<(DVec2, DVec2)> {
+        let ((i0, j0), (i1, j1)) = self.span(p - DVec2::splat(range), p + DVec2::splat(range));
+        let mut ks: Vec<u32> = (j0..=j1).flat_map(|j| (i0..=i1).flat_map(move |i| self.items[j * self.nx + i].iter().copied())).collect();
+        ks.sort_unstable();
+        ks.dedup();
+        ks.into_iter()
+            .map(|k| segs[k as usize])
+            .filter(|&(a, b)| segment_distance(a, b, p, p) <= range)
+            .collect()
     }
 
     /// Distance from segment `a-b` to the closest of `segs` within `reach` [m]

@@ -95,8 +95,6 @@ pub struct NavMesh {
     /// A polygon with a single neighbour (a dead end: Polyanya's one-way pruning).
     pub one_way: Vec<bool>,
     locator: Locator,
-    /// `area_walls` in a grid (an eroded mesh's), for the rounded paths' check.
-    area_grid: SegmentGrid,
 }
 
 /// The sharpest corner angle [rad] the erosion mitres; sharper ones are
@@ -405,8 +403,10 @@ impl NavMesh {
             e => e,
         })?;
         mesh.mitres = Mitres::matched(&mitre_points(area, offset), &mesh.vertices);
+        // the walls each rounded turn's pieces can come near (`NavMesh::path`)
+        let range = Mitres::near_range(offset, radius * query::ROUND_JOIN, radius);
+        mesh.mitres.set_walls_near(|c| near.within(&walls, c, range));
         mesh.area_walls = walls;
-        mesh.area_grid = near;
         // a body pressed into a right-angled corner is as far from the mitre
         // vertex as that is from the corner (sharper corners: the caller's fallback)
         // a body pressed into a right-angled corner is as far from the mitre
@@ -580,7 +580,6 @@ impl NavMesh {
             corner,
             one_way,
             locator,
-            area_grid: SegmentGrid::default(),
         }
     }
 }

@@ -5,6 +5,10 @@ use super::NavMesh;
 use crate::geom::plane::{closest_on_segment, segment_distance};
 use glam::DVec2;
 
+/// How far from a mitre vertex a path's rounded turn may leave the method's
+/// path, in radii (`NavMesh::path`).
+pub(super) const ROUND_JOIN: f64 = 3.0;
+
 impl NavMesh {
     /// Number of polygons.
     pub fn len(&self) -> usize {
@@ -122,9 +126,7 @@ impl NavMesh {
             // 91.0 s against 79.6 s), every piece it made checked against the
             // area's walls (`Mitres::round_within`)
             let reach = self.radius * (1.0 - 1e-6);
-            let join = 3.0 * self.radius;
-            let clear = |a: DVec2, b: DVec2| self.area_grid.is_empty() || self.area_grid.clear_along(&self.area_walls, a, b, reach);
-            self.mitres.round_within(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos(), join, &clear)
+            self.mitres.round_within(&pts, self.radius / (0.5 * super::corners::ARC_STEP).cos(), self.radius * ROUND_JOIN, reach)
         }
     }
 
