@@ -573,9 +573,8 @@ impl Agents {
         // to it) the first alone passed the turn, and the walker made for the
         // goal beyond the walls and back through the door it had come by
         // (RiMEA test 10 on the mitred mesh, measured)
-        let beyond = |k: usize| {
-            (x - path[k]).dot(path[k + 1] - path[k]) > 0.0 && (k == 0 || (x - path[k]).dot(path[k] - path[k - 1]) > 0.0)
-        };
+        let beyond =
+            |k: usize| (x - path[k]).dot(path[k + 1] - path[k]) > 0.0 && (k == 0 || (x - path[k]).dot(path[k] - path[k - 1]) > 0.0);
         while k + 1 < path.len() && ((path[k] - x).length() < model.routing.waypoint_tolerance || beyond(k)) {
             k += 1;
         }

@@ -35,10 +35,7 @@ pub fn walking_length(
     radius: f64,
     method: super::smoothing::Method,
 ) -> Option<f64> {
-    super::find_corridor(mesh, from, to, filter)
-        .ok()
-        .filter(|c| !c.partial)
-        .map(|c| polyline_length(&mesh.path(method, &c, radius)))
+    super::find_corridor(mesh, from, to, filter).ok().filter(|c| !c.partial).map(|c| polyline_length(&mesh.path(method, &c, radius)))
 }
 
 /// Measure `points` on `mesh`.

@@ -230,7 +230,11 @@ fn gaps_narrower_than_the_body_close_and_the_start_is_snapped() {
     // it ends in the door's mouth, on the wall's face offset by the radius (the
     // mitred offsets of the door's corners meet there), clear of the corners
     let corner = (c.end - DVec2::new(4.9, 1.8)).length().min((c.end - DVec2::new(4.9, 2.2)).length());
-    assert!((c.end.x - 4.65).abs() < 1e-3 && (c.end.y - 2.0).abs() < 1e-3 && corner >= 0.25, "ends at {}, {corner} m from the door's corners", c.end);
+    assert!(
+        (c.end.x - 4.65).abs() < 1e-3 && (c.end.y - 2.0).abs() < 1e-3 && corner >= 0.25,
+        "ends at {}, {corner} m from the door's corners",
+        c.end
+    );
     // 0.1 m from the west wall: moved onto the mesh, 0.25 m from it
     let c = find_corridor(&closed, DVec2::new(0.1, 2.0), a, &QueryFilter::uniform(closed.len())).unwrap();
     assert!((c.start.y - 2.0).abs() < 1e-9 && (c.start.x - 0.25).abs() < 1e-3, "snapped to {}", c.start);

@@ -110,10 +110,7 @@ impl SegmentGrid {
         let mut ks: Vec<u32> = (j0..=j1).flat_map(|j| (i0..=i1).flat_map(move |i| self.items[j * self.nx + i].iter().copied())).collect();
         ks.sort_unstable();
         ks.dedup();
-        ks.into_iter()
-            .map(|k| segs[k as usize])
-            .filter(|&(a, b)| segment_distance(a, b, p, p) <= range)
-            .collect()
+        ks.into_iter().map(|k| segs[k as usize]).filter(|&(a, b)| segment_distance(a, b, p, p) <= range).collect()
     }
 
     /// Distance from segment `a-b` to the closest of `segs` within `reach` [m]
