@@ -291,9 +291,9 @@ impl NavMesh {
     /// angle φ (1.41 radius at a right angle), so a building keeps its four
     /// corners and the eroded mesh about as few polygons as the unbroken one
     /// (the round joins before, three chords a corner, quadrupled them and
-    /// their queries ran at 0.55× Detour's). The cost: a path round a corner
-    /// passes it at up to 1.41 radius instead of the radius (0.11 m longer at
-    /// a right angle for a 0.25 m body). Corners sharper than
+    /// their queries ran at 0.55× Detour's). A method's path round a corner
+    /// passes it at up to 1.41 radius; the path an agent walks has that turn
+    /// rounded about the corner again ([`NavMesh::path`]). Corners sharper than
     /// [`MITER_LIMIT`] are bevelled, and where a bevel or the merging of
     /// neighbouring offsets cuts closer than `radius` the offset grows until
     /// every edge of the result keeps `radius` (measured).
@@ -407,8 +407,6 @@ impl NavMesh {
         let range = Mitres::near_range(offset, radius * query::ROUND_JOIN, radius);
         mesh.mitres.set_walls_near(|c| near.within(&walls, c, range));
         mesh.area_walls = walls;
-        // a body pressed into a right-angled corner is as far from the mitre
-        // vertex as that is from the corner (sharper corners: the caller's fallback)
         // a body pressed into a right-angled corner is as far from the mitre
         // vertex as that is from the corner (sharper corners: the caller's fallback)
         mesh.snap = offset * std::f64::consts::SQRT_2;
