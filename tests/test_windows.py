@@ -125,6 +125,19 @@ def test_the_run_directory_holds_the_flood_and_the_windows_water(tmp_path):
     water = np.frombuffer(data.water(index[-1]["frame"]), dtype="<f4").reshape(-1, 4)
     assert len(water) == index[-1]["particles"] and np.all((water[:, 0] >= 10.0 - 1e-3) & (water[:, 0] <= 18.0 + 1e-3))
     assert data.water(0) == b"", "before it opens the window has no water"
+    # the report's maps draw the window's box (dashed)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from floodcrowd.report import _base_map
+    from floodcrowd.runs import load_run
+
+    fig, ax = plt.subplots()
+    _base_map(ax, load_run(out), colorbar=False)
+    boxes = [line.get_xydata().tolist() for line in ax.lines if line.get_linestyle() == "--"]
+    plt.close(fig)
+    assert [[10.0, 0.0], [18.0, 0.0], [18.0, 3.0], [10.0, 3.0], [10.0, 0.0]] in boxes, boxes
 
 
 def test_the_study_gives_each_crossers_verdict_with_and_without_the_window(tmp_path):

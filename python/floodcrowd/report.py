@@ -65,6 +65,12 @@ def _base_map(ax, run: Run, colorbar: bool = True):
     for z in run.scenario.get("safe_zones", []):
         p = np.asarray(z["polygon"])
         ax.fill(p[:, 0], p[:, 1], facecolor="none", edgecolor="#6a51a3", hatch="//", lw=1.2)
+    # the windows of 3D SPH in the flood (issue 35): their boxes, dashed
+    world = run.world or {}
+    for k, w in enumerate(world.get("windows") or []):
+        (x0, y0), (x1, y1) = w["min"], w["max"]
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="#d95f02", lw=1.2, ls="--", zorder=5)
+        ax.annotate(f"window {k}", (x0, y1), color="#d95f02", fontsize=7, va="bottom", zorder=5)
     nav = run.scenario.get("navigation")
     if nav:
         p = np.asarray(nav["outer"] + [nav["outer"][0]])
