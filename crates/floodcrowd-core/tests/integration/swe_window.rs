@@ -195,9 +195,7 @@ fn a_window_on_a_sloped_channel_keeps_the_floods_normal_flow_with_its_bed_fricti
     // outflow in the east, dry at the start; after 240 s two 12 m windows open
     // on it: one with the flood's bed friction (the default), one without
     let (depth, speed, n, width) = (0.4f64, 1.0f64, 0.04f64, 3.0f64);
-    let slope = (speed * n / depth.powf(2.0 / 3.0)).powi(2);
-    let (nx, ny, cell) = (121usize, 7usize, 0.5);
-    let heights: Vec<f64> = (0..nx * ny).map(|k| 1.0 + slope * (60.0 - (k % nx) as f64 * cell)).collect();
+    let cell = 0.5;
     let open = 240.0;
     let win = |x0: f64, friction: Option<f64>| {
         let mut v = json!({"min": [x0, 0.0], "max": [x0 + 12.0, width], "spacing": 0.1, "open": open, "spin_up": 2.0});
@@ -209,7 +207,7 @@ fn a_window_on_a_sloped_channel_keeps_the_floods_normal_flow_with_its_bed_fricti
     let cfg = json!({
         "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [60.0, width, 4.0]}, "closed": ["y-", "y+", "z-", "z+"]},
         "water": {"spacing": 0.1},
-        "terrain": {"origin": [0.0, 0.0], "cell": cell, "nx": nx, "ny": ny, "heights": heights},
+        "terrain": super::common::manning_channel_terrain(depth, speed, n, 60.0, width, cell),
         "swe": {
             "params": {"cell": cell, "manning": n},
             "boundaries": {"west": {"kind": "inflow", "discharge": [[0.0, depth * speed * width]]}, "east": {"kind": "outflow"}},

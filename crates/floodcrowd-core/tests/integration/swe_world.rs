@@ -32,13 +32,10 @@ fn adult(x: f64, y: f64) -> Value {
 /// `speed` [m/s] as its normal (Manning) flow: S = (U n / h^(2/3))², fed at that
 /// discharge in the west, a free outflow in the east, dry at the start.
 fn sloped_channel(depth: f64, speed: f64, n: f64, agents: Value) -> World {
-    let slope = (speed * n / depth.powf(2.0 / 3.0)).powi(2);
-    let (nx, ny, cell) = (101usize, 11usize, 1.0);
-    let heights: Vec<f64> = (0..nx * ny).map(|k| 1.0 + slope * (100.0 - (k % nx) as f64 * cell)).collect();
     let cfg = json!({
         "domain": {"bounds": {"min": [0.0, 0.0, 0.0], "max": [100.0, 10.0, 5.0]}, "closed": ["y-", "y+", "z-", "z+"]},
         "water": {"spacing": 0.1},
-        "terrain": {"origin": [0.0, 0.0], "cell": cell, "nx": nx, "ny": ny, "heights": heights},
+        "terrain": super::common::manning_channel_terrain(depth, speed, n, 100.0, 10.0, 1.0),
         "agents": agents,
         "swe": {
             "params": {"cell": 1.0, "manning": n},

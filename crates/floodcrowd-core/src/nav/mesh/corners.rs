@@ -275,18 +275,22 @@ mod tests {
     use super::*;
 
     fn dist_to_segment(a: DVec2, b: DVec2, p: DVec2) -> f64 {
-        let ab = b - a;
-        let t = ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
-        (a + ab * t - p).length()
+        segment_distance(a, b, p, p)
+    }
+
+    /// The wall corner (1, 1), its mitre vertex (1.25, 1.25) for r = 0.25 m, and
+    /// a path along y = 1 + r eastward that turns there down x = 1 + r.
+    fn right_angle() -> (DVec2, Mitres, [DVec2; 3]) {
+        let c = DVec2::new(1.0, 1.0);
+        let m = Mitres::of(HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]));
+        (c, m, [DVec2::new(-2.0, 1.25), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)])
     }
 
     #[test]
     fn a_right_angle_becomes_the_arc_round_its_corner() {
         // along y = 1 + r eastward, round the corner (1, 1), down x = 1 + r
         let r = 0.25;
-        let c = DVec2::new(1.0, 1.0);
-        let m = Mitres::of(HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]));
-        let path = [DVec2::new(-2.0, 1.25), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)];
+        let (c, m, path) = right_angle();
         let out = m.round(&path, r);
         // three legs of 30° on the polygon circumscribing the quarter circle
         assert_eq!(out.len(), 5, "{out:?}");
@@ -301,14 +305,12 @@ mod tests {
     }
 
     #[test]
-    fn the_rounding_keeps_to_its_join_and_to_the_callers_check() {
+    fn the_rounding_keeps_to_its_join_and_clear_of_the_walls_near_its_corner() {
         // the right angle above, its legs 3.25 m: within a join of 1 m the path
         // keeps each leg's own line to 1 m from the mitre vertex (a join the
         // test chooses; `NavMesh::path` takes three radii)
         let r = 0.25;
-        let c = DVec2::new(1.0, 1.0);
-        let m = Mitres::of(HashMap::from([(key(DVec2::new(1.25, 1.25)), c)]));
-        let path = [DVec2::new(-2.0, 1.25), DVec2::new(1.25, 1.25), DVec2::new(1.25, -2.0)];
+        let (_, m, path) = right_angle();
         let out = m.round_within(&path, r, 1.0, 0.25);
         assert_eq!(out.len(), 7, "{out:?}");
         assert!((out[1] - DVec2::new(0.25, 1.25)).length() < 1e-12 && (out[5] - DVec2::new(1.25, 0.25)).length() < 1e-12);
