@@ -54,160 +54,175 @@ pub fn csm_directions(
     let p = &m.operational;
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
     let reach = 2.0 * r_max + p.interaction_range;
+    // the local scan's turns, 10° apart up to `scan_angle` (below): per step k, the
+    // cosine of 10 k° and the rotations by −10 k° and +10 k°
+    let scan = m.density.scan_angle.min(90.0);
+    let turns: Vec<(f64, [(f64, DVec2); 2])> = (1..=((scan / 10.0).floor() as i32))
+        .map(|k| {
+            let a = (10.0 * k as f64).to_radians();
+            let rot = |sign: f64| (sign * a, DVec2::from_angle(sign * a));
+            (a.cos(), [rot(-1.0), rot(1.0)])
+        })
+        .collect();
+    // one buffer of neighbours per worker thread, reused agent after agent
     (0..agents.len())
         .into_par_iter()
-        .map(|i| {
-            let e0 = dirs[i];
-            if e0 == DVec2::ZERO || !agents.state[i].is_upright() || !agents.state[i].is_active() || !index.has(i) {
-                return (e0, 0.0);
-            }
-            let len0 = e0.length();
-            let xi = agents.pos[i].truncate();
-            let ri = agents.radius[i];
-            // the direction: away from the bodies near and from the walls
-            let want = e0 / len0;
-            let mut e = want;
-            // is body j coming the other way (its heading more than 120° from the desired direction)?
-            let oncoming = |j: usize| agents.heading[j].dot(want) < -0.5;
-            index.near_agent(i, xi, reach, |j, _| {
-                let dx = -agents.offset(xi, j); // x_i − x_j
-                let d = dx.length();
-                if d > 1e-12 {
+        .map_init(
+            || Vec::with_capacity(32),
+            |near: &mut Vec<(DVec2, f64, f64)>, i| {
+                let e0 = dirs[i];
+                if e0 == DVec2::ZERO || !agents.state[i].is_upright() || !agents.state[i].is_active() || !index.has(i) {
+                    return (e0, 0.0);
+                }
+                let len0 = e0.length();
+                let xi = agents.pos[i].truncate();
+                let ri = agents.radius[i];
+                // the direction: away from the bodies near and from the walls
+                let want = e0 / len0;
+                let mut e = want;
+                // is body j coming the other way (its heading more than 120° from the desired direction)?
+                let oncoming = |j: usize| agents.heading[j].dot(want) < -0.5;
+                // the bodies within reach, as offsets x_j − x_i, their gaps beyond the
+                // contact distance and the half-widths of the lanes they block (below);
+                // ahead of a conflict (two people each in the other's lane ahead, by the
+                // other's heading, both stop for good under V(s)) the one nearer its goal
+                // (then the lower index) goes, the other waits: it sees the first, the
+                // first does not see it. Measured (issue 30): two people at the corners
+                // of a 0.8 m door, each sliding into its middle, stood still for good
+                let to_goal = |k: usize| agents.goal[k].map_or(0.0, |g| (g - agents.pos[k].truncate()).length());
+                let (gi, hi) = (to_goal(i), agents.heading[i]);
+                let v0 = v_walk[i];
+                near.clear();
+                index.near_agent(i, xi, reach, |j, _| {
+                    let dx = agents.offset(xi, j); // x_j − x_i
+                    let d = dx.length();
                     let l = ri + agents.radius[j];
-                    // beyond 12 ranges the repulsion is below 3e-5 of the desired direction
-                    if d - l < 12.0 * p.neighbour_range {
-                        e += dx / d * (p.neighbour_repulsion * ((l - d) / p.neighbour_range).exp());
+                    let against = oncoming(j);
+                    if d > 1e-12 {
+                        // beyond 12 ranges the repulsion is below 3e-5 of the desired direction
+                        if d - l < 12.0 * p.neighbour_range {
+                            e += -dx / d * (p.neighbour_repulsion * ((l - d) / p.neighbour_range).exp());
+                        }
+                        // someone coming the other way in the lane ahead: step aside early,
+                        // away from the side they are on (to the right when dead ahead); both
+                        // then pass on their own side, and lanes form (measured, issue 30:
+                        // with the contact-range repulsion alone, 100 + 100 people in a 4 m
+                        // corridor locked head-on and 6 got through in 200 s)
+                        let lateral = want.perp_dot(dx); // > 0: j is on the left
+                        if p.oncoming_range > 0.0 && against && want.dot(dx) > 0.0 && lateral.abs() < 2.0 * l {
+                            let away = -want.perp(); // keep right
+                            e += away * (p.neighbour_repulsion * ((l - d) / p.oncoming_range).exp()).min(1.0);
+                        }
                     }
-                    // someone coming the other way in the lane ahead: step aside early,
-                    // away from the side they are on (to the right when dead ahead); both
-                    // then pass on their own side, and lanes form (measured, issue 30:
-                    // with the contact-range repulsion alone, 100 + 100 people in a 4 m
-                    // corridor locked head-on and 6 got through in 200 s)
-                    let lateral = want.perp_dot(-dx); // > 0: j is on the left
-                    if p.oncoming_range > 0.0 && oncoming(j) && want.dot(-dx) > 0.0 && lateral.abs() < 2.0 * l {
-                        let away = -want.perp(); // keep right
-                        e += away * (p.neighbour_repulsion * ((l - d) / p.oncoming_range).exp()).min(1.0);
+                    let against = against && p.oncoming_range > 0.0;
+                    let hj = agents.heading[j];
+                    let mutual = !against && hi.dot(dx) > 0.0 && hj.dot(-dx) > 0.0 && hj.perp_dot(-dx).abs() < l && {
+                        let gj = to_goal(j);
+                        gi < gj - 1e-9 || (gi <= gj + 1e-9 && i < j)
+                    };
+                    if !mutual {
+                        // someone coming the other way closes the gap too: each takes half of
+                        // it; and the two pass with turned shoulders (the lane one coming the
+                        // other way blocks is `passing_share` of the contact distance)
+                        let (ls, share) = if against { (l + 0.5 * (d - l).max(0.0), p.passing_share) } else { (l, 1.0) };
+                        let s = d - ls;
+                        // a gap of `v0 T` or more leaves the free speed: it never decides V(s)
+                        if s.max(0.0) / p.time_gap < v0 {
+                            near.push((dx, s, l * share));
+                        }
                     }
+                });
+                // the walls turn the direction along them, never back: of the part of e
+                // heading into a wall, the share `min(1, a_w e^{(R − d)/D_w})` is taken
+                // out (all of it at contact). Measured (issue 30): the wall's repulsion
+                // added as a force turned a person at a door's corner round, into the
+                // crowd behind, and the 1 m door clogged for good after 8 people
+                // a person turns aside from those near, not round: of a direction
+                // turned more than 90° from the desired one only the sideways part is
+                // kept (Tordeux et al.'s sum can point backwards, and V(s) then walks
+                // the person backwards at full speed, away from the body it touches)
+                if e.dot(want) < 0.0 {
+                    e -= want * e.dot(want);
                 }
-            });
-            // the walls turn the direction along them, never back: of the part of e
-            // heading into a wall, the share `min(1, a_w e^{(R − d)/D_w})` is taken
-            // out (all of it at contact). Measured (issue 30): the wall's repulsion
-            // added as a force turned a person at a door's corner round, into the
-            // crowd behind, and the 1 m door clogged for good after 8 people
-            // a person turns aside from those near, not round: of a direction
-            // turned more than 90° from the desired one only the sideways part is
-            // kept (Tordeux et al.'s sum can point backwards, and V(s) then walks
-            // the person backwards at full speed, away from the body it touches)
-            if e.dot(want) < 0.0 {
-                e -= want * e.dot(want);
-            }
-            let mut e = e.try_normalize().unwrap_or(want);
-            walls.near(xi, |a, b| {
-                let c = closest_on_segment(a, b, xi);
-                let dx = xi - c;
-                let d = dx.length();
-                if d > 1e-12 && d - ri < p.interaction_range {
-                    let n = dx / d;
-                    let inward = e.dot(n);
-                    if inward < 0.0 {
-                        e -= n * (inward * (p.wall_repulsion * ((ri - d) / p.wall_range).exp()).min(1.0));
+                let mut e = e.try_normalize().unwrap_or(want);
+                walls.near(xi, |a, b| {
+                    let c = closest_on_segment(a, b, xi);
+                    let dx = xi - c;
+                    let d = dx.length();
+                    if d > 1e-12 && d - ri < p.interaction_range {
+                        let n = dx / d;
+                        let inward = e.dot(n);
+                        if inward < 0.0 {
+                            e -= n * (inward * (p.wall_repulsion * ((ri - d) / p.wall_range).exp()).min(1.0));
+                        }
                     }
-                }
-            });
-            let e = e.try_normalize().unwrap_or(e0 / len0);
-            // the bodies within reach, as offsets x_j − x_i and contact distances l_ij
-            // (ahead of a conflict: two people each in the other's lane ahead, by the
-            // other's heading, both stop for good under V(s); the one nearer its goal
-            // (then the lower index) goes, the other waits: it sees the first, the
-            // first does not see it. Measured (issue 30): two people at the corners
-            // of a 0.8 m door, each sliding into its middle, stood still for good)
-            let to_goal = |k: usize| agents.goal[k].map_or(0.0, |g| (g - agents.pos[k].truncate()).length());
-            let (gi, hi) = (to_goal(i), agents.heading[i]);
-            let mut near: Vec<(DVec2, f64, f64)> = Vec::with_capacity(16);
-            index.near_agent(i, xi, reach, |j, _| {
-                let dx = agents.offset(xi, j);
-                let l = ri + agents.radius[j];
-                let hj = agents.heading[j];
-                let against = oncoming(j) && p.oncoming_range > 0.0;
-                let mutual = !against && hi.dot(dx) > 0.0 && hj.dot(-dx) > 0.0 && hj.perp_dot(-dx).abs() < l && {
-                    let gj = to_goal(j);
-                    gi < gj - 1e-9 || (gi <= gj + 1e-9 && i < j)
+                });
+                let e = e.try_normalize().unwrap_or(e0 / len0);
+                // the gap ahead along d (for one coming the other way, the contact
+                // distance plus half the gap)
+                let spacing = |d: DVec2| {
+                    near.iter().fold(
+                        f64::INFINITY,
+                        |s, &(dx, gap, lc)| {
+                            if d.dot(dx) > 0.0 && d.perp_dot(dx).abs() < lc {
+                                s.min(gap)
+                            } else {
+                                s
+                            }
+                        },
+                    )
                 };
-                if !mutual {
-                    // someone coming the other way closes the gap too: each takes half of
-                    // it; and the two pass with turned shoulders (the lane one coming the
-                    // other way blocks is `passing_share` of the contact distance)
-                    let (ls, share) = if against { (l + 0.5 * (dx.length() - l).max(0.0), p.passing_share) } else { (l, 1.0) };
-                    near.push((dx, ls, l * share));
-                }
-            });
-            // (for one coming the other way, `l` is the contact distance plus half the gap)
-            let spacing = |d: DVec2| {
-                near.iter().fold(
-                    f64::INFINITY,
-                    |s, &(dx, l, lc)| {
-                        if d.dot(dx) > 0.0 && d.perp_dot(dx).abs() < lc {
-                            s.min(dx.length() - l)
-                        } else {
-                            s
-                        }
-                    },
-                )
-            };
-            let v0 = v_walk[i];
-            let speed = |s: f64| (s.max(0.0) / p.time_gap).min(v0);
-            let (base, mut v) = (e, speed(spacing(e)));
-            let mut e = base;
-            // blocked ahead: the paper's local scan (Fig. 6, SPEC §S5.5) on the
-            // csm's spacing. Directions 10° apart, alternately right and left up to
-            // `scan_angle`, are tried; the one that makes the most way towards the
-            // desired direction, V(s_d) (d · e⁰), is taken if it makes more than the
-            // turned direction does. Measured (issue 30): without it, arches of
-            // people that each see another within their lane ahead stood still at
-            // 0.8 and 1 m doors for good
-            // The scan is redone every reaction time (`rescan`, each person at their
-            // own phase); in between the turn it chose is kept while it still makes
-            // more way than the turned direction (measured: scanning every step was
-            // 40 % of a 1.5 P/m² crowd's step, issue 30)
-            let scan = m.density.scan_angle.min(90.0);
-            let ahead = ri + p.interaction_range;
-            let mut turn = 0.0;
-            // (one held below half its speed scans every step: a queue at a door moves
-            // by the gaps that open and close within a reaction time)
-            let now = rescan[i] || v < 0.5 * v0;
-            if v < v0 && scan > 0.0 && v0 > 1e-9 && !now && agents.scan_turn[i] != 0.0 {
-                let t = agents.scan_turn[i];
-                let d = DVec2::from_angle(t).rotate(base);
-                let vd = speed(spacing(d));
-                if vd * t.cos() > v * 1.1 + 1e-9 && reaches(walls, xi, d, ri, ahead) {
-                    (e, v, turn) = (d, vd, t);
-                }
-            } else if v < v0 && scan > 0.0 && v0 > 1e-9 && now {
-                let mut best = v;
-                for k in 1..=((scan / 10.0).floor() as i32) {
-                    // no direction this far round can make more way than v0 cos(angle)
-                    if v0 * (10.0 * k as f64).to_radians().cos() <= best * 1.1 + 1e-9 {
-                        break;
+                let speed = |s: f64| (s.max(0.0) / p.time_gap).min(v0);
+                let (base, mut v) = (e, speed(spacing(e)));
+                let mut e = base;
+                // blocked ahead: the paper's local scan (Fig. 6, SPEC §S5.5) on the
+                // csm's spacing. Directions 10° apart, alternately right and left up to
+                // `scan_angle`, are tried; the one that makes the most way towards the
+                // desired direction, V(s_d) (d · e⁰), is taken if it makes more than the
+                // turned direction does. Measured (issue 30): without it, arches of
+                // people that each see another within their lane ahead stood still at
+                // 0.8 and 1 m doors for good
+                // The scan is redone every reaction time (`rescan`, each person at their
+                // own phase); in between the turn it chose is kept while it still makes
+                // more way than the turned direction (measured: scanning every step was
+                // 40 % of a 1.5 P/m² crowd's step, issue 30)
+                let ahead = ri + p.interaction_range;
+                let mut turn = 0.0;
+                // (one held below half its speed scans every step: a queue at a door moves
+                // by the gaps that open and close within a reaction time)
+                let now = rescan[i] || v < 0.5 * v0;
+                if v < v0 && scan > 0.0 && v0 > 1e-9 && !now && agents.scan_turn[i] != 0.0 {
+                    let t = agents.scan_turn[i];
+                    let d = DVec2::from_angle(t).rotate(base);
+                    let vd = speed(spacing(d));
+                    if vd * t.cos() > v * 1.1 + 1e-9 && reaches(walls, xi, d, ri, ahead) {
+                        (e, v, turn) = (d, vd, t);
                     }
-                    for sign in [-1.0, 1.0] {
-                        let t = sign * (10.0 * k as f64).to_radians();
-                        let d = DVec2::from_angle(t).rotate(base);
-                        let gain = d.dot(base);
-                        if gain <= 0.0 {
-                            continue;
+                } else if v < v0 && scan > 0.0 && v0 > 1e-9 && now {
+                    let mut best = v;
+                    for &(cos, rots) in &turns {
+                        // no direction this far round can make more way than v0 cos(angle)
+                        if v0 * cos <= best * 1.1 + 1e-9 {
+                            break;
                         }
-                        let vd = speed(spacing(d));
-                        if vd * gain > best * 1.1 + 1e-9 && reaches(walls, xi, d, ri, ahead) {
-                            best = vd * gain;
-                            (e, v, turn) = (d, vd, t);
+                        for (t, rot) in rots {
+                            let d = rot.rotate(base);
+                            let gain = d.dot(base);
+                            if gain <= 0.0 {
+                                continue;
+                            }
+                            let vd = speed(spacing(d));
+                            if vd * gain > best * 1.1 + 1e-9 && reaches(walls, xi, d, ri, ahead) {
+                                best = vd * gain;
+                                (e, v, turn) = (d, vd, t);
+                            }
                         }
                     }
                 }
-            }
-            let factor = if v0 > 1e-9 { v / v0 } else { 1.0 };
-            (e * (len0 * factor), turn)
-        })
+                let factor = if v0 > 1e-9 { v / v0 } else { 1.0 };
+                (e * (len0 * factor), turn)
+            },
+        )
         .collect()
 }
 

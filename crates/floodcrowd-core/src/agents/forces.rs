@@ -25,7 +25,6 @@ pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &
     out.clear();
     out.resize(n, DVec3::ZERO);
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
-    let reach = 2.0 * r_max + model.social.interaction_cutoff;
     // the collision-free speed model keeps people apart by their speed and
     // direction (`csm`): of the forces only the bodies' contacts act
     let (a_s, b_s, k_b, kappa, lam) = (
@@ -36,6 +35,9 @@ pub fn crowd_forces(agents: &Agents, index: &AgentIndex, walls: &Walls, model: &
         model.social.anisotropy,
     );
     let cutoff = model.social.interaction_cutoff;
+    // (touching bodies only: those within two radii, and a centimetre for the
+    // index's single-precision distances)
+    let reach = if a_s == 0.0 { 2.0 * r_max + 0.01 } else { 2.0 * r_max + cutoff };
     out.par_iter_mut().enumerate().for_each(|(i, f)| {
         if !agents.state[i].is_active() {
             return;

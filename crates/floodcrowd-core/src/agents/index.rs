@@ -18,12 +18,14 @@ pub struct AgentIndex {
     slot: Vec<u32>,
     grid: CellGrid,
     /// Each active agent's neighbours within the cell size, found once per build
-    /// (`lists[start[k]..start[k + 1]]` for the agent in slot `k`: agent index and
-    /// squared distance [m²], in the order a grid query visits them), so that the
+    /// (`lists[start[s]..start[s + 1]]` for the agent sorted `s`-th, `s =
+    /// rank[k]` for the agent in slot `k`: agent index and squared distance
+    /// [m²], in the order a grid query visits them), so that the
     /// step's several queries round an agent (density, local scan, forces) scan a
     /// short list instead of nine cells each.
     start: Vec<u32>,
     lists: Vec<(u32, f32)>,
+    rank: Vec<u32>,
     /// The crowd's period along x and y [m] (0: not periodic) and the periodic
     /// box's lower corner: a query near one side also visits the images of the
     /// agents near the other (issue 30).
@@ -59,7 +61,7 @@ impl AgentIndex {
         }
         let period = [agents.period[0] as f32, agents.period[1] as f32];
         let origin = [agents.period_origin[0] as f32, agents.period_origin[1] as f32];
-        AgentIndex { active, flat, sorted, perm, slot, grid, start: Vec::new(), lists: Vec::new(), period, origin }
+        AgentIndex { active, flat, sorted, perm, slot, grid, start: Vec::new(), lists: Vec::new(), rank: Vec::new(), period, origin }
     }
 
     /// Query the grid at `q` and, in a periodic crowd, at the images of `q`
@@ -93,33 +95,59 @@ impl AgentIndex {
         }
     }
 
-    /// The neighbour lists of every active agent (in parallel, by chunks of slots).
+    /// The neighbour lists of every active agent (in parallel, by chunks of the
+    /// agents in cell order: neighbours in the caches, and the rows round a cell
+    /// found once for all of its agents; measured, 10,000 agents: a third of
+    /// the crowd step was the per-agent grid queries).
     fn build_lists(&mut self) {
         const CHUNK: usize = 256;
         let r = self.grid.cell_size();
-        // per chunk of slots: the list length of each agent, and the lists back to back
+        let n = self.active.len();
+        // the agent index of each sorted position
+        let agent: Vec<u32> = self.perm.iter().map(|&k| self.active[k as usize] as u32).collect();
+        let periodic = self.period != [0.0, 0.0];
+        // per chunk of sorted positions: the list length of each agent, and the lists back to back
         type Chunk = (Vec<u32>, Vec<(u32, f32)>);
-        let chunks: Vec<Chunk> = (0..self.active.len().div_ceil(CHUNK))
+        let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let (mut counts, mut items) = (Vec::with_capacity(CHUNK), Vec::with_capacity(CHUNK * 16));
-                for k in c * CHUNK..((c + 1) * CHUNK).min(self.active.len()) {
+                let mut rows = (usize::MAX, [(0u32, 0u32); 9]);
+                for s in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let before = items.len();
-                    let q = self.flat[k];
-                    let me = self.active[k];
-                    self.for_each_image(q, r, |s, d2| {
-                        let j = self.active[self.perm[s] as usize];
+                    let q = self.sorted[s];
+                    let me = agent[s];
+                    let mut visit = |t: usize, d2: f32| {
+                        let j = agent[t];
                         if j != me {
-                            items.push((j as u32, d2));
+                            items.push((j, d2));
                         }
-                    });
+                    };
+                    if periodic {
+                        self.for_each_image(q, r, visit);
+                    } else {
+                        // the scan of `CellGrid::for_each_within`, on the rows of s's cell
+                        let cell = self.grid.particle_cell(s);
+                        if rows.0 != cell {
+                            rows = (cell, self.grid.rows_around_cell(cell));
+                        }
+                        let r2 = r * r;
+                        for &(a, b) in &rows.1 {
+                            for t in a as usize..b as usize {
+                                let d2 = (self.sorted[t] - q).length_squared();
+                                if d2 < r2 {
+                                    visit(t, d2);
+                                }
+                            }
+                        }
+                    }
                     counts.push((items.len() - before) as u32);
                 }
                 (counts, items)
             })
             .collect();
         self.start.clear();
-        self.start.reserve(self.active.len() + 1);
+        self.start.reserve(n + 1);
         self.start.push(0);
         self.lists.clear();
         for (counts, items) in chunks {
@@ -128,6 +156,10 @@ impl AgentIndex {
                 self.start.push(last + c);
             }
             self.lists.extend(items);
+        }
+        self.rank = vec![0; n];
+        for (s, &k) in self.perm.iter().enumerate() {
+            self.rank[k as usize] = s as u32;
         }
     }
 
@@ -142,7 +174,8 @@ impl AgentIndex {
         }
         let r = (r as f32).min(self.grid.cell_size());
         let r2 = r * r;
-        let (a, b) = (self.start[k as usize] as usize, self.start[k as usize + 1] as usize);
+        let s = self.rank[k as usize] as usize;
+        let (a, b) = (self.start[s] as usize, self.start[s + 1] as usize);
         for &(j, d2) in &self.lists[a..b] {
             if d2 < r2 {
                 f(j as usize, d2 as f64);

@@ -560,10 +560,12 @@ impl Agents {
         (closest_on_segment(a, b, x) - x).length() > tol
     }
 
-    /// Unit direction agent `i` wants to walk in (zero when it has nowhere to go).
-    pub fn desired_direction(&mut self, i: usize, model: &AgentModel) -> DVec2 {
+    /// Unit direction agent `i` wants to walk in (zero when it has nowhere to
+    /// go), and the index of the waypoint it walks to (the waypoints it has
+    /// passed counted off; the caller keeps it in `next`).
+    pub fn desired(&self, i: usize, model: &AgentModel) -> (DVec2, usize) {
         let x = self.pos[i].truncate();
-        let Some(goal) = self.goal[i] else { return self.direction.get(i).copied().flatten().unwrap_or(DVec2::ZERO) };
+        let Some(goal) = self.goal[i] else { return (self.direction.get(i).copied().flatten().unwrap_or(DVec2::ZERO), self.next[i]) };
         let path = &self.path[i];
         let mut k = self.next[i];
         // a waypoint is passed when the agent is near it, or beyond the line
@@ -578,8 +580,7 @@ impl Agents {
         while k + 1 < path.len() && ((path[k] - x).length() < model.routing.waypoint_tolerance || beyond(k)) {
             k += 1;
         }
-        self.next[i] = k;
         let target = if path.is_empty() { goal } else { path[k] };
-        (target - x).try_normalize().unwrap_or(DVec2::ZERO)
+        ((target - x).try_normalize().unwrap_or(DVec2::ZERO), k)
     }
 }

@@ -103,7 +103,13 @@ impl CellGrid {
         self.scratch.par_extend(pos.par_iter().enumerate().map(|(i, &p)| (cell_key(cell_coord(p, inv_h)), i as u32)));
         // Particles move little between steps, so the pairs are nearly sorted;
         // (key, index) pairs are unique, hence the result is deterministic.
-        self.scratch.par_sort_unstable();
+        // Below some 65k pairs one thread sorts them faster than the pool (measured,
+        // the crowd step of 10,000 agents: 4 % of it in the parallel sort).
+        if self.scratch.len() < 1 << 16 {
+            self.scratch.sort_unstable();
+        } else {
+            self.scratch.par_sort_unstable();
+        }
         self.perm.clear();
         self.perm.par_extend(self.scratch.par_iter().map(|&(_, i)| i));
         self.index_sorted_keys();
@@ -237,6 +243,13 @@ impl CellGrid {
             }
         }
         rows
+    }
+
+    /// The 9 row ranges of this grid's particles around its occupied cell `c`
+    /// (those [`Self::for_each_within`] scans for a point in that cell).
+    #[inline]
+    pub fn rows_around_cell(&self, c: usize) -> Rows {
+        self.rows_around(key_coord(self.cell_keys[c]))
     }
 
     /// Rows of `other`'s particles around every occupied cell of `self`

@@ -6,6 +6,7 @@
 use super::{coupling, World};
 use crate::agents::crowd::{crowd_forces, separate_bodies, step_agents, update_states, AgentIndex, StepInputs};
 use glam::DVec3;
+use rayon::prelude::*;
 
 impl World {
     /// The agents' step over `dt` [s]: desired directions, crowd and
@@ -30,12 +31,10 @@ impl World {
             // 26 replans against 2, each a path back over the drain; the agent replans once it lets go)
             let (tol, every) = (self.crowd.agent_model.routing.replan_distance, self.crowd.agent_model.perception.target_interval);
             let now = self.clock.time;
+            let a = &self.crowd.agents;
             let off: Vec<usize> = (0..n)
-                .filter(|&i| {
-                    self.crowd.agents.reacting[i] == 0
-                        && now - self.crowd.agents.last_offpath_plan[i] >= every
-                        && self.crowd.agents.off_path(i, tol)
-                })
+                .into_par_iter()
+                .filter(|&i| a.reacting[i] == 0 && now - a.last_offpath_plan[i] >= every && a.off_path(i, tol))
                 .collect();
             for i in off {
                 self.replan(i);

@@ -89,9 +89,14 @@ impl World {
         }
         // before its departure an agent stands (issue 16): no direction to walk, none to explore
         let now = self.clock.time;
-        let mut dirs: Vec<DVec2> = (0..n)
-            .map(|i| if now < self.crowd.agents.departure[i] { DVec2::ZERO } else { self.crowd.agents.desired_direction(i, &m) })
-            .collect();
+        let a = &self.crowd.agents;
+        let desired: Vec<(DVec2, usize)> =
+            (0..n).into_par_iter().map(|i| if now < a.departure[i] { (DVec2::ZERO, a.next[i]) } else { a.desired(i, &m) }).collect();
+        let mut dirs = Vec::with_capacity(n);
+        for (i, (e, next)) in desired.into_iter().enumerate() {
+            self.crowd.agents.next[i] = next;
+            dirs.push(e);
+        }
         // the csm's walkers aim at the furthest waypoint in reach (csm::look_ahead)
         if m.is_csm() && !self.crowd.walls.is_empty() {
             let (a, walls) = (&self.crowd.agents, &self.crowd.walls);
@@ -211,8 +216,10 @@ impl World {
         if csm {
             // the csm's optimal speed is capped by the walking speed the ground leaves
             let a = &self.crowd.agents;
-            let v_walk: Vec<f64> =
-                (0..n).map(|i| walking_speed(a.speed[i], a.age[i], a.depth[i], a.flow[i].truncate().length()) * ground[i]).collect();
+            let v_walk: Vec<f64> = (0..n)
+                .into_par_iter()
+                .map(|i| walking_speed(a.speed[i], a.age[i], a.depth[i], a.flow[i].truncate().length()) * ground[i])
+                .collect();
             // each redoes its local scan once per reaction time, at its own phase of it
             let every = ((m.operational.reaction_time / _dt).round() as u64).max(1);
             let rescan: Vec<bool> = (0..n)
