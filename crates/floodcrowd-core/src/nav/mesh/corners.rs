@@ -23,6 +23,7 @@
 
 use crate::geom::plane::segment_distance;
 use glam::DVec2;
+use rustc_hash::FxHashMap;
 use std::collections::HashMap;
 
 /// The largest turn [rad] of one leg of a rounded corner (the round joins of
@@ -33,11 +34,14 @@ pub const ARC_STEP: f64 = std::f64::consts::PI / 6.0;
 /// path methods copy them from the portals) and the wall corner each stands off.
 #[derive(Debug, Clone, Default)]
 pub struct Mitres {
-    at: HashMap<(u64, u64), DVec2>,
+    ///
+    /// (Fx-hashed: a walked path looks up each of its turns, and SipHash was a
+    /// tenth of an eroded-mesh query, measured with callgrind.)
+    at: FxHashMap<(u64, u64), DVec2>,
     /// The walls [m] within [`Mitres::near_range`] of each mitre vertex's
     /// corner (by the vertex), what the pieces of a rounded turn are checked
     /// against; none listed: nothing to check.
-    near: HashMap<(u64, u64), Vec<(DVec2, DVec2)>>,
+    near: FxHashMap<(u64, u64), Vec<(DVec2, DVec2)>>,
 }
 
 fn key(p: DVec2) -> (u64, u64) {
@@ -55,7 +59,7 @@ impl Mitres {
         for (k, &v) in vertices.iter().enumerate() {
             grid.entry(cell(v)).or_default().push(k);
         }
-        let mut at = HashMap::new();
+        let mut at = FxHashMap::default();
         for &(c, m) in expected {
             let (ci, cj) = cell(m);
             let best = (ci - 1..=ci + 1)
@@ -69,13 +73,13 @@ impl Mitres {
                 at.insert(key(v), c);
             }
         }
-        Mitres { at, near: HashMap::new() }
+        Mitres { at, near: FxHashMap::default() }
     }
 
     /// Mitres of the vertex (by key) → corner map `at`, no walls near them (tests).
     #[cfg(test)]
     fn of(at: HashMap<(u64, u64), DVec2>) -> Mitres {
-        Mitres { at, near: HashMap::new() }
+        Mitres { at: at.into_iter().collect(), near: FxHashMap::default() }
     }
 
     /// How far from a corner [m] the pieces of its rounded turn can reach, for
@@ -184,7 +188,8 @@ impl Mitres {
             }
         }
         // the points out, each with the mitre vertex of the arc it is on (None: on the method's path)
-        let mut out: Vec<(DVec2, Option<(u64, u64)>)> = vec![(path[0], None)];
+        let mut out: Vec<(DVec2, Option<(u64, u64)>)> = Vec::with_capacity(4 * nodes.len());
+        out.push((path[0], None));
         for (k, n) in nodes.iter().enumerate().skip(1).take(nodes.len() - 2) {
             match *n {
                 Node::Point(p) => out.push((p, None)),
