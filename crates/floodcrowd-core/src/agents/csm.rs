@@ -9,8 +9,10 @@
 //! of its part into a wall taken out: sliding, where Tordeux et al. add a
 //! repulsion that can turn a walker round at a corner), and its speed is the
 //! optimal-velocity function of the spacing to the nearest body ahead along
-//! that direction,
-//! `V(s) = min(v_walk, max(0, s/T))`, `s = d_ij − l_ij` over the bodies `j` in
+//! that direction, `V(s)` ([`optimal_speed`]: by default smooth, rising with
+//! slope `1/T` from a standstill and meeting the free speed `v_walk` flat at
+//! the gap `2 v_walk T`; Tordeux et al.'s `min(v_walk, max(0, s/T))` as
+//! `speed_function = "linear"`), `s = d_ij − l_ij` over the bodies `j` in
 //! front (`e_i · (x_j − x_i) > 0`) whose centre lies within `l_ij` of the line
 //! `x_i + t e_i`: the speed falls with the headway as the fundamental diagram
 //! of single-file and 2D crowds does (Seyfried et al. 2005, Weidmann 1993), and
@@ -36,6 +38,25 @@ use crate::geom::plane::{closest_on_segment, segment_distance};
 use glam::DVec2;
 use rayon::prelude::*;
 
+/// The optimal speed V(s) [m/s] at the gap `s` [m] to the body ahead, for the
+/// walking speed `v0` [m/s] and the time gap `t` [s]: `smooth` (the default,
+/// `speed_function`), `v0 (x − x²/4)` with `x = s/(v0 t)` up to 2, so that the
+/// slope at `s = 0` is `1/t` and the free speed is reached with zero slope at
+/// the gap `2 v0 t` (0.86 m at 1.34 m/s and 0.32 s); else Tordeux et al.'s
+/// `min(v0, s/t)`. Negative gaps (bodies pressed into each other) stop.
+#[inline]
+pub fn optimal_speed(s: f64, v0: f64, t: f64, smooth: bool) -> f64 {
+    let s = s.max(0.0);
+    if !smooth {
+        return (s / t).min(v0);
+    }
+    if v0 <= 0.0 {
+        return 0.0;
+    }
+    let x = (s / (v0 * t)).min(2.0);
+    v0 * (x - 0.25 * x * x)
+}
+
 /// Apply the collision-free speed model to the desired directions `dirs` of
 /// the upright active agents (`dirs[i]` of length ≤ 1; zero: standing), given
 /// each agent's walking speed in the water `v_walk[i]` [m/s]. Returns the new
@@ -54,6 +75,7 @@ pub fn csm_directions(
     let p = &m.operational;
     let r_max = agents.radius.iter().cloned().fold(0.0, f64::max);
     let reach = 2.0 * r_max + p.interaction_range;
+    let smooth = p.speed_function == "smooth";
     // the local scan's turns, 10° apart up to `scan_angle` (below): per step k, the
     // cosine of 10 k° and the rotations by −10 k° and +10 k°
     let scan = m.density.scan_angle.min(90.0);
@@ -126,8 +148,8 @@ pub fn csm_directions(
                         // other way blocks is `passing_share` of the contact distance)
                         let (ls, share) = if against { (l + 0.5 * (d - l).max(0.0), p.passing_share) } else { (l, 1.0) };
                         let s = d - ls;
-                        // a gap of `v0 T` or more leaves the free speed: it never decides V(s)
-                        if s.max(0.0) / p.time_gap < v0 {
+                        // a gap that leaves the free speed never decides V(s)
+                        if optimal_speed(s, v0, p.time_gap, smooth) < v0 {
                             near.push((dx, s, l * share));
                         }
                     }
@@ -172,7 +194,7 @@ pub fn csm_directions(
                         },
                     )
                 };
-                let speed = |s: f64| (s.max(0.0) / p.time_gap).min(v0);
+                let speed = |s: f64| optimal_speed(s, v0, p.time_gap, smooth);
                 let (base, mut v) = (e, speed(spacing(e)));
                 let mut e = base;
                 // blocked ahead: the paper's local scan (Fig. 6, SPEC §S5.5) on the
@@ -410,11 +432,38 @@ mod tests {
         v.into_iter().map(|p| p.0).collect()
     }
 
-    /// The model without the paper's local scan (the bare csm).
+    /// The model without the paper's local scan (the bare csm), with Tordeux et
+    /// al.'s linear optimal speed (the spacing's geometry is what these tests check).
     fn bare() -> AgentModel {
         let mut m = AgentModel::default();
         m.density.scan_angle = 0.0;
+        m.operational.speed_function = "linear".to_string();
         m
+    }
+
+    #[test]
+    fn the_smooth_optimal_speed_rises_with_slope_one_over_t_and_meets_the_free_speed_flat() {
+        let (v0, t) = (1.34, 0.32);
+        let v = |s: f64| optimal_speed(s, v0, t, true);
+        assert_eq!(v(-0.1), 0.0);
+        assert_eq!(v(0.0), 0.0);
+        // the slope 1/T at a standstill, and three quarters of the free speed at the gap v0 T
+        assert!((v(1e-6) / 1e-6 - 1.0 / t).abs() < 1e-4, "{}", v(1e-6) / 1e-6);
+        assert!((v(v0 * t) - 0.75 * v0).abs() < 1e-12);
+        // the free speed from the gap 2 v0 T (0.8576 m) on, reached without a kink
+        assert_eq!(v(2.0 * v0 * t), v0);
+        assert_eq!(v(5.0), v0);
+        let slope = (v(2.0 * v0 * t) - v(2.0 * v0 * t - 1e-4)) / 1e-4;
+        assert!(slope < 1e-3, "{slope}");
+        // rising everywhere below it, and never above the linear model's
+        let mut last = 0.0;
+        for k in 1..171 {
+            let s = k as f64 * 0.005;
+            assert!(v(s) > last && v(s) <= optimal_speed(s, v0, t, false) + 1e-12, "s {s}");
+            last = v(s);
+        }
+        // a walker who cannot walk does not
+        assert_eq!(optimal_speed(0.5, 0.0, t, true), 0.0);
     }
 
     #[test]

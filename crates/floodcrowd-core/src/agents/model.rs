@@ -56,8 +56,14 @@ crate::declare_params! {
             // slowdown and local scan (SPEC §S4, §S5.5)
             /// Operational model: `csm` (collision-free speed model) or `paper` (social force, density stop, local scan)
             model: String = "csm".to_string(), unit "-", choices ["csm", "paper"];
-            /// csm: time gap T of the optimal speed V(s) = min(v_walk, s/T), s the spacing to the body ahead
-            time_gap: f64 = 0.4, unit "s", gt 0.0;
+            // smooth: people slow down gradually as the gap ahead shrinks (Weidmann's and Newell's
+            // 1961 exponential forms approach the free speed with zero slope), and walk free with
+            // room ahead; chosen by measurement (docs/crowd.md): with `linear` and T = 0.4 s a crowd
+            // at 1.5 P/m² walked in lanes at 1.15 m/s (Weidmann 0.81), RMS 0.162 m/s
+            /// csm: shape of the optimal speed V(s): `smooth` (v_walk (x − x²/4), x = s/(v_walk T) up to 2: the free speed from the gap 2 v_walk T on) or `linear` (min(v_walk, s/T), Tordeux et al. 2016)
+            speed_function: String = "smooth".to_string(), unit "-", choices ["smooth", "linear"];
+            /// csm: time gap T of the optimal speed V(s) (its slope at s = 0 is 1/T), s the spacing to the body ahead
+            time_gap: f64 = 0.32, unit "s", gt 0.0;
             /// csm: strength a of the repulsion of the bodies near (Tordeux et al. 2016)
             neighbour_repulsion: f64 = 5.0, unit "-", ge 0.0;
             /// csm: range D of the repulsion of the bodies near
