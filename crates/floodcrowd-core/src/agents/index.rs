@@ -207,3 +207,59 @@ impl AgentIndex {
         DVec2::new(v.x as f64, v.y as f64)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::crowd::AgentSpec;
+    use rand::{RngExt, SeedableRng};
+
+    /// Agents scattered over a 12 m × 9 m box (a few in one spot, some inactive).
+    fn crowd(seed: u64) -> Agents {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut a = Agents::default();
+        for k in 0..400 {
+            let p = if k % 50 == 0 { [3.0, 3.0] } else { [rng.random_range(0.0..12.0), rng.random_range(0.0..9.0)] };
+            a.push(&AgentSpec::at(p), 0.0);
+        }
+        for i in (0..a.len()).step_by(7) {
+            a.state[i] = AgentState::Safe;
+        }
+        a
+    }
+
+    /// What `near` visits from agent `i`'s indexed position.
+    fn by_grid(index: &AgentIndex, i: usize, r: f64) -> Vec<(usize, f64)> {
+        let mut v = Vec::new();
+        index.near(index.position(i), r, i, |j, d2| v.push((j, d2)));
+        v
+    }
+
+    #[test]
+    fn each_agents_list_holds_what_a_grid_query_visits_in_its_order() {
+        for periodic in [false, true] {
+            let mut a = crowd(3);
+            if periodic {
+                a.period = [12.0, 0.0];
+                a.period_origin = [0.0, 0.0];
+            }
+            let index = AgentIndex::build(&a, 1.7);
+            let mut listed = 0;
+            for i in 0..a.len() {
+                if !a.state[i].is_active() {
+                    assert!(!index.has(i));
+                    continue;
+                }
+                for r in [0.6, 1.7] {
+                    let mut got = Vec::new();
+                    index.near_agent(i, index.position(i), r, |j, d2| got.push((j, d2)));
+                    let want = by_grid(&index, i, r);
+                    assert_eq!(got, want, "agent {i}, radius {r}, periodic {periodic}");
+                    assert!(got.iter().all(|&(j, _)| j != i && a.state[j].is_active()));
+                    listed += got.len();
+                }
+            }
+            assert!(listed > 1000, "{listed}");
+        }
+    }
+}
