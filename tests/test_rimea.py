@@ -27,8 +27,9 @@ def test_fundamental_diagram_falls_with_density_near_weidmann():
     # faster than at 1 P/m²: RMS 0.50 m/s against Weidmann)
     assert np.all(np.diff(v) < 0), v
     rmse = float(np.sqrt(np.mean((v - rimea.weidmann(rho)) ** 2)))
-    # docs/crowd.md: 0.16 m/s over 0.5-4 P/m² (lanes walk free at 1-1.5 P/m², 0.25 m bodies jam near 4)
-    assert rmse <= 0.25, (rho, v, rmse)
+    # docs/crowd.md: 0.138 m/s over 0.5-4 P/m² in the full measurement (lanes walk near free at 1-1.5 P/m²,
+    # 0.25 m bodies jam near 4); these four points over 15 s: 0.152 m/s (2026-12-25)
+    assert rmse <= 0.20, (rho, v, rmse)
     # bodies stay apart in the periodic corridor too
     assert max(p["overlap"] for p in pts) <= 0.05 + 1e-6
 
