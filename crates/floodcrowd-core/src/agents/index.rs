@@ -25,6 +25,7 @@ pub struct AgentIndex {
     /// short list instead of nine cells each.
     start: Vec<u32>,
     lists: Vec<(u32, f32)>,
+    /// The sorted position of the agent in each slot.
     rank: Vec<u32>,
     /// The crowd's period along x and y [m] (0: not periodic) and the periodic
     /// box's lower corner: a query near one side also visits the images of the
@@ -96,9 +97,9 @@ impl AgentIndex {
     }
 
     /// The neighbour lists of every active agent (in parallel, by chunks of the
-    /// agents in cell order: neighbours in the caches, and the rows round a cell
-    /// found once for all of its agents; measured, 10,000 agents: a third of
-    /// the crowd step was the per-agent grid queries).
+    /// agents in cell order, the rows round a cell found once for all of its
+    /// agents; at 10,000 agents building the lists is about a sixth of the
+    /// crowd step, measured).
     fn build_lists(&mut self) {
         const CHUNK: usize = 256;
         let r = self.grid.cell_size();
