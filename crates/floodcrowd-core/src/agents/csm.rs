@@ -119,7 +119,7 @@ pub fn csm_directions(
                     let dx = agents.offset(xi, j); // x_j − x_i
                     let d = dx.length();
                     let l = ri + agents.radius[j];
-                    let against = oncoming(j);
+                    let against = p.oncoming_range > 0.0 && oncoming(j);
                     if d > 1e-12 {
                         // beyond 12 ranges the repulsion is below 3e-5 of the desired direction
                         if d - l < 12.0 * p.neighbour_range {
@@ -131,12 +131,11 @@ pub fn csm_directions(
                         // with the contact-range repulsion alone, 100 + 100 people in a 4 m
                         // corridor locked head-on and 6 got through in 200 s)
                         let lateral = want.perp_dot(dx); // > 0: j is on the left
-                        if p.oncoming_range > 0.0 && against && want.dot(dx) > 0.0 && lateral.abs() < 2.0 * l {
+                        if against && want.dot(dx) > 0.0 && lateral.abs() < 2.0 * l {
                             let away = -want.perp(); // keep right
                             e += away * (p.neighbour_repulsion * ((l - d) / p.oncoming_range).exp()).min(1.0);
                         }
                     }
-                    let against = against && p.oncoming_range > 0.0;
                     let hj = agents.heading[j];
                     let mutual = !against && hi.dot(dx) > 0.0 && hj.dot(-dx) > 0.0 && hj.perp_dot(-dx).abs() < l && {
                         let gj = to_goal(j);

@@ -34,9 +34,9 @@ pub const ARC_STEP: f64 = std::f64::consts::PI / 6.0;
 /// path methods copy them from the portals) and the wall corner each stands off.
 #[derive(Debug, Clone, Default)]
 pub struct Mitres {
-    ///
-    /// (Fx-hashed: a walked path looks up each of its turns, and SipHash was a
-    /// tenth of an eroded-mesh query, measured with callgrind.)
+    /// The wall corner of each mitre vertex, by the vertex (Fx-hashed: a walked
+    /// path looks up each of its turns, and SipHash was a tenth of an
+    /// eroded-mesh query, measured with callgrind).
     at: FxHashMap<(u64, u64), DVec2>,
     /// The walls [m] within [`Mitres::near_range`] of each mitre vertex's
     /// corner (by the vertex), what the pieces of a rounded turn are checked
@@ -220,7 +220,8 @@ impl Mitres {
         let clear = |a: DVec2, b: DVec2, at: Option<(u64, u64)>| {
             at.and_then(|k| self.near.get(&k)).is_none_or(|ws| ws.iter().all(|&(c, d)| segment_distance(a, b, c, d) >= reach))
         };
-        if !out.windows(2).all(|w| clear(w[0].0, w[1].0, w[0].1) && clear(w[0].0, w[1].0, w[1].1)) {
+        // (a piece within one arc is checked once)
+        if !out.windows(2).all(|w| clear(w[0].0, w[1].0, w[0].1) && (w[1].1 == w[0].1 || clear(w[0].0, w[1].0, w[1].1))) {
             return path.to_vec();
         }
         out.into_iter().map(|p| p.0).collect()
